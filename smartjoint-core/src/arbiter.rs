@@ -1,0 +1,170 @@
+//! The antagonistic arbiter: one signed request u (A²) → at most one wire's current.
+//!
+//! u > 0 heats SMA_B (bending), u < 0 heats SMA_R (resetting) with |u|
+//! (thesis §4.4.1). In order, per sample:
+//! 1. a non-finite request or |u| ≤ deadband → idle (both off);
+//! 2. switching to the idle wire needs |u| > switch threshold (hysteresis:
+//!    no flip-flopping between wires at saturation, which co-contracts the joint);
+//! 3. interlock: the wire waits (both off) while its antagonist's estimated
+//!    temperature is above the threshold (thesis §4.6, 26 °C);
+//! 4. |u| is limited to I_max² and to what keeps the estimated temperature
+//!    at or below T_max;
+//! 5. I = √|u| on the chosen wire, the other wire 0. Never both.
+
+use crate::thermal::ThermalModel;
+use nalgebra::RealField;
+
+/// One of the two antagonistic wires.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wire {
+    /// SMA_B, trained bent: heating it increases the angle.
+    Bending,
+    /// SMA_R, trained straight: heating it decreases the angle.
+    Resetting,
+}
+
+impl Wire {
+    /// The antagonist.
+    pub fn other(self) -> Self {
+        match self {
+            Self::Bending => Self::Resetting,
+            Self::Resetting => Self::Bending,
+        }
+    }
+}
+
+/// Validated limits of the arbiter (see [`crate::ControllerParams`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArbiterLimits<T> {
+    /// I_max, A.
+    pub max_current_a: T,
+    /// Idle band |u| ≤ deadband, A².
+    pub deadband_a2: T,
+    /// Request needed to select the idle wire, A².
+    pub switch_threshold_a2: T,
+    /// Interlock threshold on the antagonist's estimate, °C (`None`: off).
+    pub interlock_threshold_c: Option<T>,
+    /// Cap on the energized wire's estimate, °C (`None`: off).
+    pub max_temperature_c: Option<T>,
+}
+
+/// What the arbiter did with one request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Selection {
+    /// Both wires off: request in the deadband, below the switch threshold, or not finite.
+    Idle,
+    /// This wire carries the current.
+    Energized(Wire),
+    /// This wire was asked for but its antagonist is too hot: both off.
+    Waiting(Wire),
+}
+
+/// The arbiter's output for one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision<T> {
+    /// What was selected.
+    pub selection: Selection,
+    /// Signed applied input, A² (+ bending, − resetting).
+    pub u_applied_a2: T,
+    /// Current in SMA_B, A.
+    pub current_b_a: T,
+    /// Current in SMA_R, A.
+    pub current_r_a: T,
+    /// |request| reached I_max².
+    pub request_saturated: bool,
+}
+
+impl<T: RealField + Copy> Decision<T> {
+    /// Both wires off.
+    pub fn off(selection: Selection) -> Self {
+        Self {
+            selection,
+            u_applied_a2: T::zero(),
+            current_b_a: T::zero(),
+            current_r_a: T::zero(),
+            request_saturated: false,
+        }
+    }
+}
+
+/// The arbiter: its limits and which wire it last selected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arbiter<T> {
+    limits: ArbiterLimits<T>,
+    last: Option<Wire>,
+}
+
+impl<T: RealField + Copy> Arbiter<T> {
+    /// An arbiter that has selected no wire yet.
+    pub fn new(limits: ArbiterLimits<T>) -> Self {
+        Self { limits, last: None }
+    }
+
+    /// The limits.
+    pub fn limits(&self) -> &ArbiterLimits<T> {
+        &self.limits
+    }
+
+    /// Forgets the last selected wire.
+    pub fn reset(&mut self) {
+        self.last = None;
+    }
+
+    /// Turns the request `u_a2` into currents, given both estimated
+    /// temperatures (°C) at the start of the sample.
+    pub fn decide(
+        &mut self,
+        u_a2: T,
+        temp_b_c: T,
+        temp_r_c: T,
+        thermal: &ThermalModel<T>,
+    ) -> Decision<T> {
+        let lim = &self.limits;
+        let magnitude = u_a2.abs();
+        if !u_a2.is_finite() || magnitude <= lim.deadband_a2 {
+            return Decision::off(Selection::Idle);
+        }
+        let wire = if u_a2 > T::zero() {
+            Wire::Bending
+        } else {
+            Wire::Resetting
+        };
+        if self.last == Some(wire.other()) && magnitude <= lim.switch_threshold_a2 {
+            return Decision::off(Selection::Idle);
+        }
+        self.last = Some(wire);
+        let (own_c, antagonist_c) = match wire {
+            Wire::Bending => (temp_b_c, temp_r_c),
+            Wire::Resetting => (temp_r_c, temp_b_c),
+        };
+        let max_u = lim.max_current_a * lim.max_current_a;
+        let request_saturated = magnitude >= max_u;
+        // A NaN estimate fails this test, so it also waits: off when in doubt.
+        let antagonist_cool = match lim.interlock_threshold_c {
+            Some(threshold) => antagonist_c <= threshold,
+            None => true,
+        };
+        if !antagonist_cool {
+            return Decision {
+                request_saturated,
+                ..Decision::off(Selection::Waiting(wire))
+            };
+        }
+        let mut applied = magnitude.min(max_u);
+        if let Some(t_max) = lim.max_temperature_c {
+            applied = applied.min(thermal.max_current_sq_a2(own_c, t_max));
+        }
+        let current = applied.sqrt().min(lim.max_current_a);
+        let (current_b_a, current_r_a, u_applied_a2) = match wire {
+            Wire::Bending => (current, T::zero(), applied),
+            Wire::Resetting => (T::zero(), current, -applied),
+        };
+        Decision {
+            selection: Selection::Energized(wire),
+            u_applied_a2,
+            current_b_a,
+            current_r_a,
+            request_saturated,
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! The discrete-time integral sliding mode control law (thesis Eq. 21–23),
+//! general state-feedback form: N states, M inputs, M tracked outputs.
+//!
+//! λ_k = r_{k+1} − (I − G) e_k − C Φ x_k + η_k,
+//! u_k = (C Γ)⁻¹ (λ_k − C d̂_k),
+//! which sets η_{k+1} = C (d̂_k − d_k) ≈ 0 on the nominal plant.
+
+use crate::discretize::Discrete;
+use crate::error::{check, ConfigError};
+use crate::observer::DisturbanceObserver;
+use crate::sliding::IntegralSurface;
+use nalgebra::{RealField, SMatrix, SVector};
+
+/// What the sliding state does while the applied input differs from the request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AntiWindup {
+    /// The thesis' law: η keeps integrating the unapplied input, so a long
+    /// saturation or interlock wait winds it up.
+    None,
+    /// Back-calculation: after each sample ε is moved so that the law would
+    /// have requested exactly the applied input (η re-anchored to it). The
+    /// law then restarts from the present error when the input is released.
+    BackCalculation,
+}
+
+/// Validated, immutable DISMC constants (the plant, C, G and what derives from them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DismcConfig<T, const N: usize, const M: usize> {
+    plant: Discrete<T, N, M>,
+    c: SMatrix<T, M, N>,
+    g: SMatrix<T, M, M>,
+    i_minus_g: SMatrix<T, M, M>,
+    c_phi: SMatrix<T, M, N>,
+    c_gamma: SMatrix<T, M, M>,
+    c_gamma_inv: SMatrix<T, M, M>,
+    dob_enabled: bool,
+    dob_filter: T,
+    anti_windup: AntiWindup,
+}
+
+impl<T: RealField + Copy, const N: usize, const M: usize> DismcConfig<T, N, M> {
+    /// Builds the law for `plant` with output matrix `c` and integral gain `g`.
+    ///
+    /// Rejects non-finite matrices, `dob_filter` outside [0, 1) and a
+    /// singular C Γ (the law inverts it).
+    pub fn try_new(
+        plant: Discrete<T, N, M>,
+        c: SMatrix<T, M, N>,
+        g: SMatrix<T, M, M>,
+        dob_enabled: bool,
+        dob_filter: T,
+        anti_windup: AntiWindup,
+    ) -> Result<Self, ConfigError> {
+        check::all_finite(plant.phi.iter(), "phi")?;
+        check::all_finite(plant.gamma.iter(), "gamma")?;
+        check::all_finite(c.iter(), "c")?;
+        check::all_finite(g.iter(), "g")?;
+        check::finite(dob_filter, "dob_filter")?;
+        if !(dob_filter >= T::zero() && dob_filter < T::one()) {
+            return Err(ConfigError::OutOfRange {
+                field: "dob_filter",
+                expected: "0 <= β < 1",
+            });
+        }
+        let c_gamma = c * plant.gamma;
+        let c_gamma_inv = c_gamma
+            .try_inverse()
+            .filter(|m| m.iter().all(|v| v.is_finite()))
+            .ok_or(ConfigError::Singular("gamma"))?;
+        Ok(Self {
+            plant,
+            c,
+            g,
+            i_minus_g: SMatrix::identity() - g,
+            c_phi: c * plant.phi,
+            c_gamma,
+            c_gamma_inv,
+            dob_enabled,
+            dob_filter,
+            anti_windup,
+        })
+    }
+
+    /// The discrete plant the law was designed on.
+    pub fn plant(&self) -> &Discrete<T, N, M> {
+        &self.plant
+    }
+}
+
+/// A step's result: the requested input and the internal signals behind it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DismcStep<T, const N: usize, const M: usize> {
+    /// Requested input u_k (before any saturation).
+    pub u: SVector<T, M>,
+    /// Sliding variable η_k.
+    pub eta: SVector<T, M>,
+    /// Disturbance estimate d̂_k (zero when the observer is off).
+    pub d_hat: SVector<T, N>,
+}
+
+/// Why a step produced no input (the controller state is left unchanged).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepError {
+    /// A state or reference entry is NaN or ±∞.
+    NonFiniteInput,
+    /// The inputs were finite but the law overflowed.
+    NonFiniteOutput,
+}
+
+/// DISMC with disturbance observer: configuration plus its small state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dismc<T, const N: usize, const M: usize> {
+    cfg: DismcConfig<T, N, M>,
+    surface: IntegralSurface<T, M>,
+    observer: DisturbanceObserver<T, N, M>,
+    /// λ_k − η_k − C d̂_k of the last step, kept for back-calculation.
+    lambda_rest: SVector<T, M>,
+    requested: SVector<T, M>,
+}
+
+impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
+    /// A controller that anchors its surface at the first step.
+    pub fn new(cfg: DismcConfig<T, N, M>) -> Self {
+        Self {
+            cfg,
+            surface: IntegralSurface::new(),
+            observer: DisturbanceObserver::new(),
+            lambda_rest: SVector::zeros(),
+            requested: SVector::zeros(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DismcConfig<T, N, M> {
+        &self.cfg
+    }
+
+    /// Requested input for state `x` (x_k), reference `r_now` (r_k) and the
+    /// next reference `r_next` (r_{k+1}). Until [`Dismc::applied`] says
+    /// otherwise, the request is taken as the applied input.
+    pub fn step(
+        &mut self,
+        x: &SVector<T, N>,
+        r_now: &SVector<T, M>,
+        r_next: &SVector<T, M>,
+    ) -> Result<DismcStep<T, N, M>, StepError> {
+        let all_finite = x.iter().chain(r_now.iter()).chain(r_next.iter()).all(|v| v.is_finite());
+        if !all_finite {
+            return Err(StepError::NonFiniteInput);
+        }
+        let cfg = &self.cfg;
+        // Work on copies: a step that overflows must leave no trace.
+        let mut surface = self.surface;
+        let mut observer = self.observer;
+        let e = r_now - cfg.c * x;
+        let d_hat = if cfg.dob_enabled {
+            observer.update(&cfg.plant, cfg.dob_filter, x)
+        } else {
+            SVector::zeros()
+        };
+        let eta = surface.advance(&cfg.g, &e);
+        let lambda_rest = r_next - cfg.i_minus_g * e - cfg.c_phi * x - cfg.c * d_hat;
+        let u = cfg.c_gamma_inv * (lambda_rest + eta);
+        if !u.iter().chain(eta.iter()).all(|v| v.is_finite()) {
+            return Err(StepError::NonFiniteOutput);
+        }
+        observer.record_applied(&u);
+        self.surface = surface;
+        self.observer = observer;
+        self.lambda_rest = lambda_rest;
+        self.requested = u;
+        Ok(DismcStep { u, eta, d_hat })
+    }
+
+    /// Reports the input actually applied at the last step (after saturation
+    /// and arbitration). The observer uses it for d̂; with back-calculation
+    /// the surface is re-anchored to it. A non-finite entry is taken as 0
+    /// (the safe assumption: outputs off).
+    pub fn applied(&mut self, u: &SVector<T, M>) {
+        let u = if u.iter().all(|v| v.is_finite()) {
+            *u
+        } else {
+            SVector::zeros()
+        };
+        self.observer.record_applied(&u);
+        if self.cfg.anti_windup == AntiWindup::BackCalculation && u != self.requested {
+            // The η for which the law would have asked for u: C Γ u − (λ − η − C d̂).
+            let eta = self.cfg.c_gamma * u - self.lambda_rest;
+            if eta.iter().all(|v| v.is_finite()) {
+                self.surface.reanchor(&eta);
+            }
+        }
+    }
+
+    /// A sample without measurement: nothing was applied, the observer holds
+    /// d̂ and the surface re-anchors at the next valid sample (bumpless).
+    pub fn hold(&mut self) {
+        self.observer.record_applied(&SVector::zeros());
+        self.observer.gap();
+        self.surface.restart();
+    }
+
+    /// Forgets all history (as new).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.cfg);
+    }
+
+    /// The current sliding variable η.
+    pub fn eta(&self) -> SVector<T, M> {
+        self.surface.eta()
+    }
+
+    /// The current disturbance estimate d̂ (zero when the observer is off).
+    pub fn d_hat(&self) -> SVector<T, N> {
+        if self.cfg.dob_enabled {
+            self.observer.estimate()
+        } else {
+            SVector::zeros()
+        }
+    }
+}

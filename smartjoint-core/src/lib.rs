@@ -1,0 +1,86 @@
+//! # smartjoint-core
+//!
+//! The robust position controller of an antagonistic shape-memory-alloy
+//! (SMA) joint: a discrete-time integral sliding mode controller (DISMC)
+//! with a disturbance observer (DOB), a Joule-heating temperature estimator
+//! per wire, and an arbiter that drives one wire at a time with an interlock
+//! on the antagonist's temperature. `#![no_std]`, no allocation, no panics,
+//! generic over `f32`/`f64` (`T: RealField + Copy`).
+//!
+//! ## One sample
+//! 1. [`JointController::step`] checks the reference and the measured angle
+//!    (a fault latches on NaN/±∞, out of range, too many missing samples).
+//! 2. The observer forms d̂_k = θ_k − θ_{k−1} − Γ u_{k−1} from the input
+//!    actually applied ([`observer`]).
+//! 3. The integral sliding surface η_k = e_k − e_0 + ε_k advances ([`sliding`]).
+//! 4. The law u_k = (CΓ)⁻¹ (λ_k − C d̂_k) gives the signed request in A² ([`dismc`]).
+//! 5. The arbiter picks a wire, waits on the interlock, saturates at I_max²
+//!    and caps at T_max ([`arbiter`]); the law learns what was applied and
+//!    re-anchors η against windup.
+//! 6. Both temperature estimates advance with the applied currents ([`thermal`]).
+//!
+//! Configuration is validated once ([`JointConfig::try_new`], errors name the
+//! field) and holds every derived constant; stepping never re-validates.
+//!
+//! ## Example
+//! ```
+//! use smartjoint_core::{JointConfig, JointController, Mode, Profile, ReferenceGenerator};
+//!
+//! let cfg = JointConfig::<f32>::thesis_default()?;
+//! let mut controller = JointController::new(cfg);
+//! // 0 → 20° step at t = 1 s, sampled every 50 ms with one-step look-ahead.
+//! let profile = Profile::step(0.0, 20f32.to_radians(), 1.0)?;
+//! let mut reference = ReferenceGenerator::new(profile, cfg.params().sample_period_s)?;
+//!
+//! // A stand-in plant: the controller's own nominal model θ⁺ = θ + Γ u.
+//! let gamma = cfg.dismc().plant().gamma.x;
+//! let mut angle_rad = 0.0f32;
+//! for _ in 0..200 {
+//!     let out = controller.step(reference.next_setpoint(), Some(angle_rad));
+//!     assert!(out.current_b_a == 0.0 || out.current_r_a == 0.0);
+//!     assert!(!matches!(out.mode, Mode::Fault(_)));
+//!     angle_rad += gamma * out.u_applied_a2;
+//! }
+//! assert!((angle_rad - 20f32.to_radians()).abs() < 1e-3);
+//! # Ok::<(), smartjoint_core::ConfigError>(())
+//! ```
+#![cfg_attr(not(test), no_std)]
+#![deny(missing_docs)]
+#![deny(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
+
+pub mod arbiter;
+pub mod discretize;
+pub mod dismc;
+pub mod error;
+pub mod joint;
+pub mod observer;
+pub mod params;
+pub mod plant;
+pub mod reference;
+pub mod sliding;
+pub mod thermal;
+
+pub use arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
+pub use discretize::{zoh, Discrete};
+pub use dismc::{AntiWindup, Dismc, DismcConfig, DismcStep, StepError};
+pub use error::ConfigError;
+pub use joint::{FaultReason, JointArray, JointConfig, JointController, JointOutput, Mode};
+pub use observer::DisturbanceObserver;
+pub use params::{ControllerParams, WireParams};
+pub use plant::{simplified_angle_rad, GainForm, LinearizedPlant};
+pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};
+pub use sliding::IntegralSurface;
+pub use thermal::ThermalModel;
+
+pub use nalgebra;
+
+/// `f64` constant to the scalar type.
+#[inline]
+pub(crate) fn c<T: nalgebra::RealField + Copy>(x: f64) -> T {
+    nalgebra::convert(x)
+}

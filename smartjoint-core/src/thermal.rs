@@ -1,0 +1,50 @@
+//! Joule-heating temperature estimator of one wire (thesis Eq. 3, §4.6).
+//!
+//! m c_p dT/dt = I² R − h A_c (T − T_a), discretized exactly with the current
+//! held over the sample:
+//! T⁺ = T_a + (T − T_a) e^{−τ/τ_th} + (I² R / (h A_c)) (1 − e^{−τ/τ_th}),
+//! τ_th = m c_p / (h A_c).
+
+use crate::params::WireParams;
+use nalgebra::RealField;
+
+/// Precomputed constants of the exact one-sample thermal update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThermalModel<T> {
+    /// Ambient temperature T_a, °C.
+    pub ambient_c: T,
+    /// e^{−τ/τ_th} (dimensionless).
+    pub decay: T,
+    /// Temperature rise per A² held for one sample: R/(h A_c) (1 − e^{−τ/τ_th}), °C/A².
+    pub rise_c_per_a2: T,
+}
+
+impl<T: RealField + Copy> ThermalModel<T> {
+    /// Constants for `wire` sampled every `sample_period_s`; call on validated values.
+    pub fn new(wire: &WireParams<T>, sample_period_s: T) -> Self {
+        let decay = (-sample_period_s / wire.thermal_time_constant_s()).exp();
+        Self {
+            ambient_c: wire.ambient_c,
+            decay,
+            rise_c_per_a2: wire.resistance_ohm
+                / (wire.convection_w_m2_c * wire.surface_area_m2)
+                * (T::one() - decay),
+        }
+    }
+
+    /// Temperature after one sample at `current_a` from `temp_c`, °C.
+    pub fn next_c(&self, temp_c: T, current_a: T) -> T {
+        self.ambient_c
+            + (temp_c - self.ambient_c) * self.decay
+            + current_a * current_a * self.rise_c_per_a2
+    }
+
+    /// The largest I² (A²) that keeps the next temperature at or below
+    /// `max_c`; zero when even no current overshoots it. A margin of
+    /// 1 ppm of |max_c| + 1 °C keeps rounding from crossing the cap.
+    pub fn max_current_sq_a2(&self, temp_c: T, max_c: T) -> T {
+        let margin = (max_c.abs() + T::one()) * crate::c(1e-6);
+        let free = self.ambient_c + (temp_c - self.ambient_c) * self.decay;
+        ((max_c - margin - free) / self.rise_c_per_a2).max(T::zero())
+    }
+}
