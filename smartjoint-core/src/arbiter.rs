@@ -2,13 +2,14 @@
 //!
 //! u > 0 heats SMA_B (bending), u < 0 heats SMA_R (resetting) with |u|
 //! (thesis §4.4.1). In order, per sample:
-//! 1. a non-finite request or |u| ≤ deadband → idle (both off);
-//! 2. switching to the idle wire needs |u| > switch threshold (hysteresis:
-//!    no flip-flopping between wires at saturation, which co-contracts the joint);
-//! 3. interlock: the wire waits (both off) while its antagonist's estimated
-//!    temperature is above the threshold (thesis §4.6, 26 °C);
-//! 4. |u| is limited to I_max² and to what keeps the estimated temperature
-//!    at or below T_max;
+//! 1. a non-finite request → idle (both off);
+//! 2. limits: |u| ≤ I_max², at most what keeps the wire's estimated
+//!    temperature ≤ T_max, and 0 while the antagonist's estimate is above the
+//!    interlock threshold (thesis §4.6, 26 °C);
+//! 3. gates: |u| ≤ deadband is idle, and switching to the idle wire needs
+//!    |u| > switch threshold (hysteresis: no flip-flopping between wires at
+//!    saturation, which co-contracts the joint);
+//! 4. an interlocked wire waits (both off);
 //! 5. I = √|u| on the chosen wire, the other wire 0. Never both.
 
 use crate::thermal::ThermalModel;
@@ -66,6 +67,11 @@ pub struct Decision<T> {
     pub selection: Selection,
     /// Signed applied input, A² (+ bending, − resetting).
     pub u_applied_a2: T,
+    /// Signed request after the hard limits (I_max², T_max cap, interlock
+    /// wait) but before the deadband and switch hysteresis, A². Anti-windup
+    /// anchors to this: the gates only delay a persistent request, the limits
+    /// truly deny it.
+    pub u_limited_a2: T,
     /// Current in SMA_B, A.
     pub current_b_a: T,
     /// Current in SMA_R, A.
@@ -80,6 +86,7 @@ impl<T: RealField + Copy> Decision<T> {
         Self {
             selection,
             u_applied_a2: T::zero(),
+            u_limited_a2: T::zero(),
             current_b_a: T::zero(),
             current_r_a: T::zero(),
             request_saturated: false,
@@ -119,52 +126,64 @@ impl<T: RealField + Copy> Arbiter<T> {
         temp_r_c: T,
         thermal: &ThermalModel<T>,
     ) -> Decision<T> {
-        let lim = &self.limits;
-        let magnitude = u_a2.abs();
-        if !u_a2.is_finite() || magnitude <= lim.deadband_a2 {
+        if !u_a2.is_finite() {
             return Decision::off(Selection::Idle);
         }
-        let wire = if u_a2 > T::zero() {
+        let lim = &self.limits;
+        let magnitude = u_a2.abs();
+        let wire = if u_a2 >= T::zero() {
             Wire::Bending
         } else {
             Wire::Resetting
         };
-        if self.last == Some(wire.other()) && magnitude <= lim.switch_threshold_a2 {
-            return Decision::off(Selection::Idle);
-        }
-        self.last = Some(wire);
         let (own_c, antagonist_c) = match wire {
             Wire::Bending => (temp_b_c, temp_r_c),
             Wire::Resetting => (temp_r_c, temp_b_c),
         };
         let max_u = lim.max_current_a * lim.max_current_a;
-        let request_saturated = magnitude >= max_u;
         // A NaN estimate fails this test, so it also waits: off when in doubt.
         let antagonist_cool = match lim.interlock_threshold_c {
             Some(threshold) => antagonist_c <= threshold,
             None => true,
         };
+        let mut limited = if antagonist_cool {
+            magnitude.min(max_u)
+        } else {
+            T::zero()
+        };
+        if let Some(t_max) = lim.max_temperature_c {
+            limited = limited.min(thermal.max_current_sq_a2(own_c, t_max));
+        }
+        let signed = |v: T| if wire == Wire::Bending { v } else { -v };
+        let gated = Decision {
+            u_limited_a2: signed(limited),
+            request_saturated: magnitude >= max_u,
+            ..Decision::off(Selection::Idle)
+        };
+        if magnitude <= lim.deadband_a2 {
+            return gated;
+        }
+        if self.last == Some(wire.other()) && magnitude <= lim.switch_threshold_a2 {
+            return gated;
+        }
+        self.last = Some(wire);
         if !antagonist_cool {
             return Decision {
-                request_saturated,
-                ..Decision::off(Selection::Waiting(wire))
+                selection: Selection::Waiting(wire),
+                ..gated
             };
         }
-        let mut applied = magnitude.min(max_u);
-        if let Some(t_max) = lim.max_temperature_c {
-            applied = applied.min(thermal.max_current_sq_a2(own_c, t_max));
-        }
-        let current = applied.sqrt().min(lim.max_current_a);
-        let (current_b_a, current_r_a, u_applied_a2) = match wire {
-            Wire::Bending => (current, T::zero(), applied),
-            Wire::Resetting => (T::zero(), current, -applied),
+        let current = limited.sqrt().min(lim.max_current_a);
+        let (current_b_a, current_r_a) = match wire {
+            Wire::Bending => (current, T::zero()),
+            Wire::Resetting => (T::zero(), current),
         };
         Decision {
             selection: Selection::Energized(wire),
-            u_applied_a2,
+            u_applied_a2: signed(limited),
             current_b_a,
             current_r_a,
-            request_saturated,
+            ..gated
         }
     }
 }

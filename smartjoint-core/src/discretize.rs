@@ -6,8 +6,8 @@
 //! Ψ_{2h} = (I + Φ_h) Ψ_h, Φ_{2h} = Φ_h². For A = 0 this gives Φ = I and
 //! Γ = B τ exactly. No allocation: everything is a stack `SMatrix`.
 
-use crate::error::{check, ConfigError};
 use crate::c;
+use crate::error::{check, ConfigError};
 use nalgebra::{RealField, SMatrix};
 
 /// A discrete-time plant x_{k+1} = Φ x_k + Γ u_k.

@@ -144,7 +144,11 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         r_now: &SVector<T, M>,
         r_next: &SVector<T, M>,
     ) -> Result<DismcStep<T, N, M>, StepError> {
-        let all_finite = x.iter().chain(r_now.iter()).chain(r_next.iter()).all(|v| v.is_finite());
+        let all_finite = x
+            .iter()
+            .chain(r_now.iter())
+            .chain(r_next.iter())
+            .all(|v| v.is_finite());
         if !all_finite {
             return Err(StepError::NonFiniteInput);
         }
@@ -172,20 +176,25 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         Ok(DismcStep { u, eta, d_hat })
     }
 
-    /// Reports the input actually applied at the last step (after saturation
-    /// and arbitration). The observer uses it for d̂; with back-calculation
-    /// the surface is re-anchored to it. A non-finite entry is taken as 0
-    /// (the safe assumption: outputs off).
-    pub fn applied(&mut self, u: &SVector<T, M>) {
-        let u = if u.iter().all(|v| v.is_finite()) {
-            *u
-        } else {
-            SVector::zeros()
+    /// Reports what became of the last request. `applied` is the input that
+    /// reached the plant: the observer uses it for d̂. `limited` is the
+    /// request after the plant's hard limits (saturation, a wait): with
+    /// back-calculation the surface is re-anchored to it. Pass the same
+    /// vector twice when there is no distinction. A non-finite entry is
+    /// taken as 0 (the safe assumption: outputs off).
+    pub fn applied(&mut self, applied: &SVector<T, M>, limited: &SVector<T, M>) {
+        let finite_or_zero = |u: &SVector<T, M>| {
+            if u.iter().all(|v| v.is_finite()) {
+                *u
+            } else {
+                SVector::zeros()
+            }
         };
-        self.observer.record_applied(&u);
-        if self.cfg.anti_windup == AntiWindup::BackCalculation && u != self.requested {
+        self.observer.record_applied(&finite_or_zero(applied));
+        let limited = finite_or_zero(limited);
+        if self.cfg.anti_windup == AntiWindup::BackCalculation && limited != self.requested {
             // The η for which the law would have asked for u: C Γ u − (λ − η − C d̂).
-            let eta = self.cfg.c_gamma * u - self.lambda_rest;
+            let eta = self.cfg.c_gamma * limited - self.lambda_rest;
             if eta.iter().all(|v| v.is_finite()) {
                 self.surface.reanchor(&eta);
             }

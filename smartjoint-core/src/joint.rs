@@ -280,7 +280,11 @@ impl<T: RealField + Copy> JointController<T> {
     }
 
     /// The arbiter's decision and the request, or the mode that keeps both off.
-    fn decide(&mut self, sp: Setpoint<T>, measured_rad: Option<T>) -> Result<(Decision<T>, T), Mode> {
+    fn decide(
+        &mut self,
+        sp: Setpoint<T>,
+        measured_rad: Option<T>,
+    ) -> Result<(Decision<T>, T), Mode> {
         if let Some(reason) = self.fault {
             return Err(Mode::Fault(reason));
         }
@@ -319,10 +323,13 @@ impl<T: RealField + Copy> JointController<T> {
         let decision =
             self.arbiter
                 .decide(u_requested, self.temp_b_c, self.temp_r_c, &self.cfg.thermal);
-        self.law.applied(&Vector1::new(decision.u_applied_a2));
+        self.law.applied(
+            &Vector1::new(decision.u_applied_a2),
+            &Vector1::new(decision.u_limited_a2),
+        );
         // Stall: saturated request on an energized wire, angle inside the band.
-        let pushing = decision.request_saturated
-            && matches!(decision.selection, Selection::Energized(_));
+        let pushing =
+            decision.request_saturated && matches!(decision.selection, Selection::Energized(_));
         if !pushing {
             self.stall_count = 0;
         } else if self.stall_count == 0 || (theta - self.stall_anchor_rad).abs() > stall_angle {

@@ -152,6 +152,11 @@ pub struct ControllerParams<T> {
     /// Sampling period τ, s (thesis: 50 ms).
     pub sample_period_s: T,
     /// Integral gain G of the sliding surface, in (0, 2); the error pole is 1 − G.
+    ///
+    /// With the observer on, the linear loop stays stable only while the true
+    /// input gain over the model's lies in about (0.9 G, 1.3): a small G
+    /// tolerates a model that over-estimates the gain (the thesis' Eq. 12
+    /// form is 0.105 of the truth, so it needs G ≲ 0.1).
     pub integral_gain: T,
     /// Which linearization gain the model uses (SPEC §3.1).
     pub gain_form: GainForm,
@@ -188,14 +193,14 @@ pub struct ControllerParams<T> {
 }
 
 impl<T: RealField + Copy> ControllerParams<T> {
-    /// Defaults for a wire: τ = 50 ms, G = 0.3, exact gain, DOB on, no
+    /// Defaults for a wire: τ = 50 ms, G = 0.1, exact gain, DOB on, no
     /// filter, back-calculation anti-windup, I_max = 1.5 A, T_max = A_f + 25 °C,
     /// interlock at 26 °C, deadband 0.005 A², switch threshold 0.05 A², stall
     /// after 4 s within 0.02 rad, fault after 5 missing samples, |θ| ≤ π rad.
     pub fn for_wire(wire: &WireParams<T>) -> Self {
         Self {
             sample_period_s: c(0.05),
-            integral_gain: c(0.3),
+            integral_gain: c(0.1),
             gain_form: GainForm::Exact,
             dob_enabled: true,
             dob_filter: T::zero(),
@@ -259,12 +264,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
         )?;
         if let Some(t_max) = self.max_temperature_c {
             check::finite(t_max, "max_temperature_c")?;
-            check::order(
-                wire.ambient_c,
-                t_max,
-                "ambient_c",
-                "max_temperature_c",
-            )?;
+            check::order(wire.ambient_c, t_max, "ambient_c", "max_temperature_c")?;
         }
         if let Some(threshold) = self.interlock_threshold_c {
             check::finite(threshold, "interlock_threshold_c")?;

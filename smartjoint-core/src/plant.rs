@@ -73,9 +73,9 @@ pub fn simplified_angle_rad<T: RealField + Copy>(wire: &WireParams<T>, temp_c: T
 
 /// (k, a_A) of Eq. 11: stroke constant in rad and cosine rate in 1/°C.
 fn stroke_and_rate<T: RealField + Copy>(wire: &WireParams<T>) -> (T, T) {
-    let stroke = wire.curved_length_m * wire.max_recoverable_strain
-        * wire.initial_martensite_fraction
-        / wire.diameter_m;
+    let stroke =
+        wire.curved_length_m * wire.max_recoverable_strain * wire.initial_martensite_fraction
+            / wire.diameter_m;
     let a_a = T::pi() / (wire.austenite_finish_c - wire.austenite_start_c);
     (stroke, a_a)
 }

@@ -108,7 +108,12 @@ impl<T: RealField + Copy> Profile<T> {
 
     /// Incremental then decremental staircase: start, start+step, …,
     /// start+n·step, …, back to start; each level held `dwell_s`.
-    pub fn staircase(start_rad: T, step_rad: T, steps: usize, dwell_s: T) -> Result<Self, ConfigError> {
+    pub fn staircase(
+        start_rad: T,
+        step_rad: T,
+        steps: usize,
+        dwell_s: T,
+    ) -> Result<Self, ConfigError> {
         check::finite(start_rad, "start_rad")?;
         check::finite(step_rad, "step_rad")?;
         if 2 * steps + 1 > MAX_LEVELS {
@@ -129,7 +134,12 @@ impl<T: RealField + Copy> Profile<T> {
     }
 
     /// A sine; `frequency_hz` ≥ 0.
-    pub fn sine(offset_rad: T, amplitude_rad: T, frequency_hz: T, phase_rad: T) -> Result<Self, ConfigError> {
+    pub fn sine(
+        offset_rad: T,
+        amplitude_rad: T,
+        frequency_hz: T,
+        phase_rad: T,
+    ) -> Result<Self, ConfigError> {
         check::finite(offset_rad, "offset_rad")?;
         check::finite(amplitude_rad, "amplitude_rad")?;
         check::non_negative(frequency_hz, "frequency_hz")?;
@@ -185,7 +195,10 @@ impl<T: RealField + Copy> Profile<T> {
                 amplitude_rad,
                 frequency_hz,
                 phase_rad,
-            } => *offset_rad + *amplitude_rad * (T::two_pi() * *frequency_hz * t_s + *phase_rad).sin(),
+            } => {
+                *offset_rad
+                    + *amplitude_rad * (T::two_pi() * *frequency_hz * t_s + *phase_rad).sin()
+            }
             Self::Ramp {
                 start_rad,
                 rate_rad_s,
@@ -202,7 +215,9 @@ impl<T: RealField + Copy> Profile<T> {
     pub fn settles_at_s(&self) -> Option<T> {
         match self {
             Self::Step { at_s, .. } => Some(*at_s),
-            Self::Levels { levels, dwell_s } => Some(*dwell_s * c((levels.len().max(1) - 1) as f64)),
+            Self::Levels { levels, dwell_s } => {
+                Some(*dwell_s * c((levels.len().max(1) - 1) as f64))
+            }
             Self::Sine { .. } => None,
             Self::Ramp { end_s, .. } => Some(*end_s),
         }

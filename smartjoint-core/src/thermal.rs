@@ -26,8 +26,7 @@ impl<T: RealField + Copy> ThermalModel<T> {
         Self {
             ambient_c: wire.ambient_c,
             decay,
-            rise_c_per_a2: wire.resistance_ohm
-                / (wire.convection_w_m2_c * wire.surface_area_m2)
+            rise_c_per_a2: wire.resistance_ohm / (wire.convection_w_m2_c * wire.surface_area_m2)
                 * (T::one() - decay),
         }
     }
