@@ -76,8 +76,10 @@ pub struct Decision<T> {
     pub current_b_a: T,
     /// Current in SMA_R, A.
     pub current_r_a: T,
-    /// |request| reached I_max².
-    pub request_saturated: bool,
+    /// A hard limit (I_max² or the T_max cap) cut the request: the wire is
+    /// pushing as hard as it may. With the wire energized and the angle still,
+    /// this is what the stall detector counts.
+    pub limited: bool,
 }
 
 impl<T: RealField + Copy> Decision<T> {
@@ -89,7 +91,7 @@ impl<T: RealField + Copy> Decision<T> {
             u_limited_a2: T::zero(),
             current_b_a: T::zero(),
             current_r_a: T::zero(),
-            request_saturated: false,
+            limited: false,
         }
     }
 }
@@ -157,7 +159,7 @@ impl<T: RealField + Copy> Arbiter<T> {
         let signed = |v: T| if wire == Wire::Bending { v } else { -v };
         let gated = Decision {
             u_limited_a2: signed(limited),
-            request_saturated: magnitude >= max_u,
+            limited: magnitude > limited,
             ..Decision::off(Selection::Idle)
         };
         if magnitude <= lim.deadband_a2 {

@@ -119,8 +119,9 @@ pub enum FaultReason {
     MeasurementOutOfRange,
     /// More than `max_missing_samples` samples in a row without a measurement.
     SensorTimeout,
-    /// The request stayed saturated for `stall_time_s` with the angle within
-    /// `stall_angle_rad`: an obstacle (thesis §4.5).
+    /// The energized wire stayed at a hard limit (I_max² or the T_max cap)
+    /// for `stall_time_s` with the angle within `stall_angle_rad`: an
+    /// obstacle (thesis §4.5).
     Stall,
     /// A reference was NaN, ±∞ or beyond `angle_limit_rad`.
     InvalidReference,
@@ -327,15 +328,17 @@ impl<T: RealField + Copy> JointController<T> {
             &Vector1::new(decision.u_applied_a2),
             &Vector1::new(decision.u_limited_a2),
         );
-        // Stall: saturated request on an energized wire, angle inside the band.
-        let pushing =
-            decision.request_saturated && matches!(decision.selection, Selection::Energized(_));
-        if !pushing {
+        // Stall: samples at a hard limit while energized with the angle in the
+        // band. A sample energized below the limit holds the count (the
+        // observer re-settles for a few samples when the T_max cap engages);
+        // switching off or moving out of the band restarts it.
+        let energized = matches!(decision.selection, Selection::Energized(_));
+        if !energized {
             self.stall_count = 0;
         } else if self.stall_count == 0 || (theta - self.stall_anchor_rad).abs() > stall_angle {
             self.stall_anchor_rad = theta;
-            self.stall_count = 1;
-        } else {
+            self.stall_count = u32::from(decision.limited);
+        } else if decision.limited {
             self.stall_count += 1;
         }
         if self.stall_count >= self.cfg.stall_samples {

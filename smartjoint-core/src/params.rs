@@ -182,7 +182,8 @@ pub struct ControllerParams<T> {
     /// The idle wire is selected only when the request for it exceeds this, A²
     /// (switch hysteresis; at least the deadband).
     pub switch_threshold_a2: T,
-    /// Saturated request with the angle not moving for this long is a stall fault, s.
+    /// A wire held at a hard limit (I_max² or T_max) with the angle not moving
+    /// for this long is a stall fault, s.
     pub stall_time_s: T,
     /// "Not moving" means the angle stays within this band, rad.
     pub stall_angle_rad: T,

@@ -1,0 +1,361 @@
+//! Property tests of the invariants of SPEC §3.8, at least 1,000 cases each
+//! (more with PROPTEST_CASES=N). Inputs include NaN, ±∞, huge values and
+//! missing samples.
+
+use nalgebra::{RealField, SMatrix, Vector1};
+use proptest::prelude::*;
+use smartjoint_core::{
+    AntiWindup, ControllerParams, Dismc, DismcConfig, GainForm, JointConfig, JointController, Mode,
+    Setpoint, ThermalModel, WireParams,
+};
+
+fn config() -> ProptestConfig {
+    let mut c = ProptestConfig::default();
+    c.cases = c.cases.max(1000);
+    c
+}
+
+/// A measured angle: mostly plausible, sometimes absurd or missing.
+fn measurement() -> impl Strategy<Value = Option<f64>> {
+    prop_oneof![
+        12 => (-0.5f64..1.5).prop_map(Some),
+        1 => Just(None),
+        1 => Just(Some(f64::NAN)),
+        1 => Just(Some(f64::INFINITY)),
+        1 => Just(Some(f64::NEG_INFINITY)),
+        1 => Just(Some(1e300)),
+        1 => Just(Some(-f64::MAX)),
+        1 => (-10.0f64..10.0).prop_map(Some),
+    ]
+}
+
+/// A reference value: mostly plausible, sometimes absurd.
+fn reference_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        14 => -0.2f64..1.2,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(-1e308),
+        1 => Just(f64::MIN_POSITIVE),
+    ]
+}
+
+#[derive(Debug, Clone)]
+struct Case {
+    convection: f64,
+    resistance: f64,
+    a_s: f64,
+    span: f64,
+    g: f64,
+    dob: bool,
+    filter: f64,
+    back_calc: bool,
+    thesis_gain: bool,
+    i_max: f64,
+    t_max_above_af: Option<f64>,
+    interlock: Option<f64>,
+    deadband: f64,
+    switch_extra: f64,
+    stall_time: f64,
+    start_b: f64,
+    start_r: f64,
+    steps: Vec<(f64, f64, Option<f64>, bool)>,
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (
+        (20.0f64..500.0, 0.3f64..3.0, 25.0f64..50.0, 5.0f64..40.0),
+        (
+            0.02f64..1.95,
+            any::<bool>(),
+            0.0f64..0.95,
+            any::<bool>(),
+            any::<bool>(),
+        ),
+        (
+            0.3f64..4.0,
+            proptest::option::of(5.0f64..60.0),
+            proptest::option::of(21.0f64..40.0),
+        ),
+        (
+            0.0f64..0.05,
+            0.0f64..0.3,
+            0.05f64..5.0,
+            0.0f64..1.0,
+            0.0f64..1.0,
+        ),
+        proptest::collection::vec(
+            (
+                reference_value(),
+                reference_value(),
+                measurement(),
+                proptest::bool::weighted(0.02),
+            ),
+            1..300,
+        ),
+    )
+        .prop_map(|(w, l, lim, gates, steps)| Case {
+            convection: w.0,
+            resistance: w.1,
+            a_s: w.2,
+            span: w.3,
+            g: l.0,
+            dob: l.1,
+            filter: l.2,
+            back_calc: l.3,
+            thesis_gain: l.4,
+            i_max: lim.0,
+            t_max_above_af: lim.1,
+            interlock: lim.2,
+            deadband: gates.0,
+            switch_extra: gates.1,
+            stall_time: gates.2,
+            start_b: gates.3,
+            start_r: gates.4,
+            steps,
+        })
+}
+
+fn cv<T: RealField + Copy>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+/// Builds the controller of a case in T; returns it with (I_max, T_max, threshold).
+fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>, Option<T>) {
+    let wire = WireParams::<T> {
+        convection_w_m2_c: cv(case.convection),
+        resistance_ohm: cv(case.resistance),
+        austenite_start_c: cv(case.a_s),
+        austenite_finish_c: cv(case.a_s + case.span),
+        ..WireParams::thesis_table1()
+    };
+    let t_max = case
+        .t_max_above_af
+        .map(|dt| wire.austenite_finish_c + cv(dt));
+    let params = ControllerParams::<T> {
+        integral_gain: cv(case.g),
+        dob_enabled: case.dob,
+        dob_filter: cv(case.filter),
+        anti_windup: if case.back_calc {
+            AntiWindup::BackCalculation
+        } else {
+            AntiWindup::None
+        },
+        gain_form: if case.thesis_gain {
+            GainForm::ThesisEq12
+        } else {
+            GainForm::Exact
+        },
+        max_current_a: cv(case.i_max),
+        max_temperature_c: t_max,
+        interlock_threshold_c: case.interlock.map(cv),
+        deadband_a2: cv(case.deadband),
+        switch_threshold_a2: cv(case.deadband + case.switch_extra),
+        stall_time_s: cv(case.stall_time),
+        ..ControllerParams::for_wire(&wire)
+    };
+    let cfg = JointConfig::try_new(wire, params).expect("the strategy only draws valid parameters");
+    let hi = t_max.unwrap_or(cv(150.0));
+    let start = |f: f64| wire.ambient_c + (hi - wire.ambient_c) * cv(f);
+    let ctl = JointController::with_temperatures(cfg, start(case.start_b), start(case.start_r))
+        .expect("start temperatures are in range");
+    (ctl, cv(case.i_max), t_max, case.interlock.map(cv))
+}
+
+/// Steps a case and checks every per-sample invariant; returns the outputs.
+fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseError> {
+    let (mut ctl, i_max, t_max, threshold) = build::<T>(case);
+    let (mut prev_b, mut prev_r) = ctl.temperatures_c();
+    for &(now, next, meas, reset) in &case.steps {
+        if reset {
+            ctl.reset();
+        }
+        let sp = Setpoint {
+            now_rad: cv::<T>(now),
+            next_rad: cv::<T>(next),
+        };
+        let out = ctl.step(sp, meas.map(cv::<T>));
+        let zero = T::zero();
+        // Never both wires energized.
+        prop_assert!(
+            out.current_b_a == zero || out.current_r_a == zero,
+            "both on: {:?}",
+            out
+        );
+        // 0 ≤ I ≤ I_max and every output finite.
+        for i in [out.current_b_a, out.current_r_a] {
+            prop_assert!(
+                i >= zero && i <= i_max,
+                "current {:?} outside [0, {:?}]",
+                i,
+                i_max
+            );
+        }
+        for v in [
+            out.u_requested_a2,
+            out.u_applied_a2,
+            out.temp_b_c,
+            out.temp_r_c,
+            out.eta_rad,
+            out.d_hat_rad,
+        ] {
+            prop_assert!(v.is_finite(), "non-finite output {:?}", out);
+        }
+        // No activation while the antagonist is above the threshold.
+        if let Some(th) = threshold {
+            if out.current_b_a > zero {
+                prop_assert!(prev_r <= th, "SMA_B on with SMA_R at {:?}", prev_r);
+            }
+            if out.current_r_a > zero {
+                prop_assert!(prev_b <= th, "SMA_R on with SMA_B at {:?}", prev_b);
+            }
+        }
+        // Estimated temperature never above T_max.
+        if let Some(cap) = t_max {
+            prop_assert!(
+                out.temp_b_c <= cap && out.temp_r_c <= cap,
+                "over T_max: {:?}",
+                out
+            );
+        }
+        // Off whenever the controller is not sure.
+        if matches!(
+            out.mode,
+            Mode::Fault(_) | Mode::MissingSample | Mode::Waiting(_) | Mode::Idle
+        ) {
+            prop_assert!(out.current_b_a == zero && out.current_r_a == zero);
+        }
+        prev_b = out.temp_b_c;
+        prev_r = out.temp_r_c;
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn joint_invariants_hold_for_any_input_f64(case in case()) {
+        check_invariants::<f64>(&case)?;
+    }
+
+    #[test]
+    fn joint_invariants_hold_for_any_input_f32(case in case()) {
+        check_invariants::<f32>(&case)?;
+    }
+
+    /// DOB recovers a constant disturbance exactly one sample after it starts.
+    #[test]
+    fn dob_recovers_constant_disturbance(
+        g in 0.02f64..1.95,
+        d in -0.05f64..0.05,
+        start in 1usize..50,
+        r in -0.5f64..1.5,
+        x0 in -0.5f64..1.5,
+        convection in 20.0f64..500.0,
+    ) {
+        let wire = WireParams { convection_w_m2_c: convection, ..WireParams::<f64>::thesis_table1() };
+        let cfg = JointConfig::try_new(wire, ControllerParams::for_wire(&wire)).expect("valid");
+        let plant = *cfg.dismc().plant();
+        let law = DismcConfig::try_new(plant, SMatrix::identity(), SMatrix::<f64, 1, 1>::new(g), true, 0.0, AntiWindup::BackCalculation).expect("valid");
+        let mut law = Dismc::new(law);
+        let mut x = x0;
+        for k in 0..start + 10 {
+            let out = law.step(&Vector1::new(x), &Vector1::new(r), &Vector1::new(r)).expect("finite");
+            if k > start {
+                let scale = x.abs() + (plant.gamma.x * out.u.x).abs() + 1.0;
+                prop_assert!((out.d_hat.x - d).abs() <= 1e-13 * scale, "k={} d̂={} d={}", k, out.d_hat.x, d);
+            }
+            x += plant.gamma.x * out.u.x + if k >= start { d } else { 0.0 };
+        }
+    }
+
+    /// Nominal plant, no saturation: η_{k+1} = 0 and e_{k+1} = (1 − G) e_k.
+    #[test]
+    fn nominal_surface_is_deadbeat_and_error_contracts(
+        g in 0.02f64..1.98,
+        x0 in -1.0f64..1.0,
+        offset in -0.5f64..1.0,
+        amp in 0.0f64..0.5,
+        freq in 0.0f64..2.0,
+        dob in any::<bool>(),
+    ) {
+        let cfg = JointConfig::<f64>::thesis_default().expect("preset");
+        let plant = *cfg.dismc().plant();
+        let law = DismcConfig::try_new(plant, SMatrix::identity(), SMatrix::<f64, 1, 1>::new(g), dob, 0.0, AntiWindup::BackCalculation).expect("valid");
+        let mut law = Dismc::new(law);
+        let r = |k: usize| offset + amp * (freq * k as f64 * 0.05).sin();
+        let mut x = x0;
+        let mut prev_e: Option<f64> = None;
+        for k in 0..100 {
+            let out = law.step(&Vector1::new(x), &Vector1::new(r(k)), &Vector1::new(r(k + 1))).expect("finite");
+            let e = r(k) - x;
+            prop_assert!(out.eta.x.abs() < 1e-12, "η_{} = {}", k, out.eta.x);
+            if let Some(pe) = prev_e {
+                prop_assert!((e.abs() - (1.0 - g).abs() * pe.abs()).abs() < 1e-12, "|e| {} -> {}", pe, e);
+            }
+            prev_e = Some(e);
+            x += plant.gamma.x * out.u.x;
+        }
+    }
+
+    /// The thermal estimator matches the analytic solution of Eq. 3 for a held current.
+    #[test]
+    fn thermal_estimator_matches_analytic_solution(
+        current in 0.0f64..3.0,
+        t0 in 0.0f64..150.0,
+        n in 1u32..2000,
+        convection in 20.0f64..500.0,
+        resistance in 0.3f64..3.0,
+        period in 0.001f64..0.5,
+    ) {
+        let wire = WireParams { convection_w_m2_c: convection, resistance_ohm: resistance, ..WireParams::<f64>::thesis_table1() };
+        let model = ThermalModel::new(&wire, period);
+        let mut t = t0;
+        for _ in 0..n {
+            t = model.next_c(t, current);
+        }
+        let tau_th = wire.mass_kg * wire.specific_heat_j_kg_c / (convection * wire.surface_area_m2);
+        let steady = wire.ambient_c + current * current * resistance / (convection * wire.surface_area_m2);
+        let exact = steady + (t0 - steady) * (-(f64::from(n) * period) / tau_th).exp();
+        prop_assert!((t - exact).abs() <= 1e-9 * (exact.abs() + 1.0), "{} vs {}", t, exact);
+    }
+
+    /// f32 and f64 runs of the same closed loop agree within 2e-3 rad (a third
+    /// of the encoder's 0.6° step) at every sample. The discrete gates
+    /// (interlock, deadband, switch threshold) are off: with them a threshold
+    /// crossing can fall one sample apart in f32 and f64 and the runs then
+    /// differ by one sample's motion for a while. `closed_loop.rs` compares a
+    /// staircase with every gate on.
+    #[test]
+    fn f32_and_f64_agree(
+        g in 0.05f64..0.9,
+        levels in proptest::collection::vec(0.0f64..1.0, 1..5),
+        cooling in 0.0f64..0.005,
+    ) {
+        fn cfg<T: RealField + Copy>(g: f64) -> JointConfig<T> {
+            let wire = WireParams::thesis_table1();
+            let params = ControllerParams {
+                integral_gain: cv(g),
+                interlock_threshold_c: None,
+                deadband_a2: T::zero(),
+                switch_threshold_a2: T::zero(),
+                ..ControllerParams::for_wire(&wire)
+            };
+            JointConfig::try_new(wire, params).expect("valid")
+        }
+        let (cfg64, cfg32) = (cfg::<f64>(g), cfg::<f32>(g));
+        let (g64, g32) = (cfg64.dismc().plant().gamma.x, cfg32.dismc().plant().gamma.x);
+        let (mut c64, mut c32) = (JointController::new(cfg64), JointController::new(cfg32));
+        let (mut t64, mut t32) = (0.0f64, 0.0f32);
+        for k in 0..(levels.len() * 200) {
+            let r = levels[k / 200];
+            let rn = levels[((k + 1) / 200).min(levels.len() - 1)];
+            let o64 = c64.step(Setpoint { now_rad: r, next_rad: rn }, Some(t64));
+            let o32 = c32.step(Setpoint { now_rad: r as f32, next_rad: rn as f32 }, Some(t32));
+            t64 += g64 * o64.u_applied_a2 - cooling * t64;
+            t32 += g32 * o32.u_applied_a2 - cooling as f32 * t32;
+            prop_assert!((t64 - f64::from(t32)).abs() < 2e-3, "k={} {} vs {}", k, t64, t32);
+        }
+    }
+}
