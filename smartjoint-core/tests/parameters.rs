@@ -1,0 +1,276 @@
+//! Presets, the resolutions of SPEC §2, and validation errors that name the field.
+
+use approx::assert_relative_eq;
+use smartjoint_core::{
+    simplified_angle_rad, ConfigError, ControllerParams, GainForm, JointConfig, JointController,
+    LinearizedPlant, WireParams,
+};
+
+#[test]
+fn table1_preset_and_its_resolutions() {
+    let w = WireParams::<f64>::thesis_table1();
+    w.validate().expect("valid");
+    // A_c from the geometry, not the printed 4e-3 m².
+    assert_relative_eq!(w.surface_area_m2, 4.0212e-5, max_relative = 1e-4);
+    // Mass agrees with ρ π d²/4 L to 0.1 %.
+    let geometric_mass =
+        w.density_kg_m3 * std::f64::consts::PI * w.diameter_m.powi(2) / 4.0 * w.length_m;
+    assert_relative_eq!(w.mass_kg, geometric_mass, max_relative = 1e-3);
+    // 0.2 cal/(g·°C).
+    assert_relative_eq!(
+        w.specific_heat_j_kg_c,
+        0.2 * 4.186 * 1000.0,
+        max_relative = 1e-12
+    );
+    // C_A is the inverse of 0.15 °C/MPa.
+    assert_relative_eq!(w.stress_influence_pa_c, 1e6 / 0.15, max_relative = 0.01);
+    // Thermal time constant ≈ 3.5 s.
+    assert_relative_eq!(w.thermal_time_constant_s(), 3.486, max_relative = 1e-3);
+    let dsc = WireParams::<f64>::thesis_dsc_af45();
+    assert_eq!(dsc.austenite_finish_c, 45.0);
+    assert_eq!(
+        WireParams {
+            austenite_finish_c: 65.0,
+            ..dsc
+        },
+        w
+    );
+    let p = ControllerParams::for_wire(&w);
+    assert_eq!(p.max_temperature_c, Some(90.0));
+    assert_eq!(p.interlock_threshold_c, Some(26.0));
+    assert_eq!(p.sample_period_s, 0.05);
+}
+
+#[test]
+fn linearization_exact_and_thesis_forms() {
+    let w = WireParams::<f64>::thesis_table1();
+    let exact = LinearizedPlant::new(&w, GainForm::Exact);
+    let thesis = LinearizedPlant::new(&w, GainForm::ThesisEq12);
+    // k = l_c ε_L ζ_o / d = 0.01 · 0.0768 / 0.00064 = 1.2 rad.
+    assert_relative_eq!(exact.stroke_rad, 1.2, max_relative = 1e-12);
+    assert_relative_eq!(
+        exact.a_a_per_c,
+        std::f64::consts::PI / 30.0,
+        max_relative = 1e-12
+    );
+    assert_eq!(exact.linearization_temp_c, 50.0);
+    // K is the derivative of θ(T) at T_o (checked by central difference).
+    let h = 1e-4;
+    let numeric =
+        (simplified_angle_rad(&w, 50.0 + h) - simplified_angle_rad(&w, 50.0 - h)) / (2.0 * h);
+    assert_relative_eq!(exact.slope_rad_per_c, numeric, max_relative = 1e-6);
+    // θ ≈ K T + H passes through θ(T_o) in both forms.
+    for p in [exact, thesis] {
+        assert_relative_eq!(
+            p.slope_rad_per_c * 50.0 + p.offset_rad,
+            simplified_angle_rad(&w, 50.0),
+            max_relative = 1e-12
+        );
+    }
+    // The thesis form drops a_A: ≈ 9.55× larger.
+    assert_relative_eq!(
+        thesis.slope_rad_per_c / exact.slope_rad_per_c,
+        30.0 / std::f64::consts::PI,
+        max_relative = 1e-12
+    );
+    // B = K R / (m c_p) ≈ 3.23 rad/(s·A²); Γ = B τ.
+    assert_relative_eq!(
+        exact.input_gain_rad_s_a2,
+        0.12566 * 0.9 / (4.186e-5 * 837.2),
+        max_relative = 1e-4
+    );
+    let cfg = JointConfig::<f64>::thesis_default().expect("valid");
+    assert_eq!(cfg.dismc().plant().phi.x, 1.0);
+    assert_eq!(
+        cfg.dismc().plant().gamma.x,
+        cfg.plant().input_gain_rad_s_a2 * 0.05
+    );
+    // Clamped outside [A_s, A_f]: 0 at room temperature, 2k at A_f.
+    assert_eq!(simplified_angle_rad(&w, 20.0), 0.0);
+    assert_relative_eq!(simplified_angle_rad(&w, 100.0), 2.4, max_relative = 1e-12);
+}
+
+fn wire_error(f: impl FnOnce(&mut WireParams<f64>)) -> ConfigError {
+    let mut w = WireParams::thesis_table1();
+    f(&mut w);
+    let err = w.validate().expect_err("must be rejected");
+    // JointConfig reports the same error.
+    assert_eq!(
+        JointConfig::try_new(w, ControllerParams::for_wire(&WireParams::thesis_table1()))
+            .unwrap_err(),
+        err
+    );
+    err
+}
+
+#[test]
+fn bad_wire_parameters_name_the_field() {
+    assert_eq!(
+        wire_error(|w| w.mass_kg = -1.0),
+        ConfigError::NotPositive("mass_kg")
+    );
+    assert_eq!(
+        wire_error(|w| w.mass_kg = f64::NAN),
+        ConfigError::NonFinite("mass_kg")
+    );
+    assert_eq!(
+        wire_error(|w| w.density_kg_m3 = 0.0).field(),
+        "density_kg_m3"
+    );
+    assert_eq!(
+        wire_error(|w| w.specific_heat_j_kg_c = f64::INFINITY).field(),
+        "specific_heat_j_kg_c"
+    );
+    assert_eq!(wire_error(|w| w.diameter_m = -0.1).field(), "diameter_m");
+    assert_eq!(wire_error(|w| w.length_m = 0.0).field(), "length_m");
+    assert_eq!(
+        wire_error(|w| w.curved_length_m = 0.05).field(),
+        "curved_length_m"
+    );
+    assert_eq!(
+        wire_error(|w| w.surface_area_m2 = 0.0).field(),
+        "surface_area_m2"
+    );
+    assert_eq!(
+        wire_error(|w| w.convection_w_m2_c = -5.0).field(),
+        "convection_w_m2_c"
+    );
+    assert_eq!(
+        wire_error(|w| w.resistance_ohm = f64::NAN).field(),
+        "resistance_ohm"
+    );
+    assert_eq!(
+        wire_error(|w| w.ambient_c = f64::NEG_INFINITY).field(),
+        "ambient_c"
+    );
+    assert_eq!(
+        wire_error(|w| w.austenite_finish_c = 30.0),
+        ConfigError::Order {
+            lower: "austenite_start_c",
+            upper: "austenite_finish_c"
+        }
+    );
+    assert_eq!(
+        wire_error(|w| w.austenite_start_c = f64::NAN).field(),
+        "austenite_start_c"
+    );
+    assert_eq!(
+        wire_error(|w| w.max_recoverable_strain = 0.0).field(),
+        "max_recoverable_strain"
+    );
+    assert_eq!(
+        wire_error(|w| w.initial_martensite_fraction = 1.5).field(),
+        "initial_martensite_fraction"
+    );
+    assert_eq!(
+        wire_error(|w| w.stress_influence_pa_c = 0.0).field(),
+        "stress_influence_pa_c"
+    );
+}
+
+fn params_error(f: impl FnOnce(&mut ControllerParams<f64>)) -> ConfigError {
+    let w = WireParams::thesis_table1();
+    let mut p = ControllerParams::for_wire(&w);
+    f(&mut p);
+    JointConfig::try_new(w, p).expect_err("must be rejected")
+}
+
+#[test]
+fn bad_controller_parameters_name_the_field() {
+    assert_eq!(
+        params_error(|p| p.sample_period_s = 0.0).field(),
+        "sample_period_s"
+    );
+    assert_eq!(
+        params_error(|p| p.integral_gain = 2.0).field(),
+        "integral_gain"
+    );
+    assert_eq!(
+        params_error(|p| p.integral_gain = f64::NAN).field(),
+        "integral_gain"
+    );
+    assert_eq!(params_error(|p| p.dob_filter = 1.0).field(), "dob_filter");
+    assert_eq!(
+        params_error(|p| p.max_current_a = 0.0).field(),
+        "max_current_a"
+    );
+    assert_eq!(
+        params_error(|p| p.max_temperature_c = Some(10.0)).field(),
+        "max_temperature_c"
+    );
+    assert_eq!(
+        params_error(|p| p.max_temperature_c = Some(f64::NAN)).field(),
+        "max_temperature_c"
+    );
+    assert_eq!(
+        params_error(|p| p.interlock_threshold_c = Some(20.0)).field(),
+        "interlock_threshold_c"
+    );
+    assert_eq!(
+        params_error(|p| p.deadband_a2 = -0.1).field(),
+        "deadband_a2"
+    );
+    assert_eq!(
+        params_error(|p| p.switch_threshold_a2 = 0.001).field(),
+        "switch_threshold_a2"
+    );
+    assert_eq!(
+        params_error(|p| p.stall_time_s = 0.0).field(),
+        "stall_time_s"
+    );
+    assert_eq!(
+        params_error(|p| p.stall_angle_rad = f64::NAN).field(),
+        "stall_angle_rad"
+    );
+    assert_eq!(
+        params_error(|p| p.angle_limit_rad = -1.0).field(),
+        "angle_limit_rad"
+    );
+    assert_eq!(
+        params_error(|p| p.stall_time_s = 1e9).field(),
+        "stall_time_s"
+    );
+}
+
+#[test]
+fn start_temperatures_are_validated() {
+    let cfg = JointConfig::<f64>::thesis_default().expect("valid");
+    assert_eq!(
+        JointController::with_temperatures(cfg, f64::NAN, 20.0)
+            .unwrap_err()
+            .field(),
+        "temp_b_c"
+    );
+    assert_eq!(
+        JointController::with_temperatures(cfg, 20.0, 95.0)
+            .unwrap_err()
+            .field(),
+        "temp_r_c"
+    );
+    assert_eq!(
+        JointController::with_temperatures(cfg, 10.0, 20.0)
+            .unwrap_err()
+            .field(),
+        "temp_b_c"
+    );
+    let c = JointController::with_temperatures(cfg, 30.0, 40.0).expect("valid");
+    assert_eq!(c.temperatures_c(), (30.0, 40.0));
+}
+
+#[test]
+fn errors_display_the_field() {
+    let text = ConfigError::Order {
+        lower: "austenite_start_c",
+        upper: "austenite_finish_c",
+    }
+    .to_string();
+    assert!(
+        text.contains("austenite_start_c") && text.contains("austenite_finish_c"),
+        "{text}"
+    );
+    assert!(ConfigError::NonFinite("mass_kg")
+        .to_string()
+        .contains("mass_kg"));
+    let boxed: Box<dyn std::error::Error> = Box::new(ConfigError::NotPositive("h"));
+    assert!(boxed.to_string().contains('h'));
+}
