@@ -7,3 +7,8 @@
 pub use smartjoint_core as core;
 pub use smartjoint_hw as hw;
 pub use smartjoint_model as model;
+
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
