@@ -104,9 +104,9 @@ fn dob_follows_a_slowly_varying_disturbance() {
     let d = |k: usize| -0.01 - 0.004 * (2.0 * std::f64::consts::PI * 0.05 * k as f64 * TAU).sin();
     let (mut law, gamma) = siso(0.3, true);
     let log = run_siso(&mut law, gamma, 800, |_| 0.5, d);
-    for k in 2..800 {
+    for (k, sample) in log.iter().enumerate().skip(2) {
         assert!(
-            (log[k].2 - d(k - 1)).abs() < 1e-12,
+            (sample.2 - d(k - 1)).abs() < 1e-12,
             "d̂ is the previous disturbance"
         );
     }
