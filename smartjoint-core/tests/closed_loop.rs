@@ -400,3 +400,57 @@ fn f32_and_f64_runs_agree() {
     println!("worst f32/f64 angle difference {worst:e} rad");
     assert!(worst < 1e-3, "{worst}");
 }
+
+/// SPEC §3.4: the optional low-pass on d̂ trades a slower estimate for less
+/// amplified sensor noise (d̂ differences two noisy samples).
+#[test]
+fn dob_low_pass_trades_noise_for_speed() {
+    let cfg = JointConfig::<f64>::thesis_default().expect("preset");
+    let plant = *cfg.dismc().plant();
+    // Deterministic uniform noise in ±0.5 mrad (xorshift, fixed seed).
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state as f64 / u64::MAX as f64 - 0.5) * 1e-3
+    };
+    let mut run = |filter: f64| {
+        let law = DismcConfig::try_new(
+            plant,
+            SMatrix::identity(),
+            SMatrix::<f64, 1, 1>::new(0.1),
+            true,
+            filter,
+            AntiWindup::BackCalculation,
+        )
+        .expect("valid");
+        let mut law = Dismc::new(law);
+        let (mut x, d) = (0.3, -0.004);
+        let mut u_log = Vec::new();
+        let mut settle = None;
+        for k in 0..1200 {
+            let dist = if k >= 600 { d } else { 0.0 };
+            let meas = x + if k < 600 { noise() } else { 0.0 };
+            let out = law
+                .step(&Vector1::new(meas), &Vector1::new(0.3), &Vector1::new(0.3))
+                .expect("finite");
+            if (200..600).contains(&k) {
+                u_log.push(out.u.x);
+            }
+            if k > 600 && settle.is_none() && (out.d_hat.x - d).abs() < 0.05 * d.abs() {
+                settle = Some(k - 600);
+            }
+            x += plant.gamma.x * out.u.x + dist;
+        }
+        let mean = u_log.iter().sum::<f64>() / u_log.len() as f64;
+        let std =
+            (u_log.iter().map(|u| (u - mean).powi(2)).sum::<f64>() / u_log.len() as f64).sqrt();
+        (std, settle.expect("d̂ settles"))
+    };
+    let (std_raw, settle_raw) = run(0.0);
+    let (std_filtered, settle_filtered) = run(0.8);
+    println!("noise std(u): raw {std_raw:.4} A², β=0.8 {std_filtered:.4} A²; d̂ within 5 %: {settle_raw} vs {settle_filtered} samples");
+    assert!(std_filtered < 0.7 * std_raw, "{std_filtered} vs {std_raw}");
+    assert!(settle_raw <= 2 && settle_filtered > 5 * settle_raw);
+}
