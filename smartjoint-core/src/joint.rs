@@ -56,11 +56,8 @@ impl<T: RealField + Copy> JointConfig<T> {
             "stall_time_s",
             "1 to 1e6 samples",
         )?;
-        let mut stall_samples = 1u32;
-        // Integer from T without a cast trait: count up (bounded by the check above).
-        while crate::c::<T>(f64::from(stall_samples)) < samples {
-            stall_samples += 1;
-        }
+        // In 1..=1e6 by the check above, so the cast is exact.
+        let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
         Ok(Self {
             wire,
             params,
