@@ -9,7 +9,8 @@ use crate::arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
 use crate::discretize::zoh;
 use crate::dismc::{Dismc, DismcConfig};
 use crate::error::{check, ConfigError};
-use crate::params::{ControllerParams, WireParams};
+use crate::params::{ControlLaw, ControllerParams, WireParams};
+use crate::pid::{Pid, PidConfig};
 use crate::plant::LinearizedPlant;
 use crate::reference::Setpoint;
 use crate::thermal::ThermalModel;
@@ -22,6 +23,7 @@ pub struct JointConfig<T> {
     params: ControllerParams<T>,
     plant: LinearizedPlant<T>,
     dismc: DismcConfig<T, 1, 1>,
+    pid: Option<PidConfig<T>>,
     thermal: ThermalModel<T>,
     limits: ArbiterLimits<T>,
     stall_samples: u32,
@@ -58,11 +60,18 @@ impl<T: RealField + Copy> JointConfig<T> {
         )?;
         // In 1..=1e6 by the check above, so the cast is exact.
         let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
+        let pid = match params.law {
+            ControlLaw::Dismc => None,
+            ControlLaw::Pid(gains) => {
+                Some(PidConfig::new(gains, &wire, &plant, params.sample_period_s))
+            }
+        };
         Ok(Self {
             wire,
             params,
             plant,
             dismc,
+            pid,
             thermal: ThermalModel::new(&wire, params.sample_period_s),
             limits: ArbiterLimits {
                 max_current_a: params.max_current_a,
@@ -93,7 +102,8 @@ impl<T: RealField + Copy> JointConfig<T> {
     pub fn plant(&self) -> &LinearizedPlant<T> {
         &self.plant
     }
-    /// The SISO law's constants (Φ = 1, Γ = B τ).
+    /// The SISO law's constants (Φ = 1, Γ = B τ); also the discrete model
+    /// when the PID baseline runs.
     pub fn dismc(&self) -> &DismcConfig<T, 1, 1> {
         &self.dismc
     }
@@ -160,9 +170,9 @@ pub struct JointOutput<T> {
     pub temp_b_c: T,
     /// SMA_R estimated temperature at the end of this sample, °C.
     pub temp_r_c: T,
-    /// Sliding variable η, rad.
+    /// Sliding variable η, rad (0 for the PID baseline).
     pub eta_rad: T,
-    /// Disturbance estimate d̂, rad per sample.
+    /// Disturbance estimate d̂, rad per sample (0 for the PID baseline).
     pub d_hat_rad: T,
 }
 
@@ -170,7 +180,7 @@ pub struct JointOutput<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointController<T> {
     cfg: JointConfig<T>,
-    law: Dismc<T, 1, 1>,
+    law: Law<T>,
     arbiter: Arbiter<T>,
     temp_b_c: T,
     temp_r_c: T,
@@ -185,7 +195,10 @@ impl<T: RealField + Copy> JointController<T> {
     pub fn new(cfg: JointConfig<T>) -> Self {
         let ambient = cfg.wire.ambient_c;
         Self {
-            law: Dismc::new(cfg.dismc),
+            law: match cfg.pid {
+                None => Law::Dismc(Dismc::new(cfg.dismc)),
+                Some(pid) => Law::Pid(Pid::new(pid)),
+            },
             arbiter: Arbiter::new(cfg.limits),
             temp_b_c: ambient,
             temp_r_c: ambient,
@@ -272,8 +285,8 @@ impl<T: RealField + Copy> JointController<T> {
             mode,
             temp_b_c: self.temp_b_c,
             temp_r_c: self.temp_r_c,
-            eta_rad: self.law.eta().x,
-            d_hat_rad: self.law.d_hat().x,
+            eta_rad: self.law.eta(),
+            d_hat_rad: self.law.d_hat(),
         }
     }
 
@@ -309,22 +322,14 @@ impl<T: RealField + Copy> JointController<T> {
         }
         self.missing = 0;
         let stall_angle = p.stall_angle_rad;
-        let out = self.law.step(
-            &Vector1::new(theta),
-            &Vector1::new(sp.now_rad),
-            &Vector1::new(sp.next_rad),
-        );
-        let Ok(out) = out else {
+        let Some(u_requested) = self.law.step(theta, sp.now_rad, sp.next_rad) else {
             return Err(self.latch(FaultReason::ControlOverflow));
         };
-        let u_requested = out.u.x;
         let decision =
             self.arbiter
                 .decide(u_requested, self.temp_b_c, self.temp_r_c, &self.cfg.thermal);
-        self.law.applied(
-            &Vector1::new(decision.u_applied_a2),
-            &Vector1::new(decision.u_limited_a2),
-        );
+        self.law
+            .applied(decision.u_applied_a2, decision.u_limited_a2);
         // Stall: samples at a hard limit while energized with the angle in the
         // band. A sample energized below the limit holds the count (the
         // observer re-settles for a few samples when the T_max cap engages);
@@ -403,6 +408,61 @@ impl<T: RealField + Copy> JointOutput<T> {
             temp_r_c: T::zero(),
             eta_rad: T::zero(),
             d_hat_rad: T::zero(),
+        }
+    }
+}
+
+/// The law inside a joint controller (flat dispatch, no trait).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Law<T> {
+    Dismc(Dismc<T, 1, 1>),
+    Pid(Pid<T>),
+}
+
+impl<T: RealField + Copy> Law<T> {
+    fn step(&mut self, theta: T, r_now: T, r_next: T) -> Option<T> {
+        match self {
+            Self::Dismc(l) => l
+                .step(
+                    &Vector1::new(theta),
+                    &Vector1::new(r_now),
+                    &Vector1::new(r_next),
+                )
+                .ok()
+                .map(|s| s.u.x),
+            Self::Pid(l) => l.step(theta, r_now, r_next),
+        }
+    }
+    fn applied(&mut self, applied: T, limited: T) {
+        match self {
+            Self::Dismc(l) => l.applied(&Vector1::new(applied), &Vector1::new(limited)),
+            Self::Pid(l) => l.applied(limited),
+        }
+    }
+    fn hold(&mut self) {
+        match self {
+            Self::Dismc(l) => l.hold(),
+            Self::Pid(l) => l.hold(),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Self::Dismc(l) => l.reset(),
+            Self::Pid(l) => l.reset(),
+        }
+    }
+    /// η for the DISMC, 0 for the PID.
+    fn eta(&self) -> T {
+        match self {
+            Self::Dismc(l) => l.eta().x,
+            Self::Pid(_) => T::zero(),
+        }
+    }
+    /// d̂ for the DISMC, 0 for the PID.
+    fn d_hat(&self) -> T {
+        match self {
+            Self::Dismc(l) => l.d_hat().x,
+            Self::Pid(_) => T::zero(),
         }
     }
 }

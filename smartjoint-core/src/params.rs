@@ -5,6 +5,7 @@
 //! Derived constants live in [`crate::JointConfig`], built once.
 
 use crate::error::{check, ConfigError};
+use crate::pid::PidGains;
 use crate::plant::GainForm;
 use crate::{c, AntiWindup};
 use nalgebra::RealField;
@@ -149,6 +150,8 @@ impl<T: RealField + Copy> WireParams<T> {
 /// validate the result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerParams<T> {
+    /// Which law computes the request: the thesis' DISMC (default) or the PID baseline.
+    pub law: ControlLaw<T>,
     /// Sampling period τ, s (thesis: 50 ms).
     pub sample_period_s: T,
     /// Integral gain G of the sliding surface, in (0, 2); the error pole is 1 − G.
@@ -200,6 +203,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
     /// after 4 s within 0.02 rad, fault after 5 missing samples, |θ| ≤ π rad.
     pub fn for_wire(wire: &WireParams<T>) -> Self {
         Self {
+            law: ControlLaw::Dismc,
             sample_period_s: c(0.05),
             integral_gain: c(0.1),
             gain_form: GainForm::Exact,
@@ -230,8 +234,19 @@ impl<T: RealField + Copy> ControllerParams<T> {
         }
     }
 
+    /// The PID baseline with feed-forward on the same arbiter and limits.
+    pub fn pid(self, gains: PidGains<T>) -> Self {
+        Self {
+            law: ControlLaw::Pid(gains),
+            ..self
+        }
+    }
+
     /// Checks every field against `wire`; the error names the first bad one.
     pub fn validate(&self, wire: &WireParams<T>) -> Result<(), ConfigError> {
+        if let ControlLaw::Pid(gains) = &self.law {
+            gains.validate()?;
+        }
         check::within(
             self.sample_period_s,
             T::zero(),
@@ -295,5 +310,28 @@ impl<T: RealField + Copy> ControllerParams<T> {
         check::positive(self.stall_angle_rad, "stall_angle_rad")?;
         check::positive(self.angle_limit_rad, "angle_limit_rad")?;
         Ok(())
+    }
+}
+
+/// The law that turns error into a request.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControlLaw<T> {
+    /// DISMC with disturbance observer (thesis Eq. 19–23).
+    Dismc,
+    /// PID with model feed-forward (baseline).
+    Pid(PidGains<T>),
+}
+
+impl<T: RealField + Copy> PidGains<T> {
+    /// Baseline gains for the thesis preset: K_p Γ = 0.3 per sample on the
+    /// nominal model (K_p = 1.9 A²/rad), integral time 2 s, a light
+    /// derivative, feed-forward on.
+    pub fn baseline() -> Self {
+        Self {
+            kp_a2_per_rad: c(1.9),
+            ki_a2_per_rad_s: c(0.95),
+            kd_a2_s_per_rad: c(0.05),
+            feed_forward: true,
+        }
     }
 }

@@ -1,8 +1,8 @@
 //! The joint controller's modes and faults (SPEC §3.6–3.7), stepped by hand.
 
 use smartjoint_core::{
-    ControllerParams, FaultReason, JointArray, JointConfig, JointController, Mode, Setpoint, Wire,
-    WireParams,
+    ControllerParams, FaultReason, JointArray, JointConfig, JointController, Mode, PidGains,
+    Setpoint, Wire, WireParams,
 };
 
 fn table1() -> (WireParams<f64>, ControllerParams<f64>) {
@@ -276,4 +276,42 @@ fn joint_array_steps_each_joint_independently() {
     );
     assert!(matches!(outs[0].mode, Mode::Fault(_)));
     assert_eq!(outs[1].mode, Mode::Resetting);
+}
+
+#[test]
+fn pid_baseline_runs_on_the_same_arbiter_and_tracks_the_nominal_plant() {
+    let mut c = controller(|p| p.pid(PidGains::baseline()));
+    let gamma = c.config().dismc().plant().gamma.x;
+    let mut theta = 0.0;
+    let mut both_on = false;
+    for k in 0..1200 {
+        let r = if k < 600 { 0.3 } else { 0.1 };
+        let out = c.step(Setpoint::hold(r), Some(theta));
+        both_on |= out.current_b_a > 0.0 && out.current_r_a > 0.0;
+        assert_eq!(out.eta_rad, 0.0);
+        theta += gamma * out.u_applied_a2 - 0.002 * theta;
+        if k == 599 {
+            assert!(
+                (theta - 0.3).abs() < 5e-3,
+                "θ = {theta} at the end of the first level"
+            );
+        }
+    }
+    assert!(!both_on);
+    assert!((theta - 0.1).abs() < 5e-3, "θ = {theta}");
+    // Same faults as the DISMC.
+    assert_eq!(
+        c.step(Setpoint::hold(0.1), Some(f64::NAN)).mode,
+        Mode::Fault(FaultReason::NonFiniteMeasurement)
+    );
+    // Bad gains are rejected with the field's name.
+    let (wire, p) = table1();
+    let bad = p.pid(PidGains {
+        kp_a2_per_rad: -1.0,
+        ..PidGains::baseline()
+    });
+    assert_eq!(
+        JointConfig::try_new(wire, bad).unwrap_err().field(),
+        "kp_a2_per_rad"
+    );
 }

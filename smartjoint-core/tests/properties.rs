@@ -6,7 +6,7 @@ use nalgebra::{RealField, SMatrix, Vector1};
 use proptest::prelude::*;
 use smartjoint_core::{
     AntiWindup, ControllerParams, Dismc, DismcConfig, GainForm, JointConfig, JointController, Mode,
-    Setpoint, ThermalModel, WireParams,
+    PidGains, Setpoint, ThermalModel, WireParams,
 };
 
 fn config() -> ProptestConfig {
@@ -59,6 +59,7 @@ struct Case {
     stall_time: f64,
     start_b: f64,
     start_r: f64,
+    pid: Option<(f64, f64, f64, bool)>,
     steps: Vec<(f64, f64, Option<f64>, bool)>,
 }
 
@@ -84,6 +85,7 @@ fn case() -> impl Strategy<Value = Case> {
             0.0f64..1.0,
             0.0f64..1.0,
         ),
+        proptest::option::of((0.0f64..20.0, 0.0f64..10.0, 0.0f64..1.0, any::<bool>())),
         proptest::collection::vec(
             (
                 reference_value(),
@@ -94,7 +96,7 @@ fn case() -> impl Strategy<Value = Case> {
             1..300,
         ),
     )
-        .prop_map(|(w, l, lim, gates, steps)| Case {
+        .prop_map(|(w, l, lim, gates, pid, steps)| Case {
             convection: w.0,
             resistance: w.1,
             a_s: w.2,
@@ -112,6 +114,7 @@ fn case() -> impl Strategy<Value = Case> {
             stall_time: gates.2,
             start_b: gates.3,
             start_r: gates.4,
+            pid,
             steps,
         })
 }
@@ -153,6 +156,15 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
         switch_threshold_a2: cv(case.deadband + case.switch_extra),
         stall_time_s: cv(case.stall_time),
         ..ControllerParams::for_wire(&wire)
+    };
+    let params = match case.pid {
+        Some((kp, ki, kd, ff)) => params.pid(PidGains {
+            kp_a2_per_rad: cv(kp),
+            ki_a2_per_rad_s: cv(ki),
+            kd_a2_s_per_rad: cv(kd),
+            feed_forward: ff,
+        }),
+        None => params,
     };
     let cfg = JointConfig::try_new(wire, params).expect("the strategy only draws valid parameters");
     let hi = t_max.unwrap_or(cv(150.0));

@@ -1,8 +1,20 @@
-//! # smartjoint-model (not built yet)
+//! # smartjoint-model
 //!
-//! Will hold the simulated rig of SPEC §4: the full Liang-Rogers wire model,
-//! the antagonistic joint mechanics, sensor models and the thesis scenarios.
-//! Nothing of that exists yet; this crate only re-exports the core so the
-//! workspace layout is in place.
+//! The simulated rig (work in progress): Liang-Rogers / Brinson wires and
+//! the antagonistic joint mechanics.
+
+pub mod error;
+pub mod joint;
+pub mod material;
+pub mod rig;
+pub mod sensors;
+pub mod wire;
+
+pub use error::ModelError;
+pub use joint::{Joint, JointParams, JointState};
+pub use material::Material;
+pub use rig::{DamageParams, PlantParams, Rig};
+pub use sensors::{EmtChain, Encoder, SensorParams};
+pub use wire::{Wire, WireState};
 
 pub use smartjoint_core as core;

@@ -1,0 +1,156 @@
+//! A PID with model feed-forward: the baseline the DISMC is compared with,
+//! on the same arbiter, estimator and faults (SPEC §4.1).
+//!
+//! u = u_hold(r_{k+1}) + (r_{k+1} − r_k)/Γ + K_p e + K_i Σ e τ + K_d (e_k − e_{k−1})/τ,
+//! with u_hold(r) = h A_c (T(r) − T_a)/R the input that holds the angle r on
+//! the controller's model (T(r) inverts Eq. 11). Conditional integration
+//! against windup: the integral does not grow while a hard limit cuts the request.
+
+use crate::error::{check, ConfigError};
+use crate::params::WireParams;
+use crate::plant::LinearizedPlant;
+use nalgebra::RealField;
+
+/// PID gains (signed input u in A², error in rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidGains<T> {
+    /// Proportional gain, A²/rad.
+    pub kp_a2_per_rad: T,
+    /// Integral gain, A²/(rad·s).
+    pub ki_a2_per_rad_s: T,
+    /// Derivative gain, A²·s/rad.
+    pub kd_a2_s_per_rad: T,
+    /// Add the model feed-forward (hold input and reference rate).
+    pub feed_forward: bool,
+}
+
+impl<T: RealField + Copy> PidGains<T> {
+    /// Checks the gains (finite, ≥ 0).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check::non_negative(self.kp_a2_per_rad, "kp_a2_per_rad")?;
+        check::non_negative(self.ki_a2_per_rad_s, "ki_a2_per_rad_s")?;
+        check::non_negative(self.kd_a2_s_per_rad, "kd_a2_s_per_rad")?;
+        Ok(())
+    }
+}
+
+/// Validated PID constants with the model quantities of the feed-forward.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidConfig<T> {
+    gains: PidGains<T>,
+    period_s: T,
+    gamma_rad_per_a2: T,
+    stroke_rad: T,
+    a_a_per_c: T,
+    austenite_start_c: T,
+    ambient_c: T,
+    /// h A_c / R, A²/°C.
+    hold_a2_per_c: T,
+}
+
+impl<T: RealField + Copy> PidConfig<T> {
+    /// From validated wire parameters, the linearized plant and the period.
+    pub fn new(
+        gains: PidGains<T>,
+        wire: &WireParams<T>,
+        plant: &LinearizedPlant<T>,
+        period_s: T,
+    ) -> Self {
+        Self {
+            gains,
+            period_s,
+            gamma_rad_per_a2: plant.input_gain_rad_s_a2 * period_s,
+            stroke_rad: plant.stroke_rad,
+            a_a_per_c: plant.a_a_per_c,
+            austenite_start_c: wire.austenite_start_c,
+            ambient_c: wire.ambient_c,
+            hold_a2_per_c: wire.convection_w_m2_c * wire.surface_area_m2 / wire.resistance_ohm,
+        }
+    }
+
+    /// The input that holds `angle_rad` on the controller's model, A² (0 at or below 0 rad).
+    pub fn hold_input_a2(&self, angle_rad: T) -> T {
+        if angle_rad <= T::zero() {
+            return T::zero();
+        }
+        let c = (T::one() - angle_rad / self.stroke_rad)
+            .max(-T::one())
+            .min(T::one());
+        let temp = self.austenite_start_c + c.acos() / self.a_a_per_c;
+        ((temp - self.ambient_c) * self.hold_a2_per_c).max(T::zero())
+    }
+}
+
+/// PID state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pid<T> {
+    cfg: PidConfig<T>,
+    integral: T,
+    last_increment: T,
+    e_prev: Option<T>,
+    requested: T,
+}
+
+impl<T: RealField + Copy> Pid<T> {
+    /// A PID with empty integral.
+    pub fn new(cfg: PidConfig<T>) -> Self {
+        Self {
+            cfg,
+            integral: T::zero(),
+            last_increment: T::zero(),
+            e_prev: None,
+            requested: T::zero(),
+        }
+    }
+
+    /// Requested input for the measured angle θ_k and references r_k, r_{k+1}
+    /// (all finite: the joint controller checks them), A².
+    pub fn step(&mut self, theta_rad: T, r_now: T, r_next: T) -> Option<T> {
+        let c = &self.cfg;
+        let g = &c.gains;
+        let e = r_now - theta_rad;
+        self.last_increment = e * c.period_s;
+        self.integral += self.last_increment;
+        let derivative = match self.e_prev {
+            Some(p) => (e - p) / c.period_s,
+            None => T::zero(),
+        };
+        self.e_prev = Some(e);
+        let mut u = g.kp_a2_per_rad * e
+            + g.ki_a2_per_rad_s * self.integral
+            + g.kd_a2_s_per_rad * derivative;
+        if g.feed_forward {
+            u += c.hold_input_a2(r_next) + (r_next - r_now) / c.gamma_rad_per_a2;
+        }
+        if !(u.is_finite() && self.integral.is_finite()) {
+            self.integral -= self.last_increment;
+            return None;
+        }
+        self.requested = u;
+        Some(u)
+    }
+
+    /// What became of the request: conditional integration undoes the last
+    /// increment when a hard limit cut it (and the error pushed further into it).
+    pub fn applied(&mut self, limited: T) {
+        if limited != self.requested && self.last_increment * (self.requested - limited) > T::zero()
+        {
+            self.integral -= self.last_increment;
+        }
+    }
+
+    /// A missing sample: the derivative restarts at the next one.
+    pub fn hold(&mut self) {
+        self.e_prev = None;
+    }
+
+    /// Forgets all history.
+    pub fn reset(&mut self) {
+        *self = Self::new(self.cfg);
+    }
+
+    /// The integral Σ e τ, rad·s.
+    pub fn integral(&self) -> T {
+        self.integral
+    }
+}

@@ -1,0 +1,235 @@
+//! The simulated rig: the joint's two wires, their heat balance and the
+//! mechanics, integrated with a fixed internal step under a zero-order hold
+//! of the controller's currents.
+
+use crate::error::{check, ModelError};
+use crate::joint::{Joint, JointParams, JointState};
+use crate::material::Material;
+use crate::sensors::SensorParams;
+use crate::wire::{Wire, WireState};
+use serde::{Deserialize, Serialize};
+use smartjoint_core::WireParams;
+
+/// Permanent loss of memory (thesis Fig. 18, Eq. 24): heating a wire well
+/// above its stress-shifted A_f while its stress exceeds a critical value
+/// reduces its recoverable strain ε_L.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamageParams {
+    /// Off by default: the thesis' scenarios run on undamaged wires.
+    pub enabled: bool,
+    /// "Well above": this many °C beyond A_f + |σ|/C_A.
+    pub margin_above_af_c: f64,
+    /// Stress above which overheating damages, Pa.
+    pub critical_stress_pa: f64,
+    /// Fraction of ε_L lost per second in that state, 1/s.
+    pub loss_rate_per_s: f64,
+}
+
+impl DamageParams {
+    /// Disabled, with 20 °C margin, 200 MPa and 2 %/s when enabled.
+    pub fn off() -> Self {
+        Self {
+            enabled: false,
+            margin_above_af_c: 20.0,
+            critical_stress_pa: 200e6,
+            loss_rate_per_s: 0.02,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ModelError> {
+        check(self.margin_above_af_c, "margin_above_af_c", false)?;
+        check(self.critical_stress_pa, "critical_stress_pa", true)?;
+        check(self.loss_rate_per_s, "loss_rate_per_s", false)?;
+        if self.loss_rate_per_s < 0.0 {
+            return Err(ModelError::Parameter {
+                field: "loss_rate_per_s",
+                reason: "must be >= 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Everything that defines the simulated plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantParams {
+    /// Thesis Table 1 (both wires, thesis §2.4.1).
+    pub wire: WireParams<f64>,
+    /// Full-model material constants.
+    pub material: Material,
+    /// Joint mechanics.
+    pub joint: JointParams,
+    /// Sensors.
+    pub sensors: SensorParams,
+    /// Optional damage.
+    pub damage: DamageParams,
+    /// Internal integration step, s.
+    pub internal_step_s: f64,
+}
+
+impl PlantParams {
+    /// The calibrated joint of the thesis (see the crate docs for the
+    /// calibration); frozen: never changed to improve a controller result.
+    pub fn thesis_joint() -> Self {
+        Self {
+            wire: WireParams::thesis_table1(),
+            material: Material::spec_default(),
+            joint: JointParams {
+                trained_bend_rad: 60f64.to_radians(),
+                backbone_stiffness_nm_rad: CALIBRATED_BACKBONE_NM_RAD,
+                heat_exchange_w_c: CALIBRATED_HEAT_EXCHANGE_W_C,
+                external_moment_nm: 0.0,
+                hard_stop_rad: None,
+                resetting_wire: true,
+            },
+            sensors: SensorParams::thesis(),
+            damage: DamageParams::off(),
+            internal_step_s: 1e-3,
+        }
+    }
+
+    /// The single-wire bench of thesis §3.5: SMA_B alone against the
+    /// setup's small mechanical resistance.
+    pub fn thesis_single_wire() -> Self {
+        let mut p = Self::thesis_joint();
+        p.joint.resetting_wire = false;
+        p.joint.backbone_stiffness_nm_rad = CALIBRATED_SETUP_NM_RAD;
+        p.joint.heat_exchange_w_c = 0.0;
+        p
+    }
+
+    /// Checks every part; the error names the field.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        self.wire.validate()?;
+        self.material.validate(&self.wire)?;
+        self.joint.validate()?;
+        self.sensors.validate()?;
+        self.damage.validate()?;
+        check(self.internal_step_s, "internal_step_s", true)?;
+        if self.internal_step_s > 0.01 {
+            return Err(ModelError::Parameter {
+                field: "internal_step_s",
+                reason: "must be at most 10 ms",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Backbone spring of the joint, N·m/rad (calibrated to thesis Fig. 11).
+pub const CALIBRATED_BACKBONE_NM_RAD: f64 = 1.0e-3;
+/// Setup resistance of the single-wire bench, N·m/rad (calibrated to thesis Fig. 7).
+pub const CALIBRATED_SETUP_NM_RAD: f64 = 1.0e-3;
+/// Conductance between the two wires, W/°C (calibrated to thesis Fig. 14).
+pub const CALIBRATED_HEAT_EXCHANGE_W_C: f64 = 1.0e-3;
+
+/// The simulated rig of one joint.
+#[derive(Debug, Clone)]
+pub struct Rig {
+    params: PlantParams,
+    joint: Joint,
+    state: JointState,
+    time_s: f64,
+    energy_j: f64,
+}
+
+impl Rig {
+    /// A rig at rest (θ = 0, both wires at ambient).
+    pub fn new(params: PlantParams) -> Result<Self, ModelError> {
+        params.validate()?;
+        let joint = Joint::new(Wire::new(params.wire, params.material)?, params.joint)?;
+        Ok(Self {
+            state: joint.rest_state(),
+            params,
+            joint,
+            time_s: 0.0,
+            energy_j: 0.0,
+        })
+    }
+
+    /// Holds the currents (A) for `duration_s`, integrating with the internal step.
+    pub fn step(
+        &mut self,
+        current_b_a: f64,
+        current_r_a: f64,
+        duration_s: f64,
+    ) -> Result<(), ModelError> {
+        for (i, name) in [
+            (current_b_a, "SMA_B current"),
+            (current_r_a, "SMA_R current"),
+        ] {
+            if !i.is_finite() || i < 0.0 {
+                return Err(ModelError::NonFinite(name));
+            }
+        }
+        let dt = self.params.internal_step_s;
+        let steps = (duration_s / dt).round().max(1.0) as u64;
+        let wire = self.joint.wire;
+        let exchange = if self.params.joint.resetting_wire {
+            self.params.joint.heat_exchange_w_c
+        } else {
+            0.0
+        };
+        for _ in 0..steps {
+            let s = &self.state;
+            let t_b = wire.heat(&s.wire_b, current_b_a, dt, exchange, s.wire_r.temp_c);
+            let t_r = wire.heat(&s.wire_r, current_r_a, dt, exchange, s.wire_b.temp_c);
+            self.energy_j += dt
+                * (current_b_a * current_b_a * wire.resistance_ohm(s.wire_b.xi)
+                    + current_r_a * current_r_a * wire.resistance_ohm(s.wire_r.xi));
+            self.state = self.joint.balance(&self.state, t_b, t_r)?;
+            if self.params.damage.enabled {
+                self.damage(dt);
+            }
+            self.time_s += dt;
+        }
+        Ok(())
+    }
+
+    fn damage(&mut self, dt: f64) {
+        let d = self.params.damage;
+        let w = self.params.wire;
+        let hurt = |s: &mut WireState| {
+            let shifted_af = w.austenite_finish_c + s.stress_pa.abs() / w.stress_influence_pa_c;
+            if s.temp_c > shifted_af + d.margin_above_af_c
+                && s.stress_pa.abs() > d.critical_stress_pa
+            {
+                s.eps_l *= (1.0 - d.loss_rate_per_s * dt).max(0.0);
+                let bound = s.eps_l * s.xi;
+                s.eps_tr = s.eps_tr.clamp(-bound, bound);
+            }
+        };
+        hurt(&mut self.state.wire_b);
+        hurt(&mut self.state.wire_r);
+    }
+
+    /// The true joint angle, rad.
+    pub fn angle_rad(&self) -> f64 {
+        self.state.theta_rad
+    }
+    /// Both wires' true temperatures (SMA_B, SMA_R), °C.
+    pub fn temperatures_c(&self) -> (f64, f64) {
+        (self.state.wire_b.temp_c, self.state.wire_r.temp_c)
+    }
+    /// The full mechanical and thermal state.
+    pub fn state(&self) -> &JointState {
+        &self.state
+    }
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    /// Electrical energy delivered to both wires so far, J.
+    pub fn energy_j(&self) -> f64 {
+        self.energy_j
+    }
+    /// The parameters.
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+    /// The joint mechanics.
+    pub fn joint(&self) -> &Joint {
+        &self.joint
+    }
+}

@@ -1,0 +1,285 @@
+//! One SMA wire: Liang-Rogers cosine kinetics in the stress–temperature plane,
+//! Brinson's split of oriented martensite, the constitutive law and Eq. 3.
+//!
+//! State: temperature T, martensite fraction ξ, transformation strain ε_tr
+//! (the strain carried by oriented martensite, |ε_tr| ≤ ε_L ξ) and the two
+//! branch memories ξ_A, ξ_M. Stress σ = E(ξ)(ε − ε_tr), E(ξ) = E_A + ξ(E_M − E_A)
+//! (Eq. 5 with Ω = −ε_L E(ξ) acting on the oriented part only; thermal
+//! expansion produces no bending strain and is left out).
+
+use crate::error::ModelError;
+use crate::material::Material;
+use smartjoint_core::WireParams;
+use std::f64::consts::PI;
+
+/// The evolving state of one wire.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WireState {
+    /// Temperature, °C.
+    pub temp_c: f64,
+    /// Martensite fraction ξ in [0, 1].
+    pub xi: f64,
+    /// Transformation strain of oriented martensite (signed).
+    pub eps_tr: f64,
+    /// Forward-branch memory: the fraction the A→M curve starts from.
+    pub xi_a: f64,
+    /// Reverse-branch memory: the fraction the M→A curve starts from.
+    pub xi_m: f64,
+    /// Recoverable strain ε_L (reduced by damage).
+    pub eps_l: f64,
+    /// Stress at the last solve, Pa.
+    pub stress_pa: f64,
+}
+
+/// The constants of one wire model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wire {
+    /// Geometry, thermal and transformation constants (thesis Table 1).
+    pub params: WireParams<f64>,
+    /// Full-model constants.
+    pub material: Material,
+}
+
+impl Wire {
+    /// Validates both parameter sets.
+    pub fn new(params: WireParams<f64>, material: Material) -> Result<Self, ModelError> {
+        params.validate()?;
+        material.validate(&params)?;
+        Ok(Self { params, material })
+    }
+
+    /// A cold wire in twinned martensite carrying `strain` as oriented
+    /// martensite (stress-free: it was deformed in martensite).
+    pub fn cold_state(&self, strain: f64) -> WireState {
+        let eps_l = self.params.max_recoverable_strain;
+        WireState {
+            temp_c: self.params.ambient_c,
+            xi: 1.0,
+            eps_tr: strain.clamp(-eps_l, eps_l),
+            xi_a: 1.0,
+            xi_m: 1.0,
+            eps_l,
+            stress_pa: 0.0,
+        }
+    }
+
+    /// E(ξ), Pa.
+    pub fn modulus_pa(&self, xi: f64) -> f64 {
+        let m = &self.material;
+        m.young_austenite_pa + xi * (m.young_martensite_pa - m.young_austenite_pa)
+    }
+
+    /// R(ξ), Ω: linear between austenite and martensite (thesis Fig. 4).
+    pub fn resistance_ohm(&self, xi: f64) -> f64 {
+        let m = &self.material;
+        m.resistance_austenite_ohm + xi * (m.resistance_martensite_ohm - m.resistance_austenite_ohm)
+    }
+
+    /// Fraction of new or reoriented martensite that is oriented at |σ|:
+    /// 0 below σ_s^cr, 1 above σ_f^cr, a cosine ramp between (Brinson).
+    fn orientation(&self, stress_abs: f64) -> f64 {
+        let (s, f) = (
+            self.material.reorientation_start_pa,
+            self.material.reorientation_finish_pa,
+        );
+        let x = ((stress_abs - s) / (f - s)).clamp(0.0, 1.0);
+        0.5 * (1.0 - (PI * x).cos())
+    }
+
+    /// The kinetic update from `prev` to (σ, T): the transformation is driven
+    /// by where (σ, T) lies relative to the stress-shifted bands, not by the
+    /// sign of dT, so loading at constant temperature forms martensite.
+    pub fn kinetics(&self, prev: &WireState, stress_pa: f64, temp_c: f64) -> WireState {
+        let w = &self.params;
+        let m = &self.material;
+        let s = stress_pa.abs();
+        let a_a = PI / (w.austenite_finish_c - w.austenite_start_c);
+        let a_m = PI / (m.martensite_start_c - m.martensite_finish_c);
+        // Stress-shifted "effective" temperatures: T − |σ|/C (Liang-Rogers b = −a/C).
+        let t_eff_a = temp_c - s / w.stress_influence_pa_c;
+        let t_eff_m = temp_c - s / m.stress_influence_m_pa_c;
+        let reverse_target = if t_eff_a <= w.austenite_start_c {
+            prev.xi_m
+        } else if t_eff_a >= w.austenite_finish_c {
+            0.0
+        } else {
+            0.5 * prev.xi_m * ((a_a * (t_eff_a - w.austenite_start_c)).cos() + 1.0)
+        };
+        let k_m = if t_eff_m >= m.martensite_start_c {
+            -1.0
+        } else if t_eff_m <= m.martensite_finish_c {
+            1.0
+        } else {
+            (a_m * (t_eff_m - m.martensite_finish_c)).cos()
+        };
+        let forward_target = 0.5 * (1.0 - prev.xi_a) * k_m + 0.5 * (1.0 + prev.xi_a);
+        let mut next = *prev;
+        next.temp_c = temp_c;
+        next.stress_pa = stress_pa;
+        if reverse_target < prev.xi {
+            // M → A: oriented and twinned martensite recover in proportion.
+            next.xi = reverse_target.max(0.0);
+            next.eps_tr = if prev.xi > 0.0 {
+                prev.eps_tr * next.xi / prev.xi
+            } else {
+                0.0
+            };
+            // Memory: the A→M branch through the present point (background §2.1).
+            next.xi_a = if k_m > -1.0 && k_m < 1.0 {
+                ((2.0 * next.xi - (1.0 + k_m)) / (1.0 - k_m)).clamp(0.0, next.xi)
+            } else {
+                next.xi
+            };
+        } else if forward_target > prev.xi {
+            // A → M: the new martensite is oriented in proportion to the stress.
+            next.xi = forward_target.min(1.0);
+            let formed = next.xi - prev.xi;
+            next.eps_tr += prev.eps_l * formed * self.orientation(s) * stress_pa.signum();
+            let k_a = if t_eff_a > w.austenite_start_c && t_eff_a < w.austenite_finish_c {
+                Some((a_a * (t_eff_a - w.austenite_start_c)).cos())
+            } else {
+                None
+            };
+            next.xi_m = match k_a {
+                Some(k) => (2.0 * next.xi / (1.0 + k)).clamp(next.xi, 1.0),
+                None => next.xi,
+            };
+        }
+        // Reorientation of martensite above σ_s^cr (Brinson): twinned variants
+        // take up strain in the direction of the stress; never undone by unloading.
+        let target = prev.eps_l * next.xi * self.orientation(s);
+        if stress_pa > 0.0 && next.eps_tr < target {
+            next.eps_tr = target;
+        } else if stress_pa < 0.0 && next.eps_tr > -target {
+            next.eps_tr = -target;
+        }
+        let bound = prev.eps_l * next.xi;
+        next.eps_tr = next.eps_tr.clamp(-bound, bound);
+        next
+    }
+
+    /// σ − E(ξ(σ)) (ε − ε_tr(σ)) for the state reached from `prev` at (σ, T).
+    fn residual(
+        &self,
+        prev: &WireState,
+        strain: f64,
+        temp_c: f64,
+        stress_pa: f64,
+    ) -> (f64, WireState) {
+        let next = self.kinetics(prev, stress_pa, temp_c);
+        (
+            stress_pa - self.modulus_pa(next.xi) * (strain - next.eps_tr),
+            next,
+        )
+    }
+
+    /// Solves the constitutive law and the kinetics together for the stress at
+    /// `strain` and `temp_c`, starting from the committed state `prev`.
+    /// Bounded bracketing (Illinois) solver; errors instead of looping.
+    pub fn solve(
+        &self,
+        prev: &WireState,
+        strain: f64,
+        temp_c: f64,
+    ) -> Result<WireState, ModelError> {
+        if !(strain.is_finite() && temp_c.is_finite()) {
+            return Err(ModelError::NonFinite("wire strain or temperature"));
+        }
+        // Elastic guess from the previous transformation state.
+        let guess = self.modulus_pa(prev.xi) * (strain - prev.eps_tr);
+        let (mut lo, mut hi) = (guess - 1e6, guess + 1e6);
+        let (mut g_lo, mut s_lo) = self.residual(prev, strain, temp_c, lo);
+        let (mut g_hi, mut s_hi) = self.residual(prev, strain, temp_c, hi);
+        let mut width = 1e6;
+        let mut expansions = 0;
+        while g_lo > 0.0 {
+            width *= 4.0;
+            hi = lo;
+            g_hi = g_lo;
+            s_hi = s_lo;
+            lo -= width;
+            (g_lo, s_lo) = self.residual(prev, strain, temp_c, lo);
+            expansions += 1;
+            if expansions > 40 {
+                return Err(ModelError::NotConverged {
+                    solver: "wire stress bracket",
+                    iterations: 40,
+                });
+            }
+        }
+        while g_hi < 0.0 {
+            width *= 4.0;
+            lo = hi;
+            g_lo = g_hi;
+            s_lo = s_hi;
+            hi += width;
+            (g_hi, s_hi) = self.residual(prev, strain, temp_c, hi);
+            expansions += 1;
+            if expansions > 40 {
+                return Err(ModelError::NotConverged {
+                    solver: "wire stress bracket",
+                    iterations: 40,
+                });
+            }
+        }
+        let mut side = 0i8;
+        for i in 0..200 {
+            if hi - lo < 1.0 || g_lo == 0.0 || g_hi == 0.0 {
+                break;
+            }
+            // Illinois, with a bisection every third step: kinks of the
+            // kinetics can stall false position, never bisection.
+            let falsi = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+            let mid = if i % 3 != 2 && falsi > lo && falsi < hi {
+                falsi
+            } else {
+                0.5 * (lo + hi)
+            };
+            let (g, s) = self.residual(prev, strain, temp_c, mid);
+            if g < 0.0 {
+                lo = mid;
+                g_lo = g;
+                s_lo = s;
+                if side == -1 {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = mid;
+                g_hi = g;
+                s_hi = s;
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if hi - lo >= 1.0 && g_lo != 0.0 && g_hi != 0.0 {
+            return Err(ModelError::NotConverged {
+                solver: "wire stress",
+                iterations: 200,
+            });
+        }
+        Ok(if g_lo.abs() <= g_hi.abs() { s_lo } else { s_hi })
+    }
+
+    /// Exact temperature after `dt_s` at `current_a`, with convection to
+    /// ambient and a conductance `exchange_w_c` to a neighbour at
+    /// `neighbour_c` (both held over the step), Eq. 3 plus exchange.
+    pub fn heat(
+        &self,
+        state: &WireState,
+        current_a: f64,
+        dt_s: f64,
+        exchange_w_c: f64,
+        neighbour_c: f64,
+    ) -> f64 {
+        let w = &self.params;
+        let convection = w.convection_w_m2_c * w.surface_area_m2;
+        let g = convection + exchange_w_c;
+        let t_eq = (convection * w.ambient_c + exchange_w_c * neighbour_c) / g;
+        let decay = (-dt_s * g / (w.mass_kg * w.specific_heat_j_kg_c)).exp();
+        let power = current_a * current_a * self.resistance_ohm(state.xi);
+        t_eq + (state.temp_c - t_eq) * decay + power / g * (1.0 - decay)
+    }
+}
