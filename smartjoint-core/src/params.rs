@@ -198,10 +198,18 @@ pub struct ControllerParams<T> {
 
 impl<T: RealField + Copy> ControllerParams<T> {
     /// Defaults for a wire: τ = 50 ms, G = 0.1, exact gain, DOB on, no
-    /// filter, back-calculation anti-windup, I_max = 1.5 A, T_max = A_f + 25 °C,
-    /// interlock at 26 °C, deadband 0.005 A², switch threshold 0.05 A², stall
-    /// after 4 s within 0.02 rad, fault after 5 missing samples, |θ| ≤ π rad.
+    /// filter, back-calculation anti-windup, T_max = A_f + 25 °C, I_max = 1.25×
+    /// the current that holds T_max against convection (thesis §4.4.1: the
+    /// current that finishes the transformation, with headroom to get there;
+    /// 1.10 A for Table 1), interlock at 26 °C, deadband 0.005 A², switch
+    /// threshold 0.3 A² (above the request noise of one 0.6° encoder step,
+    /// 0.0105 rad / Γ ≈ 0.07 A²), stall after 4 s within 0.02 rad, fault after
+    /// 5 missing samples, |θ| ≤ π rad.
     pub fn for_wire(wire: &WireParams<T>) -> Self {
+        let t_max = wire.austenite_finish_c + c(25.0);
+        let hold_t_max_a2 =
+            wire.convection_w_m2_c * wire.surface_area_m2 * (t_max - wire.ambient_c)
+                / wire.resistance_ohm;
         Self {
             law: ControlLaw::Dismc,
             sample_period_s: c(0.05),
@@ -210,11 +218,11 @@ impl<T: RealField + Copy> ControllerParams<T> {
             dob_enabled: true,
             dob_filter: T::zero(),
             anti_windup: AntiWindup::BackCalculation,
-            max_current_a: c(1.5),
-            max_temperature_c: Some(wire.austenite_finish_c + c(25.0)),
+            max_current_a: hold_t_max_a2.sqrt() * c(1.25),
+            max_temperature_c: Some(t_max),
             interlock_threshold_c: Some(c(26.0)),
             deadband_a2: c(0.005),
-            switch_threshold_a2: c(0.05),
+            switch_threshold_a2: c(0.3),
             stall_time_s: c(4.0),
             stall_angle_rad: c(0.02),
             max_missing_samples: 5,

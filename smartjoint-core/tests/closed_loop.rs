@@ -268,7 +268,8 @@ fn back_calculation_prevents_windup_during_a_long_interlock_wait() {
          back-calculation {ours:.6} rad (first request {ours_first:.3} A²)",
         waited as f64 * TAU
     );
-    let max_u = 1.5f64 * 1.5;
+    let i_max = ControllerParams::for_wire(&wire).max_current_a;
+    let max_u = i_max * i_max;
     assert!(
         ours_first.abs() <= 2.0 * max_u,
         "first request after the wait {ours_first}"

@@ -6,7 +6,10 @@
 pub mod error;
 pub mod joint;
 pub mod material;
+pub mod metrics;
 pub mod rig;
+pub mod run;
+pub mod scenario;
 pub mod sensors;
 pub mod wire;
 
@@ -14,6 +17,7 @@ pub use error::ModelError;
 pub use joint::{Joint, JointParams, JointState};
 pub use material::Material;
 pub use rig::{DamageParams, PlantParams, Rig};
+pub use run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
 pub use sensors::{EmtChain, Encoder, SensorParams};
 pub use wire::{Wire, WireState};
 

@@ -74,7 +74,11 @@ impl PlantParams {
     pub fn thesis_joint() -> Self {
         Self {
             wire: WireParams::thesis_table1(),
-            material: Material::spec_default(),
+            material: Material {
+                reorientation_start_pa: CALIBRATED_REORIENTATION_START_PA,
+                reorientation_finish_pa: CALIBRATED_REORIENTATION_FINISH_PA,
+                ..Material::spec_default()
+            },
             joint: JointParams {
                 trained_bend_rad: 60f64.to_radians(),
                 backbone_stiffness_nm_rad: CALIBRATED_BACKBONE_NM_RAD,
@@ -117,6 +121,11 @@ impl PlantParams {
     }
 }
 
+/// Reorientation start stress σ_s^cr, Pa (calibrated to thesis Fig. 11: the
+/// bend holds while SMA_B cools, and SMA_R straightens the joint).
+pub const CALIBRATED_REORIENTATION_START_PA: f64 = 50e6;
+/// Reorientation finish stress σ_f^cr, Pa (Brinson's 70 MPa band above σ_s^cr).
+pub const CALIBRATED_REORIENTATION_FINISH_PA: f64 = 120e6;
 /// Backbone spring of the joint, N·m/rad (calibrated to thesis Fig. 11).
 pub const CALIBRATED_BACKBONE_NM_RAD: f64 = 1.0e-3;
 /// Setup resistance of the single-wire bench, N·m/rad (calibrated to thesis Fig. 7).

@@ -1,0 +1,359 @@
+//! The thesis experiments as named scenarios (SPEC §4.1) and the controllers
+//! they are run with.
+
+use crate::error::ModelError;
+use crate::rig::PlantParams;
+use crate::run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
+use smartjoint_core::{ControllerParams, PidGains, Profile};
+
+/// The controllers compared on every scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ControllerKind {
+    /// Our DISMC with every safeguard.
+    Dismc,
+    /// The same without the disturbance observer (thesis Fig. 10).
+    DismcNoDob,
+    /// Exactly the thesis' law: fixed saturation, no anti-windup, no T_max
+    /// cap, no deadband or switch hysteresis.
+    DismcThesis,
+    /// PID with model feed-forward on the same arbiter.
+    Pid,
+}
+
+impl ControllerKind {
+    /// Every kind, in report order.
+    pub const ALL: [Self; 4] = [Self::Dismc, Self::DismcNoDob, Self::DismcThesis, Self::Pid];
+
+    /// The name used on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dismc => "dismc",
+            Self::DismcNoDob => "dismc-no-dob",
+            Self::DismcThesis => "dismc-thesis",
+            Self::Pid => "pid",
+        }
+    }
+
+    /// Parses a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// The controller parameters of this kind on top of `base` (the
+    /// scenario's interlock setting is applied by the caller).
+    pub fn params(self, base: ControllerParams<f64>) -> ControllerParams<f64> {
+        match self {
+            Self::Dismc => base,
+            Self::DismcNoDob => ControllerParams {
+                dob_enabled: false,
+                ..base
+            },
+            Self::DismcThesis => base.thesis_literal(),
+            Self::Pid => base.pid(PidGains::baseline()),
+        }
+    }
+}
+
+/// One part of a scenario: a fresh rig from rest (the thesis let the wires
+/// cool fully between such tests).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// One reference per joint.
+    pub references: Vec<JointReference>,
+    /// Length, s.
+    pub duration_s: f64,
+    /// Windows (start, end) in segment time over which the steady-state error is averaged.
+    pub steady_windows_s: Vec<(f64, f64)>,
+}
+
+/// A named thesis experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name (file names, command line).
+    pub name: String,
+    /// What it reproduces.
+    pub description: &'static str,
+    /// The plant of every joint.
+    pub plant: PlantParams,
+    /// Number of joints in series.
+    pub joints: usize,
+    /// Feedback sensor.
+    pub sensor: SensorKind,
+    /// The 26 °C interlock on or off.
+    pub interlock: bool,
+    /// Consecutive parts, each from rest.
+    pub segments: Vec<Segment>,
+    /// The thesis' figure number.
+    pub thesis_figure: Option<&'static str>,
+    /// The thesis' number for it, rad.
+    pub thesis_value_rad: Option<f64>,
+    /// Which of our metrics the thesis' number compares with.
+    pub thesis_metric: ThesisMetric,
+}
+
+/// The metric the thesis quotes for a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThesisMetric {
+    /// RMS tracking error.
+    Rms,
+    /// Mean steady-state error.
+    SteadyState,
+    /// Only a qualitative result.
+    Qualitative,
+}
+
+/// Degrees to rad.
+fn deg(d: f64) -> f64 {
+    d.to_radians()
+}
+
+/// Levels in degrees, each `dwell_s`, with the steady windows at the end of each.
+fn levels_segment(levels_deg: &[f64], dwell_s: f64) -> Result<Segment, ModelError> {
+    let rad: Vec<f64> = levels_deg.iter().map(|d| deg(*d)).collect();
+    let profile = Profile::levels(&rad, dwell_s)?;
+    let n = levels_deg.len() as f64;
+    Ok(Segment {
+        references: vec![JointReference {
+            profile,
+            delay_s: 0.0,
+        }],
+        duration_s: n * dwell_s,
+        steady_windows_s: (0..levels_deg.len())
+            .map(|i| ((i as f64 + 1.0) * dwell_s - 5.0, (i as f64 + 1.0) * dwell_s))
+            .collect(),
+    })
+}
+
+/// θ_r = 20°·(1 − cos 2πFt) for 4 periods.
+fn sine_segment(freq_hz: f64) -> Result<Segment, ModelError> {
+    let a = deg(20.0);
+    Ok(Segment {
+        references: vec![JointReference {
+            profile: Profile::sine(a, a, freq_hz, -std::f64::consts::FRAC_PI_2)?,
+            delay_s: 0.0,
+        }],
+        duration_s: 4.0 / freq_hz,
+        steady_windows_s: vec![],
+    })
+}
+
+/// The sine frequencies of thesis Fig. 19–20, Hz.
+pub const SINE_FREQUENCIES_HZ: [f64; 7] = [0.028, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08];
+
+/// Every scenario of SPEC §4.1 plus the obstacle, in report order.
+pub fn all() -> Result<Vec<Scenario>, ModelError> {
+    let joint = PlantParams::thesis_joint();
+    let base = |name: &str, description, segments, interlock| Scenario {
+        name: name.to_string(),
+        description,
+        plant: joint,
+        joints: 1,
+        sensor: SensorKind::Encoder,
+        interlock,
+        segments,
+        thesis_figure: None,
+        thesis_value_rad: None,
+        thesis_metric: ThesisMetric::Qualitative,
+    };
+    let mut out = Vec::new();
+    out.push(Scenario {
+        plant: PlantParams::thesis_single_wire(),
+        thesis_figure: Some("Fig. 10"),
+        ..base(
+            "single-staircase",
+            "single SMA_B wire, staircase 0→10→20→30→40°, with and without DOB",
+            vec![levels_segment(&[0.0, 10.0, 20.0, 30.0, 40.0], 20.0)?],
+            true,
+        )
+    });
+    out.push(Scenario {
+        thesis_figure: Some("Fig. 12"),
+        thesis_value_rad: Some(0.0069),
+        thesis_metric: ThesisMetric::SteadyState,
+        ..base(
+            "bend-levels",
+            "SMA_B in the joint from 0 to each of 10, 20, 30, 40°, cooling fully between",
+            [10.0, 20.0, 30.0, 40.0]
+                .iter()
+                .map(|l| {
+                    let mut s = levels_segment(&[*l], 20.0)?;
+                    s.duration_s = 20.0;
+                    Ok(s)
+                })
+                .collect::<Result<_, ModelError>>()?,
+            true,
+        )
+    });
+    out.push(Scenario {
+        thesis_figure: Some("Fig. 13"),
+        thesis_value_rad: Some(0.0095),
+        thesis_metric: ThesisMetric::SteadyState,
+        ..base(
+            "reset-levels",
+            "SMA_R resets the joint to 0 from each of 10, 20, 30, 40° (bent first by SMA_B)",
+            [10.0, 20.0, 30.0, 40.0]
+                .iter()
+                .map(|l| {
+                    let mut s = levels_segment(&[*l, 0.0], 25.0)?;
+                    s.steady_windows_s = vec![(45.0, 50.0)];
+                    Ok(s)
+                })
+                .collect::<Result<_, ModelError>>()?,
+            true,
+        )
+    });
+    out.push(Scenario {
+        thesis_figure: Some("Fig. 16"),
+        thesis_value_rad: Some(0.087),
+        thesis_metric: ThesisMetric::Rms,
+        ..base(
+            "joint-steps",
+            "joint, incremental/decremental steps 0,10,20,30,20,10,0°",
+            vec![levels_segment(
+                &[0.0, 10.0, 20.0, 30.0, 20.0, 10.0, 0.0],
+                20.0,
+            )?],
+            false,
+        )
+    });
+    out.push(Scenario {
+        thesis_figure: Some("Fig. 17"),
+        ..base(
+            "large-steps",
+            "joint, large steps 20,0,40,0,20,60,30,20,10° without the interlock",
+            vec![levels_segment(
+                &[20.0, 0.0, 40.0, 0.0, 20.0, 60.0, 30.0, 20.0, 10.0],
+                20.0,
+            )?],
+            false,
+        )
+    });
+    for f in SINE_FREQUENCIES_HZ {
+        out.push(Scenario {
+            thesis_figure: Some("Fig. 19–20"),
+            thesis_value_rad: (f == 0.04).then_some(0.0112),
+            thesis_metric: if f == 0.04 {
+                ThesisMetric::Rms
+            } else {
+                ThesisMetric::Qualitative
+            },
+            ..base(
+                &format!("sine-{f}"),
+                "sine 20°(1 − cos 2πFt), 4 periods, no interlock",
+                vec![sine_segment(f)?],
+                false,
+            )
+        });
+    }
+    out.push(Scenario {
+        thesis_figure: Some("Fig. 25"),
+        ..base(
+            "continuous-interlock",
+            "the 0.04 Hz sine with the 26 °C interlock",
+            vec![sine_segment(0.04)?],
+            true,
+        )
+    });
+    let steps = Profile::levels(&[0.0, deg(30.0), 0.0, deg(30.0), 0.0], 25.0)?;
+    out.push(Scenario {
+        joints: 2,
+        sensor: SensorKind::Emt,
+        thesis_figure: Some("Fig. 27"),
+        thesis_value_rad: Some(0.0851),
+        thesis_metric: ThesisMetric::Rms,
+        ..base(
+            "two-joints",
+            "two joints in series, 0→30→0° steps of 25 s, joint 2 a quarter period behind, three EMT sensors",
+            vec![Segment {
+                references: vec![
+                    JointReference { profile: steps.clone(), delay_s: 0.0 },
+                    JointReference { profile: steps, delay_s: 12.5 },
+                ],
+                duration_s: 137.5,
+                steady_windows_s: vec![],
+            }],
+            true,
+        )
+    });
+    let mut blocked = joint;
+    blocked.joint.hard_stop_rad = Some(deg(20.0));
+    out.push(Scenario {
+        plant: blocked,
+        ..base(
+            "obstacle",
+            "hard stop at 20° while the reference asks for 40°: the stall fault must trip",
+            vec![levels_segment(&[40.0], 30.0)?],
+            true,
+        )
+    });
+    Ok(out)
+}
+
+/// The thesis' second joint figure (Fig. 27, joint 2), rad.
+pub const THESIS_TWO_JOINTS_SECOND_RAD: f64 = 0.03665;
+
+/// Looks a scenario up by name.
+pub fn by_name(name: &str) -> Result<Option<Scenario>, ModelError> {
+    Ok(all()?.into_iter().find(|s| s.name == name))
+}
+
+/// A scenario's run: the concatenated trace of its segments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioRun {
+    /// Every sample; segment times are offset so that time increases.
+    pub samples: Vec<Sample>,
+    /// Joints.
+    pub joints: usize,
+    /// Energy, J.
+    pub energy_j: f64,
+    /// Steady windows in run time.
+    pub steady_windows_s: Vec<(f64, f64)>,
+}
+
+/// Runs `scenario` with the controller parameters `controller` (its
+/// interlock is set from the scenario) and the given seed.
+pub fn run(
+    scenario: &Scenario,
+    controller: ControllerParams<f64>,
+    seed: u64,
+) -> Result<ScenarioRun, ModelError> {
+    let threshold = ControllerParams::for_wire(&scenario.plant.wire).interlock_threshold_c;
+    let controller = ControllerParams {
+        interlock_threshold_c: if scenario.interlock {
+            controller.interlock_threshold_c.or(threshold)
+        } else {
+            None
+        },
+        ..controller
+    };
+    let mut out = ScenarioRun {
+        samples: Vec::new(),
+        joints: scenario.joints,
+        energy_j: 0.0,
+        steady_windows_s: Vec::new(),
+    };
+    let mut offset = 0.0;
+    for (i, seg) in scenario.segments.iter().enumerate() {
+        let trace: Trace = run_loop(&LoopSpec {
+            plants: vec![scenario.plant; scenario.joints],
+            references: seg.references.clone(),
+            controller,
+            sensor: scenario.sensor,
+            duration_s: seg.duration_s,
+            seed: seed.wrapping_add(i as u64),
+        })?;
+        out.samples
+            .extend(trace.samples.into_iter().map(|s| Sample {
+                time_s: s.time_s + offset,
+                ..s
+            }));
+        out.steady_windows_s.extend(
+            seg.steady_windows_s
+                .iter()
+                .map(|(a, b)| (a + offset, b + offset)),
+        );
+        out.energy_j += trace.energy_j;
+        offset += seg.duration_s;
+    }
+    Ok(out)
+}
