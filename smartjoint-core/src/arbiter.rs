@@ -6,9 +6,10 @@
 //! 2. limits: |u| ≤ I_max², at most what keeps the wire's estimated
 //!    temperature ≤ T_max, and 0 while the antagonist's estimate is above the
 //!    interlock threshold (thesis §4.6, 26 °C);
-//! 3. gates: |u| ≤ deadband is idle, and switching to the idle wire needs
-//!    |u| > switch threshold (hysteresis: no flip-flopping between wires at
-//!    saturation, which co-contracts the joint);
+//! 3. gates: |u| ≤ deadband is idle, and selecting a wire other than the
+//!    one last used (either wire, at first) needs |u| > switch threshold
+//!    (hysteresis: no flip-flopping between wires at saturation, which
+//!    co-contracts the joint, and no wire woken by sensor noise);
 //! 4. an interlocked wire waits (both off);
 //! 5. I = √|u| on the chosen wire, the other wire 0. Never both.
 
@@ -165,7 +166,8 @@ impl<T: RealField + Copy> Arbiter<T> {
         if magnitude <= lim.deadband_a2 {
             return gated;
         }
-        if self.last == Some(wire.other()) && magnitude <= lim.switch_threshold_a2 {
+        // Any wire that is not the one last used is "idle" (both are at first).
+        if self.last != Some(wire) && magnitude <= lim.switch_threshold_a2 {
             return gated;
         }
         self.last = Some(wire);

@@ -202,11 +202,13 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
     }
 
     /// A sample without measurement: nothing was applied, the observer holds
-    /// d̂ and the surface re-anchors at the next valid sample (bumpless).
+    /// d̂ (it needs two consecutive samples again) and the surface pauses its
+    /// integral, so the law resumes where it was (no bump from a re-anchor
+    /// that would drop η while d̂ stays).
     pub fn hold(&mut self) {
         self.observer.record_applied(&SVector::zeros());
         self.observer.gap();
-        self.surface.restart();
+        self.surface.pause();
     }
 
     /// Forgets all history (as new).

@@ -322,6 +322,7 @@ impl<T: RealField + Copy> JointController<T> {
         }
         self.missing = 0;
         let stall_angle = p.stall_angle_rad;
+        let stall_detection = p.stall_detection;
         let Some(u_requested) = self.law.step(theta, sp.now_rad, sp.next_rad) else {
             return Err(self.latch(FaultReason::ControlOverflow));
         };
@@ -343,7 +344,7 @@ impl<T: RealField + Copy> JointController<T> {
         } else if decision.limited {
             self.stall_count += 1;
         }
-        if self.stall_count >= self.cfg.stall_samples {
+        if stall_detection && self.stall_count >= self.cfg.stall_samples {
             return Err(self.latch(FaultReason::Stall));
         }
         Ok((decision, u_requested))

@@ -185,6 +185,8 @@ pub struct ControllerParams<T> {
     /// The idle wire is selected only when the request for it exceeds this, A²
     /// (switch hysteresis; at least the deadband).
     pub switch_threshold_a2: T,
+    /// Stall detection on (the thesis has none; thesis §4.5 motivates it).
+    pub stall_detection: bool,
     /// A wire held at a hard limit (I_max² or T_max) with the angle not moving
     /// for this long is a stall fault, s.
     pub stall_time_s: T,
@@ -223,6 +225,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             interlock_threshold_c: Some(c(26.0)),
             deadband_a2: c(0.005),
             switch_threshold_a2: c(0.3),
+            stall_detection: true,
             stall_time_s: c(4.0),
             stall_angle_rad: c(0.02),
             max_missing_samples: 5,
@@ -231,13 +234,15 @@ impl<T: RealField + Copy> ControllerParams<T> {
     }
 
     /// The thesis' law exactly: fixed saturation, no anti-windup, no T_max
-    /// cap, no deadband or switch hysteresis (interlock left as given).
+    /// cap, no deadband or switch hysteresis, no stall detection (interlock
+    /// left as given; the sensor faults stay, they only ever switch off).
     pub fn thesis_literal(self) -> Self {
         Self {
             anti_windup: AntiWindup::None,
             max_temperature_c: None,
             deadband_a2: T::zero(),
             switch_threshold_a2: T::zero(),
+            stall_detection: false,
             ..self
         }
     }

@@ -14,6 +14,7 @@ pub struct IntegralSurface<T, const M: usize> {
     e_prev: SVector<T, M>,
     eta: SVector<T, M>,
     started: bool,
+    paused: bool,
 }
 
 impl<T: RealField + Copy, const M: usize> Default for IntegralSurface<T, M> {
@@ -31,18 +32,22 @@ impl<T: RealField + Copy, const M: usize> IntegralSurface<T, M> {
             e_prev: SVector::zeros(),
             eta: SVector::zeros(),
             started: false,
+            paused: false,
         }
     }
 
     /// Advances to the sample with tracking error `e` (r − y) and returns η.
     pub fn advance(&mut self, g: &SMatrix<T, M, M>, e: &SVector<T, M>) -> SVector<T, M> {
         if self.started {
-            self.integral += g * self.e_prev;
+            if !self.paused {
+                self.integral += g * self.e_prev;
+            }
         } else {
             self.e0 = *e;
             self.integral = SVector::zeros();
             self.started = true;
         }
+        self.paused = false;
         self.e_prev = *e;
         self.eta = e - self.e0 + self.integral;
         self.eta
@@ -54,9 +59,10 @@ impl<T: RealField + Copy, const M: usize> IntegralSurface<T, M> {
         self.eta = *eta;
     }
 
-    /// Anchors again at the next sample (η = 0 there), as after a restart.
-    pub fn restart(&mut self) {
-        self.started = false;
+    /// A sample without an error: the next sample does not integrate the
+    /// stale e_{k−1}; ε and e_0 are kept, so the surface continues where it was.
+    pub fn pause(&mut self) {
+        self.paused = true;
     }
 
     /// The current η, in the output's unit (rad for the joint).

@@ -4,7 +4,7 @@
 use nalgebra::{SMatrix, SVector, Vector1};
 use smartjoint_core::{
     zoh, AntiWindup, ControllerParams, Dismc, DismcConfig, GainForm, JointConfig, JointController,
-    Mode, Profile, ReferenceGenerator, Setpoint, Wire, WireParams,
+    Mode, Profile, ReferenceGenerator, Setpoint, WireParams,
 };
 
 const TAU: f64 = 0.05;
@@ -250,8 +250,15 @@ fn back_calculation_prevents_windup_during_a_long_interlock_wait() {
         let (angles, outs) = run_joint(&mut ctl, gamma, &sps, 0.0);
         let waited = outs
             .iter()
-            .take_while(|o| o.mode == Mode::Waiting(Wire::Bending))
-            .count();
+            .position(|o| o.mode == Mode::Bending)
+            .expect("SMA_B is released eventually");
+        // Off until SMA_R's estimate is back at 26 °C: the interlock's wait.
+        let hot = outs[..waited].iter().filter(|o| o.temp_r_c > 26.0).count();
+        assert!(
+            hot as f64 * TAU >= 20.0,
+            "interlocked for only {} s",
+            hot as f64 * TAU
+        );
         assert!(
             waited as f64 * TAU >= 20.0,
             "waited only {} s",

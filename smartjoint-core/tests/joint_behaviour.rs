@@ -24,11 +24,11 @@ fn off(out: &smartjoint_core::JointOutput<f64>) -> bool {
 #[test]
 fn positive_request_bends_negative_resets() {
     let mut c = controller(|p| p);
-    let out = c.step(Setpoint::hold(0.3), Some(0.0));
+    let out = c.step(Setpoint::hold(0.6), Some(0.0));
     assert_eq!(out.mode, Mode::Bending);
     assert!(out.current_b_a > 0.0 && out.current_r_a == 0.0 && out.u_applied_a2 > 0.0);
     let mut c = controller(|p| p);
-    let out = c.step(Setpoint::hold(0.0), Some(0.3));
+    let out = c.step(Setpoint::hold(0.0), Some(0.6));
     assert_eq!(out.mode, Mode::Resetting);
     assert!(out.current_r_a > 0.0 && out.current_b_a == 0.0 && out.u_applied_a2 < 0.0);
     assert!((out.u_applied_a2 + out.current_r_a * out.current_r_a).abs() < 1e-12);
@@ -55,7 +55,7 @@ fn interlock_waits_until_the_antagonist_cools_to_the_threshold() {
     let mut expected_r = 60.0;
     let mut waited = 0;
     loop {
-        let out = c.step(Setpoint::hold(0.3), Some(0.0));
+        let out = c.step(Setpoint::hold(0.6), Some(0.0));
         if out.mode != Mode::Waiting(Wire::Bending) {
             assert_eq!(out.mode, Mode::Bending);
             assert!(expected_r <= 26.0, "released with SMA_R at {expected_r}");
@@ -81,7 +81,7 @@ fn interlock_waits_until_the_antagonist_cools_to_the_threshold() {
     )
     .expect("valid");
     let mut c = JointController::with_temperatures(cfg_off, 20.0, 60.0).expect("valid");
-    assert_eq!(c.step(Setpoint::hold(0.3), Some(0.0)).mode, Mode::Bending);
+    assert_eq!(c.step(Setpoint::hold(0.6), Some(0.0)).mode, Mode::Bending);
 }
 
 #[test]
@@ -113,31 +113,45 @@ fn temperature_cap_holds_the_estimate_at_t_max() {
 }
 
 #[test]
-fn deadband_and_switch_hysteresis_keep_a_small_reverse_request_idle() {
-    // Bend first so that SMA_B is the last wire, then measure 5 mrad more
-    // than the nominal model predicts: the law asks for a small negative input
-    // (Γ u₁ = 0.009 − 2.1·0.005 rad), above the deadband, below the switch threshold.
-    let second = |c: &mut JointController<f64>| {
-        let gamma = c.config().dismc().plant().gamma.x;
-        let first = c.step(Setpoint::hold(0.1), Some(0.0));
-        assert_eq!(first.mode, Mode::Bending);
-        c.step(
-            Setpoint::hold(0.1),
-            Some(gamma * first.u_applied_a2 + 0.005),
-        )
+fn deadband_and_switch_hysteresis_gate_the_idle_wire() {
+    let (wire, p) = table1();
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let thermal = *cfg.thermal();
+    let limits = smartjoint_core::ArbiterLimits {
+        max_current_a: p.max_current_a,
+        deadband_a2: p.deadband_a2,
+        switch_threshold_a2: p.switch_threshold_a2,
+        interlock_threshold_c: p.interlock_threshold_c,
+        max_temperature_c: p.max_temperature_c,
     };
-    let mut c = controller(|p| p);
-    let out = second(&mut c);
-    assert!(
-        out.u_requested_a2 < -0.005 && out.u_requested_a2 > -0.05,
-        "{}",
-        out.u_requested_a2
+    let mut arbiter = smartjoint_core::Arbiter::new(limits);
+    let mut decide = |u: f64| arbiter.decide(u, 20.0, 20.0, &thermal).selection;
+    use smartjoint_core::Selection::{Energized, Idle};
+    // Deadband: nothing, whatever the history.
+    assert_eq!(decide(0.004), Idle);
+    // At first both wires are idle: a request must exceed the switch threshold (0.3 A²).
+    assert_eq!(decide(0.2), Idle);
+    assert_eq!(decide(0.5), Energized(Wire::Bending));
+    // The wire in use keeps going down to the deadband.
+    assert_eq!(decide(0.01), Energized(Wire::Bending));
+    // A small reverse request (sensor noise, a slight overshoot) does not switch wires.
+    assert_eq!(decide(-0.2), Idle);
+    assert_eq!(decide(-0.31), Energized(Wire::Resetting));
+    assert_eq!(decide(0.2), Idle);
+    // Thesis-literal: no gates, so the same small reverse request switches at once.
+    let mut literal = smartjoint_core::Arbiter::new(smartjoint_core::ArbiterLimits {
+        deadband_a2: 0.0,
+        switch_threshold_a2: 0.0,
+        ..limits
+    });
+    assert_eq!(
+        literal.decide(0.5, 20.0, 20.0, &thermal).selection,
+        Energized(Wire::Bending)
     );
-    assert_eq!(out.mode, Mode::Idle);
-    assert!(off(&out));
-    // Without the gates (thesis-literal) the same request switches wires.
-    let mut c = controller(|p| p.thesis_literal());
-    assert_eq!(second(&mut c).mode, Mode::Resetting);
+    assert_eq!(
+        literal.decide(-0.01, 20.0, 20.0, &thermal).selection,
+        Energized(Wire::Resetting)
+    );
 }
 
 #[test]
@@ -150,17 +164,17 @@ fn bad_measurements_latch_a_fault_with_outputs_off_until_reset() {
         (-1e300, FaultReason::MeasurementOutOfRange),
     ] {
         let mut c = controller(|p| p);
-        c.step(Setpoint::hold(0.3), Some(0.0));
-        let out = c.step(Setpoint::hold(0.3), Some(meas));
+        c.step(Setpoint::hold(0.6), Some(0.0));
+        let out = c.step(Setpoint::hold(0.6), Some(meas));
         assert_eq!(out.mode, Mode::Fault(reason));
         assert!(off(&out));
         // Latched: good data does not clear it.
-        let out = c.step(Setpoint::hold(0.3), Some(0.0));
+        let out = c.step(Setpoint::hold(0.6), Some(0.0));
         assert_eq!(out.mode, Mode::Fault(reason));
         assert!(off(&out));
         assert_eq!(c.fault(), Some(reason));
         c.reset();
-        assert_eq!(c.step(Setpoint::hold(0.3), Some(0.0)).mode, Mode::Bending);
+        assert_eq!(c.step(Setpoint::hold(0.6), Some(0.0)).mode, Mode::Bending);
     }
 }
 
@@ -186,18 +200,18 @@ fn a_missing_sample_holds_outputs_off_and_too_many_is_a_timeout() {
         max_missing_samples: 3,
         ..p
     });
-    assert_eq!(c.step(Setpoint::hold(0.3), Some(0.0)).mode, Mode::Bending);
+    assert_eq!(c.step(Setpoint::hold(0.6), Some(0.0)).mode, Mode::Bending);
     for _ in 0..3 {
-        let out = c.step(Setpoint::hold(0.3), None);
+        let out = c.step(Setpoint::hold(0.6), None);
         assert_eq!(out.mode, Mode::MissingSample);
         assert!(off(&out) && out.u_applied_a2 == 0.0);
     }
     // A sample resumes normal control (and resets the count).
-    assert_eq!(c.step(Setpoint::hold(0.3), Some(0.05)).mode, Mode::Bending);
+    assert_eq!(c.step(Setpoint::hold(0.6), Some(0.05)).mode, Mode::Bending);
     for _ in 0..3 {
-        assert_eq!(c.step(Setpoint::hold(0.3), None).mode, Mode::MissingSample);
+        assert_eq!(c.step(Setpoint::hold(0.6), None).mode, Mode::MissingSample);
     }
-    let out = c.step(Setpoint::hold(0.3), None);
+    let out = c.step(Setpoint::hold(0.6), None);
     assert_eq!(out.mode, Mode::Fault(FaultReason::SensorTimeout));
     assert!(off(&out));
 }
@@ -215,13 +229,15 @@ fn resuming_after_a_gap_is_bumpless() {
         } else {
             Some(theta)
         };
-        let out = c.step(Setpoint::hold(0.3), meas);
+        let out = c.step(Setpoint::hold(0.6), meas);
         if k > 103 {
             peak_u = peak_u.max(out.u_requested_a2.abs());
         }
         theta += gamma * out.u_applied_a2 - 0.002 * theta;
     }
-    assert!((theta - 0.3).abs() < 2e-3, "θ = {theta}");
+    assert!((theta - 0.6).abs() < 2e-3, "θ = {theta}");
+    // Holding 0.6 rad against the drift takes 0.0012/Γ ≈ 0.0075 A²; a bump
+    // would show as a request near saturation.
     assert!(peak_u < 0.5, "request after the gap {peak_u} A²");
 }
 
@@ -267,16 +283,16 @@ fn joint_array_steps_each_joint_independently() {
     let mut array = JointArray::new([single, single]);
     let mut reference = single;
     let outs = array.step(
-        &[Setpoint::hold(0.3), Setpoint::hold(0.0)],
-        &[Some(0.0), Some(0.3)],
+        &[Setpoint::hold(0.6), Setpoint::hold(0.0)],
+        &[Some(0.0), Some(0.6)],
     );
     assert_eq!(outs[0].mode, Mode::Bending);
     assert_eq!(outs[1].mode, Mode::Resetting);
-    assert_eq!(outs[0], reference.step(Setpoint::hold(0.3), Some(0.0)));
+    assert_eq!(outs[0], reference.step(Setpoint::hold(0.6), Some(0.0)));
     // A fault in one joint leaves the other running.
     let outs = array.step(
-        &[Setpoint::hold(0.3), Setpoint::hold(0.0)],
-        &[Some(f64::NAN), Some(0.3)],
+        &[Setpoint::hold(0.6), Setpoint::hold(0.0)],
+        &[Some(f64::NAN), Some(0.6)],
     );
     assert!(matches!(outs[0].mode, Mode::Fault(_)));
     assert_eq!(outs[1].mode, Mode::Resetting);

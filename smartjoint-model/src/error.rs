@@ -34,6 +34,9 @@ pub enum ModelError {
         /// Its iteration limit.
         iterations: u32,
     },
+    /// Writing an output file failed.
+    #[error("output: {0}")]
+    Io(String),
     /// A state or input became NaN or ±∞.
     #[error("non-finite {0}")]
     NonFinite(&'static str),

@@ -3,14 +3,18 @@
 //! The simulated rig (work in progress): Liang-Rogers / Brinson wires and
 //! the antagonistic joint mechanics.
 
+pub mod calibration;
+pub mod config;
 pub mod error;
 pub mod joint;
 pub mod material;
 pub mod metrics;
+pub mod report;
 pub mod rig;
 pub mod run;
 pub mod scenario;
 pub mod sensors;
+pub mod suite;
 pub mod wire;
 
 pub use error::ModelError;

@@ -1,0 +1,269 @@
+//! What a run leaves behind: a CSV of every sample, an SVG figure, and the
+//! entries of `summary.json` (schema fixed by the simulation issue; other
+//! tools read it).
+
+use crate::metrics::Metrics;
+use crate::scenario::{Scenario, ScenarioRun};
+use plotters::prelude::*;
+use serde::Serialize;
+use smartjoint_core::{Mode, Wire};
+use std::io::Write;
+use std::path::Path;
+
+/// A mode's name in the CSV.
+pub fn mode_name(mode: Mode) -> String {
+    match mode {
+        Mode::Idle => "idle".into(),
+        Mode::Bending => "bending".into(),
+        Mode::Resetting => "resetting".into(),
+        Mode::Waiting(Wire::Bending) => "waiting-bending".into(),
+        Mode::Waiting(Wire::Resetting) => "waiting-resetting".into(),
+        Mode::MissingSample => "missing-sample".into(),
+        Mode::Fault(r) => format!("fault-{}", crate::metrics::fault_name(r)),
+    }
+}
+
+/// Writes every sample as CSV (angles in rad, currents in A, temperatures in °C).
+pub fn write_csv(path: &Path, run: &ScenarioRun) -> std::io::Result<()> {
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(
+        w,
+        "time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode"
+    )?;
+    for s in &run.samples {
+        let measured = s.measured_rad.map_or(String::new(), |m| format!("{m:.6}"));
+        writeln!(
+            w,
+            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{}",
+            s.time_s,
+            s.joint,
+            s.reference_rad,
+            measured,
+            s.true_rad,
+            s.current_b_a,
+            s.current_r_a,
+            s.temp_b_c,
+            s.temp_r_c,
+            s.est_b_c,
+            s.est_r_c,
+            mode_name(s.mode)
+        )?;
+    }
+    w.flush()
+}
+
+/// Draws the run: angles on top, currents in the middle, temperatures below.
+pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 18))
+        .map_err(|e| err(&e))?;
+    let panels = root.split_evenly((3, 1));
+    let t_end = run.samples.last().map_or(1.0, |s| s.time_s).max(1.0);
+    let deg = |r: f64| r.to_degrees();
+    let colours = [BLUE, RED, GREEN, MAGENTA];
+    // Angles.
+    let (lo, hi) = run.samples.iter().fold((0.0f64, 10.0f64), |(lo, hi), s| {
+        (
+            lo.min(deg(s.true_rad)).min(deg(s.reference_rad)),
+            hi.max(deg(s.true_rad)).max(deg(s.reference_rad)),
+        )
+    });
+    let mut chart = ChartBuilder::on(&panels[0])
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..t_end, (lo - 5.0)..(hi + 5.0))
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .y_desc("angle (°)")
+        .x_desc("time (s)")
+        .draw()
+        .map_err(|e| err(&e))?;
+    for j in 0..run.joints {
+        let c = colours[j % colours.len()];
+        let joint = |f: &dyn Fn(&crate::run::Sample) -> f64| {
+            run.samples
+                .iter()
+                .filter(|s| s.joint == j)
+                .map(|s| (s.time_s, f(s)))
+                .collect::<Vec<_>>()
+        };
+        chart
+            .draw_series(LineSeries::new(
+                joint(&|s| deg(s.reference_rad)),
+                c.mix(0.5).stroke_width(1),
+            ))
+            .map_err(|e| err(&e))?
+            .label(format!("reference {}", j + 1))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c.mix(0.5)));
+        chart
+            .draw_series(LineSeries::new(
+                joint(&|s| deg(s.true_rad)),
+                c.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?
+            .label(format!("true angle {}", j + 1))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    // Currents.
+    let i_max = run
+        .samples
+        .iter()
+        .map(|s| s.current_b_a.max(s.current_r_a))
+        .fold(0.5f64, f64::max);
+    let mut chart = ChartBuilder::on(&panels[1])
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..t_end, 0.0..(i_max * 1.1))
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .y_desc("current (A)")
+        .x_desc("time (s)")
+        .draw()
+        .map_err(|e| err(&e))?;
+    let first = |f: &dyn Fn(&crate::run::Sample) -> f64| {
+        run.samples
+            .iter()
+            .filter(|s| s.joint == 0)
+            .map(|s| (s.time_s, f(s)))
+            .collect::<Vec<_>>()
+    };
+    chart
+        .draw_series(LineSeries::new(first(&|s| s.current_b_a), RED))
+        .map_err(|e| err(&e))?
+        .label("I SMA_B")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], RED));
+    chart
+        .draw_series(LineSeries::new(first(&|s| s.current_r_a), BLUE))
+        .map_err(|e| err(&e))?
+        .label("I SMA_R")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLUE));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    // Temperatures.
+    let t_hi = run
+        .samples
+        .iter()
+        .map(|s| s.temp_b_c.max(s.temp_r_c).max(s.est_b_c).max(s.est_r_c))
+        .fold(40.0f64, f64::max);
+    let mut chart = ChartBuilder::on(&panels[2])
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..t_end, 15.0..(t_hi + 5.0))
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .y_desc("temperature (°C)")
+        .x_desc("time (s)")
+        .draw()
+        .map_err(|e| err(&e))?;
+    for (label, f, c) in [
+        (
+            "T SMA_B",
+            (|s: &crate::run::Sample| s.temp_b_c) as fn(&crate::run::Sample) -> f64,
+            RED.to_rgba(),
+        ),
+        ("T SMA_R", |s| s.temp_r_c, BLUE.to_rgba()),
+        ("estimate SMA_B", |s| s.est_b_c, RED.mix(0.4)),
+        ("estimate SMA_R", |s| s.est_r_c, BLUE.mix(0.4)),
+    ] {
+        chart
+            .draw_series(LineSeries::new(first(&f), c))
+            .map_err(|e| err(&e))?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
+
+/// One joint's figure in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointSummary {
+    /// RMS error of this joint (true angle), rad.
+    pub rms_error_rad: f64,
+}
+
+/// One entry of `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScenarioSummary {
+    /// Scenario name.
+    pub name: String,
+    /// "dismc", "dismc-no-dob", "dismc-thesis" or "pid".
+    pub controller: String,
+    /// Interlock on.
+    pub interlock: bool,
+    /// RMS error of the true angle, rad.
+    pub rms_error_rad: f64,
+    /// RMS error of the sensor angle, rad.
+    pub rms_error_measured_rad: f64,
+    /// Mean |e| over the last 5 s of each level, rad (null for sines).
+    pub steady_state_error_rad: Option<f64>,
+    /// Highest true wire temperature, °C.
+    pub max_temperature_c: f64,
+    /// Electrical energy, J.
+    pub energy_j: f64,
+    /// Faults that latched.
+    pub faults: Vec<String>,
+    /// Per joint (two-joints only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints: Option<Vec<JointSummary>>,
+    /// The thesis' number, rad.
+    pub thesis_value_rad: Option<f64>,
+    /// The thesis' figure.
+    pub thesis_figure: Option<String>,
+}
+
+impl ScenarioSummary {
+    /// The entry for `scenario` run with `controller`.
+    pub fn new(scenario: &Scenario, controller: &str, m: &Metrics) -> Self {
+        Self {
+            name: scenario.name.clone(),
+            controller: controller.to_string(),
+            interlock: scenario.interlock,
+            rms_error_rad: m.rms_error_rad,
+            rms_error_measured_rad: m.rms_error_measured_rad,
+            steady_state_error_rad: m.steady_state_error_rad,
+            max_temperature_c: m.max_temperature_c,
+            energy_j: m.energy_j,
+            faults: m.faults.clone(),
+            joints: (scenario.joints > 1).then(|| {
+                m.joint_rms_rad
+                    .iter()
+                    .map(|&rms_error_rad| JointSummary { rms_error_rad })
+                    .collect()
+            }),
+            thesis_value_rad: scenario.thesis_value_rad,
+            thesis_figure: scenario.thesis_figure.map(str::to_string),
+        }
+    }
+}
+
+/// `summary.json`'s top level.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Every run.
+    pub scenarios: Vec<ScenarioSummary>,
+}

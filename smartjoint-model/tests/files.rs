@@ -1,0 +1,96 @@
+//! Parameter files: the shipped ones load as the presets; bad ones give
+//! errors that name the field and the line.
+
+use smartjoint_core::ControllerParams;
+use smartjoint_model::config::{controller_toml, parse_controller, parse_plant, plant_toml};
+use smartjoint_model::PlantParams;
+
+const PLANT: &str = include_str!("../../params/plant-thesis.toml");
+const CONTROLLER: &str = include_str!("../../params/controller-dismc.toml");
+
+#[test]
+fn shipped_files_are_the_presets() {
+    let plant = parse_plant("plant-thesis.toml", PLANT).expect("valid");
+    assert_eq!(plant, PlantParams::thesis_joint());
+    let wire = plant.wire;
+    assert_eq!(
+        parse_controller("controller-dismc.toml", CONTROLLER, &wire).expect("valid"),
+        ControllerParams::for_wire(&wire)
+    );
+    // And what `smartjoint params` prints round-trips.
+    assert_eq!(parse_plant("x", &plant_toml(&plant)).expect("valid"), plant);
+    let pid = ControllerParams::for_wire(&wire).pid(smartjoint_core::PidGains::baseline());
+    assert_eq!(
+        parse_controller("x", &controller_toml(&pid), &wire).expect("valid"),
+        pid
+    );
+}
+
+fn edit(text: &str, key: &str, value: &str) -> String {
+    text.lines()
+        .map(|l| {
+            if l.trim_start().starts_with(&format!("{key} =")) {
+                format!("{key} = {value}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn line_of(text: &str, key: &str) -> usize {
+    text.lines()
+        .position(|l| l.trim_start().starts_with(&format!("{key} =")))
+        .expect("key present")
+        + 1
+}
+
+#[test]
+fn bad_plant_files_name_the_field_and_line() {
+    // Negative mass.
+    let e = parse_plant("p.toml", &edit(PLANT, "mass_kg", "-1.0")).unwrap_err();
+    assert_eq!(e.line, Some(line_of(PLANT, "mass_kg")));
+    assert!(e.message.contains("mass_kg"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with(&format!("p.toml:{}:", line_of(PLANT, "mass_kg"))),
+        "{e}"
+    );
+    // A_f below A_s.
+    let e = parse_plant("p.toml", &edit(PLANT, "austenite_finish_c", "30.0")).unwrap_err();
+    assert!(e.message.contains("austenite_finish_c"), "{e}");
+    assert_eq!(e.line, Some(line_of(PLANT, "austenite_finish_c")));
+    // NaN.
+    let e = parse_plant("p.toml", &edit(PLANT, "convection_w_m2_c", "nan")).unwrap_err();
+    assert!(e.message.contains("convection_w_m2_c"), "{e}");
+    // A missing field.
+    let without: String = PLANT
+        .lines()
+        .filter(|l| !l.starts_with("resistance_ohm"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let e = parse_plant("p.toml", &without).unwrap_err();
+    assert!(e.message.contains("missing field `resistance_ohm`"), "{e}");
+    assert!(e.line.is_some());
+    // A typo.
+    let e = parse_plant("p.toml", &PLANT.replace("ambient_c", "ambiant_c")).unwrap_err();
+    assert!(e.message.contains("ambiant_c"), "{e}");
+    // Not TOML at all.
+    assert!(parse_plant("p.toml", "this is [not toml").is_err());
+}
+
+#[test]
+fn bad_controller_files_name_the_field_and_line() {
+    let wire = PlantParams::thesis_joint().wire;
+    let e =
+        parse_controller("c.toml", &edit(CONTROLLER, "integral_gain", "2.5"), &wire).unwrap_err();
+    assert!(e.message.contains("integral_gain"), "{e}");
+    assert_eq!(e.line, Some(line_of(CONTROLLER, "integral_gain")));
+    let e = parse_controller("c.toml", &edit(CONTROLLER, "law", "\"fuzzy\""), &wire).unwrap_err();
+    assert!(e.message.contains("law"), "{e}");
+    assert_eq!(e.line, Some(line_of(CONTROLLER, "law")));
+    let e =
+        parse_controller("c.toml", &edit(CONTROLLER, "kp_a2_per_rad", "-3.0"), &wire).unwrap_err();
+    assert!(e.message.contains("kp_a2_per_rad"), "{e}");
+}

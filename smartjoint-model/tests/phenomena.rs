@@ -1,0 +1,209 @@
+//! The phenomena the rig must show (SPEC §4), on the frozen preset.
+
+use smartjoint_core::WireParams;
+use smartjoint_model::calibration::{joint_cycle, single_wire_heating};
+use smartjoint_model::{Joint, JointParams, Material, ModelError, PlantParams, Rig, Wire};
+
+#[test]
+fn single_wire_onset_near_a_s_and_completion_near_shifted_a_f() {
+    let p = PlantParams::thesis_single_wire();
+    let fig7 = single_wire_heating(p, 0.8, 20.0).expect("runs");
+    println!("{fig7:?}");
+    // Onset within a few degrees of A_s = 35 °C (the setup's small stress shifts it up a little).
+    assert!(
+        (35.0..42.0).contains(&fig7.onset_c),
+        "onset at {} °C",
+        fig7.onset_c
+    );
+    // 90 % of the stroke near A_f = 65 °C (the shift is σ/C_A, a few °C here).
+    assert!(
+        (55.0..75.0).contains(&fig7.ninety_percent_c),
+        "90 % at {} °C",
+        fig7.ninety_percent_c
+    );
+    // The stroke is most of the trained 60° bend.
+    assert!(
+        fig7.stroke_rad > 50f64.to_radians(),
+        "stroke {}°",
+        fig7.stroke_rad.to_degrees()
+    );
+}
+
+#[test]
+fn joint_cycle_matches_thesis_fig_11_and_14() {
+    let c = joint_cycle(PlantParams::thesis_joint(), 1.0).expect("runs");
+    println!("{c:?}");
+    // SMA_B for 5 s bends the joint to about 60°, and the bend holds while it cools.
+    assert!(
+        c.bent_rad > 50f64.to_radians(),
+        "bent to {}°",
+        c.bent_rad.to_degrees()
+    );
+    assert!(c.after_wait_rad > 45f64.to_radians());
+    // SMA_R with SMA_B cold straightens it (to within a few degrees).
+    assert!(
+        c.reset_rad < 4f64.to_radians(),
+        "reset to {}°",
+        c.reset_rad.to_degrees()
+    );
+    // Fig. 14: the idle wire warms while the active one heats.
+    assert!(c.idle_peak_c > 21.0 && c.idle_peak_c < c.active_peak_c);
+    // No GPa stresses: the plateau bounds them.
+    assert!(c.peak_stress_pa < 400e6, "{} MPa", c.peak_stress_pa / 1e6);
+}
+
+#[test]
+fn resetting_while_the_bending_wire_is_hot_fails_to_straighten() {
+    let run = |b_during_reset: f64, wait_s: f64| {
+        let mut rig = Rig::new(PlantParams::thesis_joint()).expect("valid");
+        rig.step(1.0, 0.0, 5.0).expect("runs");
+        rig.step(0.0, 0.0, wait_s.max(0.001)).expect("runs");
+        let mut peak: f64 = 0.0;
+        for _ in 0..100 {
+            rig.step(b_during_reset, 1.0, 0.05).expect("runs");
+            peak = peak
+                .max(rig.state().wire_b.stress_pa)
+                .max(rig.state().wire_r.stress_pa);
+        }
+        (rig.angle_rad(), peak)
+    };
+    let (hot, hot_stress) = run(0.8, 0.0);
+    let (cold, cold_stress) = run(0.0, 20.0);
+    println!(
+        "R with B hot: {:.1}° at {:.0} MPa; after B cooled: {:.1}° at {:.0} MPa",
+        hot.to_degrees(),
+        hot_stress / 1e6,
+        cold.to_degrees(),
+        cold_stress / 1e6
+    );
+    assert!(
+        hot > 30f64.to_radians(),
+        "with SMA_B hot the joint still reached {}°",
+        hot.to_degrees()
+    );
+    assert!(cold < 4f64.to_radians());
+    assert!(hot_stress > 1.5 * cold_stress);
+}
+
+#[test]
+fn heating_and_cooling_paths_differ() {
+    // Single wire: heat slowly into the band, then cool; compare the angle at the same temperature.
+    let mut rig = Rig::new(PlantParams::thesis_single_wire()).expect("valid");
+    let mut up = Vec::new();
+    let mut down = Vec::new();
+    for _ in 0..400 {
+        rig.step(0.8, 0.0, 0.05).expect("runs");
+        up.push((rig.temperatures_c().0, rig.angle_rad()));
+    }
+    for _ in 0..400 {
+        rig.step(0.0, 0.0, 0.05).expect("runs");
+        down.push((rig.temperatures_c().0, rig.angle_rad()));
+    }
+    let at = |curve: &[(f64, f64)], t: f64| {
+        curve
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .map(|c| c.1)
+            .unwrap_or(f64::NAN)
+    };
+    for t in [45.0, 55.0] {
+        let (h, c) = (at(&up, t), at(&down, t));
+        assert!(
+            c - h > 10f64.to_radians(),
+            "at {t} °C heating {}° vs cooling {}°",
+            h.to_degrees(),
+            c.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn the_wire_cools_with_the_thermal_time_constant() {
+    let p = PlantParams::thesis_single_wire();
+    let mut rig = Rig::new(p).expect("valid");
+    rig.step(0.9, 0.0, 6.0).expect("runs");
+    let t0 = rig.temperatures_c().0;
+    let ta = p.wire.ambient_c;
+    let mut elapsed = 0.0;
+    while rig.temperatures_c().0 - ta > (t0 - ta) / std::f64::consts::E {
+        rig.step(0.0, 0.0, 0.01).expect("runs");
+        elapsed += 0.01;
+    }
+    let tau = p.wire.thermal_time_constant_s();
+    println!("cooled to 1/e in {elapsed:.2} s; m c_p/(h A_c) = {tau:.2} s");
+    assert!((elapsed - tau).abs() < 0.05 * tau);
+}
+
+#[test]
+fn an_impossible_configuration_is_an_error_not_a_panic() {
+    let wire = Wire::new(WireParams::thesis_table1(), Material::spec_default()).expect("valid");
+    let params = JointParams {
+        trained_bend_rad: 1.0,
+        backbone_stiffness_nm_rad: 1e-3,
+        heat_exchange_w_c: 0.0,
+        // Far more than the wires and spring can hold anywhere in range.
+        external_moment_nm: 5.0,
+        hard_stop_rad: None,
+        resetting_wire: true,
+    };
+    let joint = Joint::new(wire, params).expect("valid parameters");
+    let err = joint.balance(&joint.rest_state(), 20.0, 20.0).unwrap_err();
+    assert!(matches!(err, ModelError::NoEquilibrium { .. }), "{err}");
+    // Non-finite inputs are errors too.
+    let mut rig = Rig::new(PlantParams::thesis_joint()).expect("valid");
+    assert!(matches!(
+        rig.step(f64::NAN, 0.0, 0.05),
+        Err(ModelError::NonFinite(_))
+    ));
+    assert!(matches!(
+        rig.step(-1.0, 0.0, 0.05),
+        Err(ModelError::NonFinite(_))
+    ));
+}
+
+#[test]
+fn a_hard_stop_holds_the_angle() {
+    let mut p = PlantParams::thesis_joint();
+    p.joint.hard_stop_rad = Some(20f64.to_radians());
+    let mut rig = Rig::new(p).expect("valid");
+    rig.step(1.0, 0.0, 5.0).expect("runs");
+    assert!((rig.angle_rad() - 20f64.to_radians()).abs() < 1e-9);
+}
+
+#[test]
+fn damage_reduces_the_recoverable_strain_only_when_enabled() {
+    let run = |enabled: bool| {
+        let mut p = PlantParams::thesis_joint();
+        p.damage.enabled = enabled;
+        let mut rig = Rig::new(p).expect("valid");
+        // Both wires fighting, hot and stressed: the thesis' Fig. 18 abuse.
+        rig.step(1.2, 0.0, 4.0).expect("runs");
+        rig.step(1.2, 1.2, 10.0).expect("runs");
+        rig.state().wire_b.eps_l.min(rig.state().wire_r.eps_l)
+    };
+    let eps_l = WireParams::<f64>::thesis_table1().max_recoverable_strain;
+    assert_eq!(run(false), eps_l);
+    let damaged = run(true);
+    // Permanent: the loss stays after the wires cool.
+    assert!(damaged < 0.99 * eps_l, "ε_L {damaged}");
+}
+
+#[test]
+fn wire_temperature_matches_the_analytic_solution() {
+    let mut m = Material::spec_default();
+    m.resistance_austenite_ohm = 0.9;
+    m.resistance_martensite_ohm = 0.9;
+    let params = WireParams::<f64>::thesis_table1();
+    let wire = Wire::new(params, m).expect("valid");
+    let mut s = wire.cold_state(0.0);
+    let current = 0.7;
+    let dt = 1e-3;
+    for _ in 0..5000 {
+        s.temp_c = wire.heat(&s, current, dt, 0.0, 20.0);
+    }
+    let ha = params.convection_w_m2_c * params.surface_area_m2;
+    let steady = params.ambient_c + current * current * 0.9 / ha;
+    let exact =
+        steady + (params.ambient_c - steady) * (-5.0 / params.thermal_time_constant_s()).exp();
+    assert!((s.temp_c - exact).abs() < 1e-9, "{} vs {}", s.temp_c, exact);
+}
