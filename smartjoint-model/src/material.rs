@@ -5,10 +5,23 @@ use crate::error::{check, ModelError};
 use serde::{Deserialize, Serialize};
 use smartjoint_core::WireParams;
 
+/// The transformation kinetics (thesis §2.2.1 compares both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kinetics {
+    /// Liang-Rogers cosine kinetics (thesis Eq. 2); the default.
+    Cosine,
+    /// Tanaka's exponential kinetics (thesis Eq. 1), with the constants set
+    /// so that 99 % of each transformation is done at its finish temperature.
+    Tanaka,
+}
+
 /// Liang-Rogers / Brinson constants of one nitinol wire. SI units, °C.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
+    /// Transformation kinetics.
+    pub kinetics: Kinetics,
     /// Young's modulus of austenite E_A, Pa.
     pub young_austenite_pa: f64,
     /// Young's modulus of martensite E_M, Pa.
@@ -36,6 +49,7 @@ impl Material {
     /// thesis' 0.9 Ω average (thesis Fig. 4).
     pub fn spec_default() -> Self {
         Self {
+            kinetics: Kinetics::Cosine,
             young_austenite_pa: 67e9,
             young_martensite_pa: 26.3e9,
             martensite_start_c: 30.0,

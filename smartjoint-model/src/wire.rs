@@ -8,7 +8,7 @@
 //! expansion produces no bending strain and is left out).
 
 use crate::error::ModelError;
-use crate::material::Material;
+use crate::material::{Kinetics, Material};
 use smartjoint_core::WireParams;
 use std::f64::consts::PI;
 
@@ -90,32 +90,16 @@ impl Wire {
     /// by where (σ, T) lies relative to the stress-shifted bands, not by the
     /// sign of dT, so loading at constant temperature forms martensite.
     pub fn kinetics(&self, prev: &WireState, stress_pa: f64, temp_c: f64) -> WireState {
-        let w = &self.params;
-        let m = &self.material;
+        let (w, m) = (&self.params, &self.material);
         let s = stress_pa.abs();
-        let a_a = PI / (w.austenite_finish_c - w.austenite_start_c);
-        let a_m = PI / (m.martensite_start_c - m.martensite_finish_c);
         // Stress-shifted "effective" temperatures: T − |σ|/C (Liang-Rogers b = −a/C).
         let t_eff_a = temp_c - s / w.stress_influence_pa_c;
         let t_eff_m = temp_c - s / m.stress_influence_m_pa_c;
-        let reverse_target = if t_eff_a <= w.austenite_start_c {
-            prev.xi_m
-        } else if t_eff_a >= w.austenite_finish_c {
-            0.0
-        } else {
-            0.5 * prev.xi_m * ((a_a * (t_eff_a - w.austenite_start_c)).cos() + 1.0)
-        };
-        let k_m = if t_eff_m >= m.martensite_start_c {
-            -1.0
-        } else if t_eff_m <= m.martensite_finish_c {
-            1.0
-        } else {
-            (a_m * (t_eff_m - m.martensite_finish_c)).cos()
-        };
-        let forward_target = 0.5 * (1.0 - prev.xi_a) * k_m + 0.5 * (1.0 + prev.xi_a);
         let mut next = *prev;
         next.temp_c = temp_c;
         next.stress_pa = stress_pa;
+        let reverse_target = self.reverse_curve(prev.xi_m, t_eff_a);
+        let forward_target = self.forward_curve(prev.xi_a, t_eff_m);
         if reverse_target < prev.xi {
             // M → A: oriented and twinned martensite recover in proportion.
             next.xi = reverse_target.max(0.0);
@@ -125,25 +109,13 @@ impl Wire {
                 0.0
             };
             // Memory: the A→M branch through the present point (background §2.1).
-            next.xi_a = if k_m > -1.0 && k_m < 1.0 {
-                ((2.0 * next.xi - (1.0 + k_m)) / (1.0 - k_m)).clamp(0.0, next.xi)
-            } else {
-                next.xi
-            };
+            next.xi_a = self.forward_memory(next.xi, t_eff_m);
         } else if forward_target > prev.xi {
             // A → M: the new martensite is oriented in proportion to the stress.
             next.xi = forward_target.min(1.0);
             let formed = next.xi - prev.xi;
             next.eps_tr += prev.eps_l * formed * self.orientation(s) * stress_pa.signum();
-            let k_a = if t_eff_a > w.austenite_start_c && t_eff_a < w.austenite_finish_c {
-                Some((a_a * (t_eff_a - w.austenite_start_c)).cos())
-            } else {
-                None
-            };
-            next.xi_m = match k_a {
-                Some(k) => (2.0 * next.xi / (1.0 + k)).clamp(next.xi, 1.0),
-                None => next.xi,
-            };
+            next.xi_m = self.reverse_memory(next.xi, t_eff_a);
         }
         // Reorientation of martensite above σ_s^cr (Brinson): twinned variants
         // take up strain in the direction of the stress; never undone by unloading.
@@ -156,6 +128,90 @@ impl Wire {
         let bound = prev.eps_l * next.xi;
         next.eps_tr = next.eps_tr.clamp(-bound, bound);
         next
+    }
+
+    /// Rates of the two branches: (a_A, a_M) for the cosine, (k_A, k_M) for Tanaka.
+    fn rates(&self) -> (f64, f64) {
+        let (w, m) = (&self.params, &self.material);
+        let (span_a, span_m) = (
+            w.austenite_finish_c - w.austenite_start_c,
+            m.martensite_start_c - m.martensite_finish_c,
+        );
+        match m.kinetics {
+            Kinetics::Cosine => (PI / span_a, PI / span_m),
+            Kinetics::Tanaka => (100f64.ln() / span_a, 100f64.ln() / span_m),
+        }
+    }
+
+    /// M→A branch from `xi_m` at effective temperature `t` (Eq. 2 or Eq. 1).
+    fn reverse_curve(&self, xi_m: f64, t: f64) -> f64 {
+        let (a_s, a_f) = (
+            self.params.austenite_start_c,
+            self.params.austenite_finish_c,
+        );
+        let (rate, _) = self.rates();
+        if t <= a_s {
+            return xi_m;
+        }
+        match self.material.kinetics {
+            Kinetics::Cosine if t >= a_f => 0.0,
+            Kinetics::Cosine => 0.5 * xi_m * ((rate * (t - a_s)).cos() + 1.0),
+            Kinetics::Tanaka => xi_m * (-rate * (t - a_s)).exp(),
+        }
+    }
+
+    /// The ξ_M for which the M→A branch passes through (t, ξ).
+    fn reverse_memory(&self, xi: f64, t: f64) -> f64 {
+        let (a_s, a_f) = (
+            self.params.austenite_start_c,
+            self.params.austenite_finish_c,
+        );
+        let (rate, _) = self.rates();
+        if t <= a_s {
+            return xi;
+        }
+        let scale = match self.material.kinetics {
+            Kinetics::Cosine if t >= a_f => return xi,
+            Kinetics::Cosine => 0.5 * ((rate * (t - a_s)).cos() + 1.0),
+            Kinetics::Tanaka => (-rate * (t - a_s)).exp(),
+        };
+        (xi / scale).clamp(xi, 1.0)
+    }
+
+    /// A→M branch from `xi_a` at effective temperature `t`.
+    fn forward_curve(&self, xi_a: f64, t: f64) -> f64 {
+        let (m_s, m_f) = (
+            self.material.martensite_start_c,
+            self.material.martensite_finish_c,
+        );
+        let (_, rate) = self.rates();
+        if t >= m_s {
+            return xi_a;
+        }
+        match self.material.kinetics {
+            Kinetics::Cosine if t <= m_f => 1.0,
+            Kinetics::Cosine => 0.5 * (1.0 - xi_a) * (rate * (t - m_f)).cos() + 0.5 * (1.0 + xi_a),
+            Kinetics::Tanaka => 1.0 - (1.0 - xi_a) * (-rate * (m_s - t)).exp(),
+        }
+    }
+
+    /// The ξ_A for which the A→M branch passes through (t, ξ).
+    fn forward_memory(&self, xi: f64, t: f64) -> f64 {
+        let (m_s, m_f) = (
+            self.material.martensite_start_c,
+            self.material.martensite_finish_c,
+        );
+        let (_, rate) = self.rates();
+        if t >= m_s {
+            return xi;
+        }
+        // Remaining austenite on the branch: (1 − ξ) = (1 − ξ_A)·g(t).
+        let g = match self.material.kinetics {
+            Kinetics::Cosine if t <= m_f => return xi,
+            Kinetics::Cosine => 0.5 * (1.0 - (rate * (t - m_f)).cos()),
+            Kinetics::Tanaka => (-rate * (m_s - t)).exp(),
+        };
+        (1.0 - (1.0 - xi) / g).clamp(0.0, xi)
     }
 
     /// σ − E(ξ(σ)) (ε − ε_tr(σ)) for the state reached from `prev` at (σ, T).

@@ -2,10 +2,26 @@
 
 use proptest::prelude::*;
 use smartjoint_core::WireParams;
+use smartjoint_model::material::Kinetics;
 use smartjoint_model::{Material, Wire};
 
+fn wire_with(kinetics: Kinetics) -> Wire {
+    Wire::new(
+        WireParams::thesis_table1(),
+        Material {
+            kinetics,
+            ..Material::spec_default()
+        },
+    )
+    .expect("valid")
+}
+
 fn wire() -> Wire {
-    Wire::new(WireParams::thesis_table1(), Material::spec_default()).expect("valid")
+    wire_with(Kinetics::Cosine)
+}
+
+fn kinetics() -> impl Strategy<Value = Kinetics> {
+    prop_oneof![Just(Kinetics::Cosine), Just(Kinetics::Tanaka)]
 }
 
 proptest! {
@@ -20,8 +36,9 @@ proptest! {
         peak in 40.0f64..80.0,
         trough in 15.0f64..40.0,
         second_peak in 40.0f64..90.0,
+        kinetics in kinetics(),
     ) {
-        let w = wire();
+        let w = wire_with(kinetics);
         let sigma = stress_mpa * 1e6;
         let mut s = w.cold_state(0.0);
         let dt_c = 0.05;
@@ -30,8 +47,9 @@ proptest! {
         while t < peak { t += dt_c; path.push(t); }
         while t > trough { t -= dt_c; path.push(t); }
         while t < second_peak { t += dt_c; path.push(t); }
-        // Largest slope of either cosine branch, per °C, with margin.
-        let max_slope = 0.5 * std::f64::consts::PI / 10.0 * 1.5;
+        // Largest slope of either branch, per °C, with margin: π/2 per band
+        // width for the cosine, ln(100) per band width for Tanaka (band 10 °C).
+        let max_slope = 100f64.ln() / 10.0 * 1.5;
         for &temp in &path {
             let next = w.kinetics(&s, sigma, temp);
             prop_assert!((0.0..=1.0).contains(&next.xi));
@@ -54,5 +72,23 @@ proptest! {
         prop_assert!(residual.abs() < 1e3, "residual {} Pa", residual);
         // Bounded by the transformation plateau, never GPa.
         prop_assert!(s.stress_pa.abs() < 2e9);
+    }
+}
+
+/// Tanaka's kinetics (thesis Eq. 1) heat the same single wire with its onset
+/// at A_s and 99 % of the reverse transformation by A_f, like the cosine.
+#[test]
+fn tanaka_and_cosine_agree_on_the_band() {
+    for k in [Kinetics::Cosine, Kinetics::Tanaka] {
+        let w = wire_with(k);
+        let mut s = w.cold_state(0.0);
+        let mut at = |t: f64| {
+            s = w.kinetics(&s, 0.0, t);
+            s.xi
+        };
+        assert_eq!(at(34.9), 1.0);
+        let mid = at(50.0);
+        assert!(mid > 0.05 && mid < 0.95, "{k:?}: ξ(50 °C) = {mid}");
+        assert!(at(65.0) <= 0.01 + 1e-12, "{k:?}");
     }
 }

@@ -1,0 +1,91 @@
+//! The `smartjoint` binary as a user runs it.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_smartjoint"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("smartjoint-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+#[test]
+fn simulate_prints_the_figures_and_writes_csv_and_svg() {
+    let out = scratch("obstacle");
+    let o = bin()
+        .args(["simulate", "obstacle", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(json["name"], "obstacle");
+    assert_eq!(json["controller"], "dismc");
+    assert_eq!(json["faults"], serde_json::json!(["stall"]));
+    assert!(json["max_temperature_c"].as_f64().expect("number") <= 90.0);
+    let csv = std::fs::read_to_string(out.join("obstacle-dismc.csv")).expect("csv written");
+    assert!(
+        csv.starts_with("time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a")
+    );
+    assert_eq!(
+        csv.lines().count(),
+        1 + 600,
+        "one row per 50 ms sample of 30 s"
+    );
+    assert!(csv.contains("fault-stall"));
+    let svg = std::fs::read_to_string(out.join("obstacle-dismc.svg")).expect("svg written");
+    assert!(svg.starts_with("<svg") && svg.contains("angle"));
+}
+
+#[test]
+fn a_bad_parameter_file_is_an_error_with_file_and_line_and_writes_nothing() {
+    let out = scratch("bad");
+    let plant = bin().args(["params", "plant"]).output().expect("runs");
+    assert!(plant.status.success());
+    let text = String::from_utf8(plant.stdout).expect("utf-8");
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("mass_kg"))
+        .expect("has mass_kg")
+        + 1;
+    let bad = text.replace(
+        &text.lines().nth(line - 1).expect("line").to_string(),
+        "mass_kg = -4.0e-5",
+    );
+    let file = out.join("plant.toml");
+    std::fs::write(&file, bad).expect("write");
+    let o = bin()
+        .args(["simulate", "sine-0.04", "--plant-params"])
+        .arg(&file)
+        .arg("--out")
+        .arg(out.join("results"))
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("plant.toml:{line}:")) && err.contains("mass_kg"),
+        "{err}"
+    );
+    assert!(!out.join("results").exists(), "no output on a bad file");
+}
+
+#[test]
+fn unknown_scenarios_and_unbuilt_commands_say_so() {
+    let o = bin()
+        .args(["simulate", "no-such-thing"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("smartjoint simulate list"));
+    let o = bin().args(["simulate", "list"]).output().expect("runs");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("continuous-interlock"));
+    let o = bin().arg("rig").output().expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not built yet"));
+}
