@@ -15,6 +15,8 @@ use nalgebra::RealField;
 /// The controller's model uses these for the linearized plant (SPEC §3.1)
 /// and for the Joule-heating temperature estimator (SPEC §3.6).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct WireParams<T> {
     /// Density ρ, kg/m³.
     pub density_kg_m3: T,

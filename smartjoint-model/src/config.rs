@@ -33,94 +33,14 @@ impl fmt::Display for FileError {
 
 impl std::error::Error for FileError {}
 
-/// `[wire]` of a plant file: thesis Table 1 fields (SI units, °C).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WireTable {
-    /// ρ, kg/m³.
-    pub density_kg_m3: f64,
-    /// c_p, J/(kg·°C).
-    pub specific_heat_j_kg_c: f64,
-    /// d, m.
-    pub diameter_m: f64,
-    /// L, m.
-    pub length_m: f64,
-    /// l_c, m.
-    pub curved_length_m: f64,
-    /// m, kg.
-    pub mass_kg: f64,
-    /// A_c, m².
-    pub surface_area_m2: f64,
-    /// h, W/(m²·°C).
-    pub convection_w_m2_c: f64,
-    /// R, Ω.
-    pub resistance_ohm: f64,
-    /// T_a, °C.
-    pub ambient_c: f64,
-    /// A_s, °C.
-    pub austenite_start_c: f64,
-    /// A_f, °C.
-    pub austenite_finish_c: f64,
-    /// ε_L.
-    pub max_recoverable_strain: f64,
-    /// ζ_o.
-    pub initial_martensite_fraction: f64,
-    /// C_A, Pa/°C.
-    pub stress_influence_pa_c: f64,
-}
-
-impl From<WireParams<f64>> for WireTable {
-    fn from(w: WireParams<f64>) -> Self {
-        Self {
-            density_kg_m3: w.density_kg_m3,
-            specific_heat_j_kg_c: w.specific_heat_j_kg_c,
-            diameter_m: w.diameter_m,
-            length_m: w.length_m,
-            curved_length_m: w.curved_length_m,
-            mass_kg: w.mass_kg,
-            surface_area_m2: w.surface_area_m2,
-            convection_w_m2_c: w.convection_w_m2_c,
-            resistance_ohm: w.resistance_ohm,
-            ambient_c: w.ambient_c,
-            austenite_start_c: w.austenite_start_c,
-            austenite_finish_c: w.austenite_finish_c,
-            max_recoverable_strain: w.max_recoverable_strain,
-            initial_martensite_fraction: w.initial_martensite_fraction,
-            stress_influence_pa_c: w.stress_influence_pa_c,
-        }
-    }
-}
-
-impl From<WireTable> for WireParams<f64> {
-    fn from(w: WireTable) -> Self {
-        Self {
-            density_kg_m3: w.density_kg_m3,
-            specific_heat_j_kg_c: w.specific_heat_j_kg_c,
-            diameter_m: w.diameter_m,
-            length_m: w.length_m,
-            curved_length_m: w.curved_length_m,
-            mass_kg: w.mass_kg,
-            surface_area_m2: w.surface_area_m2,
-            convection_w_m2_c: w.convection_w_m2_c,
-            resistance_ohm: w.resistance_ohm,
-            ambient_c: w.ambient_c,
-            austenite_start_c: w.austenite_start_c,
-            austenite_finish_c: w.austenite_finish_c,
-            max_recoverable_strain: w.max_recoverable_strain,
-            initial_martensite_fraction: w.initial_martensite_fraction,
-            stress_influence_pa_c: w.stress_influence_pa_c,
-        }
-    }
-}
-
 /// A plant parameter file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlantFile {
     /// Internal integration step, s.
     pub internal_step_s: f64,
-    /// Wire (both wires).
-    pub wire: WireTable,
+    /// Wire (both wires): thesis Table 1 fields.
+    pub wire: WireParams<f64>,
     /// Full-model material constants.
     pub material: Material,
     /// Joint mechanics.
@@ -135,7 +55,7 @@ impl From<PlantParams> for PlantFile {
     fn from(p: PlantParams) -> Self {
         Self {
             internal_step_s: p.internal_step_s,
-            wire: p.wire.into(),
+            wire: p.wire,
             material: p.material,
             joint: p.joint,
             sensors: p.sensors,
@@ -352,7 +272,7 @@ fn model_field(e: &ModelError) -> Option<&'static str> {
 pub fn parse_plant(path: &str, text: &str) -> Result<PlantParams, FileError> {
     let file: PlantFile = toml::from_str(text).map_err(|e| parse_error(path, text, e))?;
     let params = PlantParams {
-        wire: file.wire.into(),
+        wire: file.wire,
         material: file.material,
         joint: file.joint,
         sensors: file.sensors,

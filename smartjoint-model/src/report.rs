@@ -52,6 +52,35 @@ pub fn write_csv(path: &Path, run: &ScenarioRun) -> std::io::Result<()> {
     w.flush()
 }
 
+type Panel<'a> = ChartContext<
+    'a,
+    SVGBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One panel over time with a y axis of `y_range`, labelled `y_desc`.
+fn panel<'a>(
+    area: &DrawingArea<SVGBackend<'a>, plotters::coord::Shift>,
+    t_end: f64,
+    y_range: std::ops::Range<f64>,
+    y_desc: &str,
+) -> Result<Panel<'a>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..t_end, y_range)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE)
+        .y_desc(y_desc)
+        .x_desc("time (s)")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
 /// Draws the run: angles on top, currents in the middle, temperatures below.
 pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
@@ -71,18 +100,7 @@ pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), Stri
             hi.max(deg(s.true_rad)).max(deg(s.reference_rad)),
         )
     });
-    let mut chart = ChartBuilder::on(&panels[0])
-        .margin(8)
-        .x_label_area_size(28)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..t_end, (lo - 5.0)..(hi + 5.0))
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .y_desc("angle (°)")
-        .x_desc("time (s)")
-        .draw()
-        .map_err(|e| err(&e))?;
+    let mut chart = panel(&panels[0], t_end, (lo - 5.0)..(hi + 5.0), "angle (°)")?;
     for j in 0..run.joints {
         let c = colours[j % colours.len()];
         let joint = |f: &dyn Fn(&crate::run::Sample) -> f64| {
@@ -121,18 +139,7 @@ pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), Stri
         .iter()
         .map(|s| s.current_b_a.max(s.current_r_a))
         .fold(0.5f64, f64::max);
-    let mut chart = ChartBuilder::on(&panels[1])
-        .margin(8)
-        .x_label_area_size(28)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..t_end, 0.0..(i_max * 1.1))
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .y_desc("current (A)")
-        .x_desc("time (s)")
-        .draw()
-        .map_err(|e| err(&e))?;
+    let mut chart = panel(&panels[1], t_end, 0.0..(i_max * 1.1), "current (A)")?;
     let first = |f: &dyn Fn(&crate::run::Sample) -> f64| {
         run.samples
             .iter()
@@ -162,18 +169,7 @@ pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), Stri
         .iter()
         .map(|s| s.temp_b_c.max(s.temp_r_c).max(s.est_b_c).max(s.est_r_c))
         .fold(40.0f64, f64::max);
-    let mut chart = ChartBuilder::on(&panels[2])
-        .margin(8)
-        .x_label_area_size(28)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..t_end, 15.0..(t_hi + 5.0))
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .y_desc("temperature (°C)")
-        .x_desc("time (s)")
-        .draw()
-        .map_err(|e| err(&e))?;
+    let mut chart = panel(&panels[2], t_end, 15.0..(t_hi + 5.0), "temperature (°C)")?;
     for (label, f, c) in [
         (
             "T SMA_B",
