@@ -1,8 +1,15 @@
-//! # smartjoint-hw (not built yet)
+//! # smartjoint-hw — the bench (work in progress)
 //!
-//! Will hold the Aim-TTi CPX200 and NDI Aurora drivers, their emulators on
-//! pseudo-terminals and the real-time loop of SPEC §5. Nothing of that
-//! exists yet; this crate only re-exports the core so the workspace layout
-//! is in place.
+//! Sans-IO protocol code for the Aim-TTi CPX200DP supply ([`cpx`], and the
+//! device model its emulator serves, [`cpx_device`]) and the NDI Aurora
+//! tracker ([`aurora`]), and joint angles from 5-DOF sensors ([`emt`]).
+//! Drivers over serial ports, the emulators on pseudo-terminals and the
+//! real-time loop are not built yet.
+#![warn(missing_docs)]
+
+pub mod aurora;
+pub mod cpx;
+pub mod cpx_device;
+pub mod emt;
 
 pub use smartjoint_core as core;
