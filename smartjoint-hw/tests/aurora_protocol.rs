@@ -28,7 +28,7 @@ fn crc_matches_ndi_vectors() {
         ("040A01F0B01F0C01F0D01F", 0x2DDB),
         ("TSTART:", 0x5423),
         ("TSTOP:", 0x2C14),
-        ("BEEP 1".replace(' ', " ").as_str(), 0xE40F),
+        ("BEEP 1", 0xE40F),
     ] {
         assert_eq!(crc16(text.as_bytes()), crc, "{text:?}");
     }
