@@ -3,13 +3,17 @@
 //! Sans-IO protocol code for the Aim-TTi CPX200DP supply ([`cpx`], and the
 //! device model its emulator serves, [`cpx_device`]) and the NDI Aurora
 //! tracker ([`aurora`]), and joint angles from 5-DOF sensors ([`emt`]).
-//! Drivers over serial ports, the emulators on pseudo-terminals and the
-//! real-time loop are not built yet.
+//! Drivers over any `Read + Write` ([`driver`]) and device emulators on
+//! real pseudo-terminals ([`pty`], [`aurora_device`]). The real-time loop,
+//! the virtual rig and the `rig`/`run`/`emulate` commands are not built yet.
 #![warn(missing_docs)]
 
 pub mod aurora;
+pub mod aurora_device;
 pub mod cpx;
 pub mod cpx_device;
+pub mod driver;
 pub mod emt;
+pub mod pty;
 
 pub use smartjoint_core as core;

@@ -1,0 +1,160 @@
+//! Device emulators on real pseudo-terminals: a client opens [`Emulator::path`]
+//! like a serial port. The emulator holds the master end and keeps its own
+//! slave fd open (reading a master whose slave nobody holds fails with EIO).
+
+use crate::aurora_device::AuroraDevice;
+use crate::cpx_device::CpxDevice;
+use serialport::{SerialPort, TTYPort};
+use std::io::{self, Read, Write};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// A device that answers command lines. Two exist: the CPX200DP and the Aurora.
+pub trait LineDevice: Send + 'static {
+    /// The byte that ends a command (LF for the supply, CR for the tracker).
+    const TERMINATOR: u8;
+    /// The bytes to send back for one line (framed; empty for no reply).
+    fn reply(&mut self, line: &[u8]) -> Vec<u8>;
+}
+
+impl LineDevice for CpxDevice {
+    const TERMINATOR: u8 = b'\n';
+    fn reply(&mut self, line: &[u8]) -> Vec<u8> {
+        self.handle_line(line)
+            .into_iter()
+            .flat_map(|r| format!("{r}\r\n").into_bytes())
+            .collect()
+    }
+}
+
+impl LineDevice for AuroraDevice {
+    const TERMINATOR: u8 = b'\r';
+    fn reply(&mut self, line: &[u8]) -> Vec<u8> {
+        self.handle_line(line)
+    }
+}
+
+/// `TTYPort::pair` is not thread-safe (serialport's own note): one at a time.
+static PAIR_LOCK: Mutex<()> = Mutex::new(());
+
+/// Locks a mutex even if a panicking thread poisoned it (the data is plain state).
+pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A device served on a pseudo-terminal by a background thread.
+pub struct Emulator<D: LineDevice> {
+    path: String,
+    device: Arc<Mutex<D>>,
+    stop: Arc<AtomicBool>,
+    delay_ms: Arc<AtomicU64>,
+    thread: Option<JoinHandle<()>>,
+    _slave: Option<TTYPort>,
+}
+
+impl<D: LineDevice> Emulator<D> {
+    /// Opens a pty pair and starts serving `device` on it.
+    pub fn spawn(device: D) -> io::Result<Self> {
+        let (mut master, slave) = {
+            let _guard = lock(&PAIR_LOCK);
+            TTYPort::pair().map_err(io::Error::other)?
+        };
+        let path = slave
+            .name()
+            .ok_or_else(|| io::Error::other("pty has no name"))?;
+        master
+            .set_timeout(Duration::from_millis(20))
+            .map_err(io::Error::other)?;
+        let device = Arc::new(Mutex::new(device));
+        let stop = Arc::new(AtomicBool::new(false));
+        let delay_ms = Arc::new(AtomicU64::new(0));
+        let thread = {
+            let (device, stop, delay_ms) = (device.clone(), stop.clone(), delay_ms.clone());
+            std::thread::spawn(move || serve(&mut master, &device, &stop, &delay_ms))
+        };
+        Ok(Self {
+            path,
+            device,
+            stop,
+            delay_ms,
+            thread: Some(thread),
+            _slave: Some(slave),
+        })
+    }
+
+    /// The device path a client opens (e.g. `/dev/pts/7`).
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// The served device, to read its state or inject faults.
+    pub fn device(&self) -> &Arc<Mutex<D>> {
+        &self.device
+    }
+
+    /// Delays every reply by `delay` (fault injection: past the client's timeout).
+    pub fn set_reply_delay(&self, delay: Duration) {
+        self.delay_ms
+            .store(delay.as_millis() as u64, Ordering::Relaxed);
+    }
+
+    /// Stops answering and closes the device end, as an unplugged cable.
+    pub fn disconnect(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        self._slave = None;
+    }
+}
+
+impl<D: LineDevice> Drop for Emulator<D> {
+    fn drop(&mut self) {
+        self.disconnect();
+    }
+}
+
+fn serve<D: LineDevice>(
+    master: &mut TTYPort,
+    device: &Mutex<D>,
+    stop: &AtomicBool,
+    delay_ms: &AtomicU64,
+) {
+    let mut line = Vec::new();
+    let mut buf = [0u8; 256];
+    while !stop.load(Ordering::Relaxed) {
+        let n = match master.read(&mut buf) {
+            Ok(0) => continue,
+            Ok(n) => n,
+            Err(e)
+                if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock =>
+            {
+                continue
+            }
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            // EIO while no client holds the slave: wait for one.
+            Err(_) => {
+                std::thread::sleep(Duration::from_millis(10));
+                continue;
+            }
+        };
+        for &b in &buf[..n] {
+            if b == D::TERMINATOR {
+                let reply = lock(device).reply(&line);
+                line.clear();
+                let delay = delay_ms.load(Ordering::Relaxed);
+                if delay > 0 {
+                    std::thread::sleep(Duration::from_millis(delay));
+                }
+                if !reply.is_empty() {
+                    let _ = master.write_all(&reply);
+                    let _ = master.flush();
+                }
+            } else if line.len() < 4096 {
+                line.push(b);
+            }
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! Drivers against the emulators over real pseudo-terminals.
+
+use smartjoint_hw::aurora::Transform;
+use smartjoint_hw::aurora_device::AuroraDevice;
+use smartjoint_hw::cpx::Output;
+use smartjoint_hw::cpx_device::CpxDevice;
+use smartjoint_hw::driver::{AuroraTracker, CpxSupply, DriverError};
+use smartjoint_hw::emt::{axis, bend_angle, rotate};
+use smartjoint_hw::pty::{lock, Emulator};
+use std::time::Duration;
+
+const TIMEOUT: Duration = Duration::from_millis(500);
+
+fn open(path: &str) -> serialport::TTYPort {
+    serialport::new(path, 9600)
+        .timeout(Duration::from_millis(20))
+        .open_native()
+        .expect("the pty opens like a serial port")
+}
+
+#[test]
+fn supply_driver_drives_both_outputs_in_constant_current() {
+    let emu = Emulator::spawn(CpxDevice::new()).expect("pty");
+    {
+        let mut d = lock(emu.device());
+        d.set_load(1, 0.9);
+        d.set_load(2, 0.9);
+    }
+    let mut psu = CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT).expect("connects");
+    assert!(psu.identify().expect("IDN").model.contains("CPX200DP"));
+    psu.set_current(Output::One, 0.8).expect("set");
+    let (v, a) = psu.measured(Output::One).expect("readback");
+    assert!(
+        (a - 0.8).abs() < 1e-9 && (v - 0.72).abs() < 0.01,
+        "{v} V {a} A: CC into the 0.9 Ω wire"
+    );
+    assert!(psu.is_on(Output::One).expect("query"));
+    assert!(!psu.is_on(Output::Two).expect("query"));
+    psu.set_current(Output::One, 0.0).expect("off");
+    // Settings get no reply; a query after them sees them done (commands run in order).
+    assert!(!psu.is_on(Output::One).expect("query"));
+    assert!(!lock(emu.device()).outputs[0].on);
+    psu.set_current(Output::Two, 1.1).expect("set");
+    psu.all_off().expect("confirmed off");
+    let d = lock(emu.device());
+    assert!(
+        !d.outputs[0].on && !d.outputs[1].on,
+        "the emulator's own state says off"
+    );
+}
+
+#[test]
+fn supply_driver_refuses_another_instrument_and_times_out_on_silence() {
+    let mut dev = CpxDevice::new();
+    dev.identity = "AIM-TTI, PL303QMD-P, 1, 1".into();
+    let emu = Emulator::spawn(dev).expect("pty");
+    assert!(matches!(
+        CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT),
+        Err(DriverError::WrongDevice(_))
+    ));
+    let emu = Emulator::spawn(CpxDevice::new()).expect("pty");
+    emu.set_reply_delay(Duration::from_millis(800));
+    assert!(matches!(
+        CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT),
+        Err(DriverError::Timeout(_))
+    ));
+}
+
+fn tracker(
+    binary: bool,
+    tag: &str,
+) -> (Emulator<AuroraDevice>, AuroraTracker<serialport::TTYPort>) {
+    let emu = Emulator::spawn(AuroraDevice::new(2, tag)).expect("pty");
+    let t = AuroraTracker::connect(open(emu.path()), binary, TIMEOUT).expect("connects");
+    (emu, t)
+}
+
+#[test]
+fn tracker_driver_connects_and_reads_tx_and_bx_frames() {
+    for binary in [false, true] {
+        let (emu, mut t) = tracker(binary, "AURORA Rev 015");
+        assert_eq!(t.handles(), &[0x0A, 0x0B]);
+        let bend = 25f64.to_radians();
+        {
+            let mut d = lock(emu.device());
+            let base = [0.0, 0.0, 1.0];
+            d.sensors[0].axis = base;
+            d.sensors[1].axis = rotate(base, [1.0, 0.0, 0.0], bend);
+        }
+        let f = t.frame().expect("frame");
+        let axis_of = |h: u8| match f.get(h) {
+            Transform::Valid { q, .. } => axis(q).expect("unit"),
+            other => panic!("{other:?}"),
+        };
+        let got = bend_angle(axis_of(0x0A), axis_of(0x0B), [1.0, 0.0, 0.0]);
+        // TX carries 4 decimals of the quaternion: about 1e-4 rad.
+        assert!(
+            (got - bend).abs() < 3e-4,
+            "binary={binary}: {got} vs {bend}"
+        );
+        // A sensor reported missing is a value, not an error.
+        lock(emu.device()).sensors[1].missing = true;
+        let f = t.frame().expect("frame");
+        assert!(matches!(f.get(0x0B), Transform::Missing { .. }));
+        t.stop().expect("TSTOP");
+        // Out of tracking the device refuses frames with ERROR0C.
+        assert!(matches!(
+            t.frame(),
+            Err(DriverError::Tracker(
+                smartjoint_hw::aurora::AuroraError::Device(0x0C)
+            ))
+        ));
+    }
+}
+
+#[test]
+fn tracker_faults_are_typed_errors() {
+    let (emu, mut t) = tracker(true, "AURORA Rev 015");
+    lock(emu.device()).faults.corrupt_crc = 1;
+    assert!(matches!(
+        t.frame(),
+        Err(DriverError::Tracker(
+            smartjoint_hw::aurora::AuroraError::Crc { .. }
+        ))
+    ));
+    // The next frame is fine again.
+    t.frame().expect("frame");
+    lock(emu.device()).faults.drop_replies = 1;
+    assert!(matches!(t.frame(), Err(DriverError::Timeout(_))));
+}
