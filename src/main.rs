@@ -4,8 +4,11 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use smartjoint::core::ControllerParams;
+use smartjoint::hw::pty::{Emulator, LineDevice, Logged};
+use smartjoint::hw::{aurora_device::AuroraDevice, cpx_device::CpxDevice, emt};
 use smartjoint::model::scenario::{self, ControllerKind};
 use smartjoint::model::{config, metrics, report, suite, PlantParams};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -65,8 +68,39 @@ enum Command {
     Rig,
     /// Drive the real bench (not built yet).
     Run,
-    /// Start a device emulator (not built yet).
-    Emulate,
+    /// Start a device emulator on a pseudo-terminal, print its path, serve until killed.
+    Emulate {
+        /// Write every received command line to stderr.
+        #[arg(long)]
+        log: bool,
+        #[command(subcommand)]
+        device: EmulatedDevice,
+    },
+}
+
+#[derive(Subcommand)]
+enum EmulatedDevice {
+    /// The Aim-TTi CPX200DP supply.
+    Psu {
+        /// Load resistance on both outputs, Ω (the wires).
+        #[arg(long, default_value_t = 0.9)]
+        load_ohm: f64,
+    },
+    /// The NDI Aurora tracker with 5-DOF sensors on handles 0x0A, 0x0B, …
+    Aurora {
+        /// Number of sensors.
+        #[arg(long, default_value_t = 2)]
+        sensors: usize,
+        /// `Freeze Tag:` of VER 0 ("AURORA Rev 008" makes scikit-surgerynditracker use TX).
+        #[arg(long, default_value = "AURORA Rev 015")]
+        freeze_tag: String,
+        /// Bend of each sensor relative to the previous one about x, degrees.
+        #[arg(long, default_value_t = 0.0)]
+        bend_deg: f64,
+        /// Report this handle (hex, e.g. 0B) as MISSING.
+        #[arg(long)]
+        missing: Option<String>,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -124,8 +158,9 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Rig | Command::Run | Command::Emulate => Err(
-            "the hardware commands (rig, run, emulate) are not built yet: the drivers and emulators do not exist".into(),
+        Command::Emulate { log, device } => emulate(device, log),
+        Command::Rig | Command::Run => Err(
+            "`rig` and `run` are not built yet: the drivers and emulators exist, the real-time loop does not".into(),
         ),
     }
 }
@@ -215,4 +250,57 @@ fn simulate(
         serde_json::to_string_pretty(&entry).map_err(|e| e.to_string())?
     );
     Ok(())
+}
+
+/// Serves `device` (logged or not) until the process is killed.
+fn serve<D: LineDevice>(device: D, log: bool) -> Result<(), String> {
+    if log {
+        announce_and_wait(Emulator::spawn(Logged(device)).map_err(|e| e.to_string())?)
+    } else {
+        announce_and_wait(Emulator::spawn(device).map_err(|e| e.to_string())?)
+    }
+}
+
+/// Prints the device path for the client and keeps the emulator alive.
+fn announce_and_wait<D: LineDevice>(emu: Emulator<D>) -> Result<(), String> {
+    println!("{}", emu.path());
+    std::io::stdout().flush().map_err(|e| e.to_string())?;
+    loop {
+        std::thread::park();
+    }
+}
+
+fn emulate(device: EmulatedDevice, log: bool) -> Result<(), String> {
+    match device {
+        EmulatedDevice::Psu { load_ohm } => {
+            let mut psu = CpxDevice::new();
+            psu.set_load(1, load_ohm);
+            psu.set_load(2, load_ohm);
+            serve(psu, log)
+        }
+        EmulatedDevice::Aurora {
+            sensors,
+            freeze_tag,
+            bend_deg,
+            missing,
+        } => {
+            let mut tracker = AuroraDevice::new(sensors, &freeze_tag);
+            let mut axis = [0.0, 0.0, 1.0];
+            for s in &mut tracker.sensors {
+                s.axis = axis;
+                axis = emt::rotate(axis, [1.0, 0.0, 0.0], bend_deg.to_radians());
+            }
+            if let Some(h) = missing {
+                let h = u8::from_str_radix(&h, 16)
+                    .map_err(|_| format!("--missing takes a hex handle, not `{h}`"))?;
+                let s = tracker
+                    .sensors
+                    .iter_mut()
+                    .find(|s| s.handle == h)
+                    .ok_or(format!("no handle {h:02X}"))?;
+                s.missing = true;
+            }
+            serve(tracker, log)
+        }
+    }
 }

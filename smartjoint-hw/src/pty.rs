@@ -36,6 +36,17 @@ impl LineDevice for AuroraDevice {
     }
 }
 
+/// A device that also writes every line it receives to stderr (`emulate --log`).
+pub struct Logged<D>(pub D);
+
+impl<D: LineDevice> LineDevice for Logged<D> {
+    const TERMINATOR: u8 = D::TERMINATOR;
+    fn reply(&mut self, line: &[u8]) -> Vec<u8> {
+        eprintln!("rx {}", String::from_utf8_lossy(line).trim_end());
+        self.0.reply(line)
+    }
+}
+
 /// `TTYPort::pair` is not thread-safe (serialport's own note): one at a time.
 static PAIR_LOCK: Mutex<()> = Mutex::new(());
 
