@@ -64,10 +64,36 @@ enum Command {
         #[arg(value_enum)]
         which: ParamsKind,
     },
-    /// The virtual rig over emulated devices (not built yet).
-    Rig,
-    /// Drive the real bench (not built yet).
-    Run,
+    /// The full stack (drivers, real-time loop, controller) over emulated devices driven by the rig's physics.
+    Rig {
+        /// Required: the emulated bench (there is no other kind yet).
+        #[arg(long = "virtual")]
+        virtual_rig: bool,
+        /// A single-part scenario (e.g. sine-0.04).
+        #[arg(long, default_value = "sine-0.04")]
+        scenario: String,
+        /// Run simulated time this many times faster than the wall clock.
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+        /// Output directory for the CSV log.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Drive the real bench: a CPX200DP (output 1 → SMA_B, 2 → SMA_R) and an Aurora (handles base, tip).
+    Run {
+        /// The supply's serial port.
+        #[arg(long)]
+        psu: String,
+        /// The tracker's serial port.
+        #[arg(long)]
+        tracker: String,
+        /// A single-part scenario (e.g. sine-0.04).
+        #[arg(long, default_value = "sine-0.04")]
+        scenario: String,
+        /// Output directory for the CSV log.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Start a device emulator on a pseudo-terminal, print its path, serve until killed.
     Emulate {
         /// Write every received command line to stderr.
@@ -147,21 +173,54 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Thesis { out, seed } => thesis(&out, seed),
-        Command::Simulate { scenario, controller, interlock, plant_params, controller_params, seed, out } => {
-            simulate(&scenario, controller, interlock, plant_params, controller_params, seed, &out)
-        }
+        Command::Simulate {
+            scenario,
+            controller,
+            interlock,
+            plant_params,
+            controller_params,
+            seed,
+            out,
+        } => simulate(
+            &scenario,
+            controller,
+            interlock,
+            plant_params,
+            controller_params,
+            seed,
+            &out,
+        ),
         Command::Params { which } => {
             let plant = PlantParams::thesis_joint();
             match which {
                 ParamsKind::Plant => print!("{}", config::plant_toml(&plant)),
-                ParamsKind::Controller => print!("{}", config::controller_toml(&ControllerParams::for_wire(&plant.wire))),
+                ParamsKind::Controller => print!(
+                    "{}",
+                    config::controller_toml(&ControllerParams::for_wire(&plant.wire))
+                ),
             }
             Ok(())
         }
         Command::Emulate { log, device } => emulate(device, log),
-        Command::Rig | Command::Run => Err(
-            "`rig` and `run` are not built yet: the drivers and emulators exist, the real-time loop does not".into(),
-        ),
+        Command::Rig {
+            virtual_rig,
+            scenario,
+            speed,
+            out,
+        } => {
+            if !virtual_rig {
+                return Err(
+                    "`rig` needs --virtual (for the real bench use `smartjoint run`)".into(),
+                );
+            }
+            rig_virtual(&scenario, speed, &out)
+        }
+        Command::Run {
+            psu,
+            tracker,
+            scenario,
+            out,
+        } => run_real(&psu, &tracker, &scenario, &out),
     }
 }
 
@@ -302,5 +361,205 @@ fn emulate(device: EmulatedDevice, log: bool) -> Result<(), String> {
             }
             serve(tracker, log)
         }
+    }
+}
+
+/// A scenario the real-time loop can run: one joint, one part.
+fn bench_scenario(
+    name: &str,
+) -> Result<
+    (
+        scenario::Scenario,
+        smartjoint::model::run::JointReference,
+        f64,
+    ),
+    String,
+> {
+    let sc = scenario::by_name(name)
+        .map_err(|e| e.to_string())?
+        .ok_or_else(|| format!("no scenario `{name}` (`smartjoint simulate list` lists them)"))?;
+    match (sc.joints, sc.segments.as_slice()) {
+        (1, [seg]) => {
+            let reference = seg.references[0].clone();
+            let duration = seg.duration_s;
+            Ok((sc, reference, duration))
+        }
+        _ => Err(format!(
+            "`{name}` has several joints or parts; the bench loop runs one joint and one part"
+        )),
+    }
+}
+
+fn bench_controller(
+    sc: &scenario::Scenario,
+) -> Result<smartjoint::core::JointController<f64>, String> {
+    let mut p = ControllerParams::for_wire(&PlantParams::thesis_joint().wire);
+    if !sc.interlock {
+        p.interlock_threshold_c = None;
+    }
+    let cfg = smartjoint::core::JointConfig::try_new(PlantParams::thesis_joint().wire, p)
+        .map_err(|e| e.to_string())?;
+    Ok(smartjoint::core::JointController::new(cfg))
+}
+
+fn print_report(
+    name: &str,
+    r: &smartjoint::hw::rt::LoopReport,
+    log: &std::path::Path,
+    extra: serde_json::Value,
+) {
+    let ending = match &r.ending {
+        smartjoint::hw::rt::Ending::Completed => "completed".to_string(),
+        smartjoint::hw::rt::Ending::Interrupted => "interrupted".to_string(),
+        smartjoint::hw::rt::Ending::Failed(e) => format!("failed: {e}"),
+    };
+    let mut v = serde_json::json!({
+        "scenario": name,
+        "samples": r.samples,
+        "overruns": r.overruns,
+        "jitter_ms": {"p50": r.jitter_ms.0, "p99": r.jitter_ms.1, "max": r.jitter_ms.2},
+        "ending": ending,
+        "outputs_confirmed_off": r.outputs_confirmed_off,
+        "log": log.display().to_string(),
+    });
+    if let (Some(o), Some(e)) = (v.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
+    }
+    println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    if !r.outputs_confirmed_off {
+        eprintln!(
+            "DANGER: both outputs could NOT be confirmed off: {}",
+            r.shutdown_error.as_deref().unwrap_or("?")
+        );
+    }
+}
+
+fn stop_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let s = stop.clone();
+    // A second handler cannot be set; then Ctrl-C just kills the process as usual.
+    let _ = ctrlc::set_handler(move || s.store(true, std::sync::atomic::Ordering::Relaxed));
+    stop
+}
+
+fn open_port(path: &str) -> Result<serialport::TTYPort, String> {
+    serialport::new(path, 9600)
+        .timeout(Duration::from_millis(20))
+        .open_native()
+        .map_err(|e| format!("{path}: {e}"))
+}
+
+fn rig_virtual(name: &str, speed: f64, out: &std::path::Path) -> Result<(), String> {
+    use smartjoint::hw::{driver, rt, virtual_rig};
+    let (sc, reference, duration_s) = bench_scenario(name)?;
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err("--speed must be > 0".into());
+    }
+    let mut world = virtual_rig::VirtualRig::new(sc.plant, "AURORA Rev 015")?;
+    let timeout = Duration::from_millis(500);
+    let mut psu = driver::CpxSupply::connect(open_port(world.psu.path())?, 12.0, timeout)
+        .map_err(|e| e.to_string())?;
+    let tracker = driver::AuroraTracker::connect(open_port(world.tracker.path())?, true, timeout)
+        .map_err(|e| e.to_string())?;
+    let mut sensor = rt::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
+    let mut controller = bench_controller(&sc)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let log_path = out.join(format!("rig-{name}.csv"));
+    let mut log =
+        std::io::BufWriter::new(std::fs::File::create(&log_path).map_err(|e| e.to_string())?);
+    let stop = stop_flag();
+    let period = 0.05;
+    let mut sq = 0.0;
+    let mut n = 0usize;
+    let report = rt::run(
+        &mut controller,
+        &reference,
+        &mut psu,
+        &mut sensor,
+        rt::LoopConfig {
+            period_s: period,
+            speed,
+            duration_s,
+        },
+        &mut log,
+        &stop,
+        |t| {
+            // The error of the true angle at the start of the sample just run.
+            let e = reference.at(t - period) - world.rig.angle_rad();
+            sq += e * e;
+            n += 1;
+            world.advance(period).map_err(|e| e.to_string())
+        },
+    );
+    drop(log);
+    let rms = if n > 0 {
+        (sq / n as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    let (psu_b, psu_r) = {
+        let d = smartjoint::hw::pty::lock(world.psu.device());
+        (d.outputs[0].on, d.outputs[1].on)
+    };
+    print_report(
+        name,
+        &report,
+        &log_path,
+        serde_json::json!({"speed": speed, "rms_error_rad": rms, "emulated_outputs_on": [psu_b, psu_r]}),
+    );
+    match report.ending {
+        rt::Ending::Failed(e) => Err(e),
+        _ => Ok(()),
+    }
+}
+
+fn run_real(
+    psu_path: &str,
+    tracker_path: &str,
+    name: &str,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    use smartjoint::hw::{driver, rt};
+    let (sc, reference, duration_s) = bench_scenario(name)?;
+    let timeout = Duration::from_millis(500);
+    // Both devices must identify themselves before anything is switched on.
+    let mut psu = driver::CpxSupply::connect(open_port(psu_path)?, 12.0, timeout)
+        .map_err(|e| format!("supply on {psu_path} refused: {e}"))?;
+    let tracker = driver::AuroraTracker::connect(open_port(tracker_path)?, true, timeout)
+        .map_err(|e| format!("tracker on {tracker_path} refused: {e}"))?;
+    let handles = tracker.handles().to_vec();
+    let [base, tip, ..] = handles.as_slice() else {
+        return Err(format!(
+            "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+            handles.len()
+        ));
+    };
+    // The joint axis: the tracker's x until a calibration step exists (SPEC §5).
+    let mut sensor = rt::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
+    let mut controller = bench_controller(&sc)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let log_path = out.join(format!("run-{name}.csv"));
+    let mut log =
+        std::io::BufWriter::new(std::fs::File::create(&log_path).map_err(|e| e.to_string())?);
+    let stop = stop_flag();
+    let report = rt::run(
+        &mut controller,
+        &reference,
+        &mut psu,
+        &mut sensor,
+        rt::LoopConfig {
+            period_s: 0.05,
+            speed: 1.0,
+            duration_s,
+        },
+        &mut log,
+        &stop,
+        |_| Ok(()),
+    );
+    drop(log);
+    print_report(name, &report, &log_path, serde_json::json!({}));
+    match report.ending {
+        rt::Ending::Failed(e) => Err(e),
+        _ => Ok(()),
     }
 }

@@ -76,7 +76,7 @@ fn a_bad_parameter_file_is_an_error_with_file_and_line_and_writes_nothing() {
 }
 
 #[test]
-fn unknown_scenarios_and_unbuilt_commands_say_so() {
+fn unknown_scenarios_and_unsupported_runs_say_so() {
     let o = bin()
         .args(["simulate", "no-such-thing"])
         .output()
@@ -87,5 +87,58 @@ fn unknown_scenarios_and_unbuilt_commands_say_so() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("continuous-interlock"));
     let o = bin().arg("rig").output().expect("runs");
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not built yet"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--virtual"));
+    let o = bin()
+        .args(["rig", "--virtual", "--scenario", "bend-levels"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("one part"));
+}
+
+/// The whole stack (drivers, real-time loop, controller) over the emulated
+/// devices tracks like the simulation of the same scenario.
+#[test]
+fn the_virtual_rig_matches_the_simulation() {
+    let out = scratch("rig");
+    let rig = bin()
+        .args([
+            "rig",
+            "--virtual",
+            "--scenario",
+            "sine-0.04",
+            "--speed",
+            "20",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(
+        rig.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rig.stderr)
+    );
+    let rig: serde_json::Value = serde_json::from_slice(&rig.stdout).expect("JSON");
+    assert_eq!(rig["ending"], "completed");
+    assert_eq!(rig["outputs_confirmed_off"], true);
+    assert_eq!(
+        rig["emulated_outputs_on"],
+        serde_json::json!([false, false])
+    );
+    assert_eq!(rig["samples"], 2000);
+    let sim = bin()
+        .args(["simulate", "sine-0.04", "--seed", "1", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let sim: serde_json::Value = serde_json::from_slice(&sim.stdout).expect("JSON");
+    let (r, s) = (
+        rig["rms_error_rad"].as_f64().expect("number"),
+        sim["rms_error_rad"].as_f64().expect("number"),
+    );
+    println!("virtual rig RMS {r:.4} rad, simulation {s:.4} rad");
+    assert!((r - s).abs() <= 0.2 * s, "rig {r} vs simulation {s}");
+    let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");
+    assert_eq!(log.lines().count(), 2001);
 }

@@ -48,6 +48,8 @@ pub struct OutputChannel {
     pub lsr: u8,
     /// Load resistance, Ω (∞ = open circuit).
     pub load_ohm: f64,
+    /// Tripped (OVP/OCP): stays off, `OP<n> 1` is refused until `TRIPRST`.
+    pub tripped: bool,
     regulation: u8,
 }
 
@@ -61,6 +63,7 @@ impl Default for OutputChannel {
             ocp_amps: 11.0,
             lsr: 0,
             load_ohm: f64::INFINITY,
+            tripped: false,
             regulation: 0,
         }
     }
@@ -115,10 +118,12 @@ impl OutputChannel {
         }
         if v > self.ovp_volts {
             self.on = false;
+            self.tripped = true;
             self.lsr |= lsr::OVP;
             self.regulation = 0;
         } else if i > self.ocp_amps {
             self.on = false;
+            self.tripped = true;
             self.lsr |= lsr::OCP;
             self.regulation = 0;
         }
@@ -167,6 +172,7 @@ impl CpxDevice {
     pub fn trip(&mut self, n: usize) {
         if let Some(o) = self.outputs.get_mut(n.wrapping_sub(1)) {
             o.on = false;
+            o.tripped = true;
             o.lsr |= lsr::OCP;
             o.regulation = 0;
         }
@@ -238,9 +244,7 @@ impl CpxDevice {
             "EER?" => return Ok(Some(std::mem::take(&mut self.eer).to_string())),
             "LOCAL" => return Ok(None),
             "TRIPRST" => {
-                self.outputs
-                    .iter_mut()
-                    .for_each(|o| o.lsr &= !(lsr::OVP | lsr::OCP));
+                self.outputs.iter_mut().for_each(|o| o.tripped = false);
                 return Ok(None);
             }
             "OPALL" => {
@@ -250,7 +254,7 @@ impl CpxDevice {
                     _ => return Err(()),
                 };
                 for o in &mut self.outputs {
-                    o.on = on;
+                    o.on = on && !o.tripped;
                     o.settle();
                 }
                 return Ok(None);
@@ -304,7 +308,7 @@ impl CpxDevice {
                     _ => return Err(()),
                 };
                 let o = self.output_of(digit)?;
-                o.on = on;
+                o.on = on && !o.tripped;
                 o.settle();
                 Ok(None)
             }

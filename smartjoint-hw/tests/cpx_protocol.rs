@@ -159,9 +159,12 @@ fn over_current_trips_the_output_off() {
         ask(&mut d, "LSR1?")[0].parse::<u8>().expect("number") & lsr::OCP,
         lsr::OCP
     );
-    // Fault injection does the same.
+    // A tripped output stays off until TRIPRST.
     ask(&mut d, "OCP1 5;OP1 1");
+    assert_eq!(ask(&mut d, "OP1?"), ["0"]);
+    ask(&mut d, "TRIPRST;OP1 1");
     assert_eq!(ask(&mut d, "OP1?"), ["1"]);
+    // Fault injection does the same.
     d.trip(1);
     assert_eq!(ask(&mut d, "OP1?;I1O?"), ["0", "0.000A"]);
 }

@@ -1,0 +1,165 @@
+//! Every injected fault on the virtual rig ends with both outputs off
+//! (as the supply emulator itself reports), a clear error, and a complete log.
+
+use smartjoint_core::Profile;
+use smartjoint_core::{ControllerParams, JointConfig, JointController};
+use smartjoint_hw::driver::{AuroraTracker, CpxSupply};
+use smartjoint_hw::pty::lock;
+use smartjoint_hw::rt::{self, EmtJoint, Ending, LoopConfig};
+use smartjoint_hw::virtual_rig::{VirtualRig, JOINT_AXIS};
+use smartjoint_model::run::JointReference;
+use smartjoint_model::PlantParams;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+fn open(path: &str) -> serialport::TTYPort {
+    serialport::new(path, 9600)
+        .timeout(Duration::from_millis(20))
+        .open_native()
+        .expect("pty opens")
+}
+
+struct Outcome {
+    report: rt::LoopReport,
+    log_rows: usize,
+    psu_on: [bool; 2],
+}
+
+/// Runs 10 s of a 20° step at 50× and calls `inject` once at sample `at`.
+fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
+    let plant = PlantParams::thesis_joint();
+    let mut world = VirtualRig::new(plant, "AURORA Rev 015").expect("emulators start");
+    let timeout = Duration::from_millis(200);
+    let mut psu = CpxSupply::connect(open(world.psu.path()), 12.0, timeout).expect("supply");
+    let tracker =
+        AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
+    let mut sensor = EmtJoint::new(tracker, 0x0A, 0x0B, JOINT_AXIS);
+    let cfg =
+        JointConfig::try_new(plant.wire, ControllerParams::for_wire(&plant.wire)).expect("valid");
+    let mut controller = JointController::new(cfg);
+    let reference = JointReference {
+        profile: Profile::step(0.0, 20f64.to_radians(), 0.5).expect("valid"),
+        delay_s: 0.0,
+    };
+    let mut log = Vec::new();
+    let stop = AtomicBool::new(false);
+    let mut k = 0;
+    let mut inject = Some(inject);
+    let report = rt::run(
+        &mut controller,
+        &reference,
+        &mut psu,
+        &mut sensor,
+        LoopConfig {
+            period_s: 0.05,
+            speed: 50.0,
+            duration_s: 10.0,
+        },
+        &mut log,
+        &stop,
+        |_| {
+            k += 1;
+            if k == at {
+                if let Some(f) = inject.take() {
+                    f(&mut world);
+                }
+            }
+            world.advance(0.05).map_err(|e| e.to_string())
+        },
+    );
+    let psu_on = {
+        let d = lock(world.psu.device());
+        [d.outputs[0].on, d.outputs[1].on]
+    };
+    let log_rows = String::from_utf8_lossy(&log).lines().count() - 1;
+    Outcome {
+        report,
+        log_rows,
+        psu_on,
+    }
+}
+
+fn failed(o: &Outcome) -> String {
+    match &o.report.ending {
+        Ending::Failed(e) => e.clone(),
+        other => panic!("expected a failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_clean_run_completes_with_outputs_off() {
+    let o = run_with(usize::MAX, |_| {});
+    assert_eq!(o.report.ending, Ending::Completed);
+    assert_eq!(o.report.samples, 200);
+    assert_eq!(o.log_rows, 200);
+    assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);
+}
+
+#[test]
+fn tracker_faults_stop_the_loop_with_outputs_off() {
+    for (name, inject, expect) in [
+        (
+            "drop",
+            Box::new(|w: &mut VirtualRig| lock(w.tracker.device()).faults.drop_replies = 1)
+                as Box<dyn FnOnce(&mut VirtualRig)>,
+            "timed out",
+        ),
+        (
+            "crc",
+            Box::new(|w: &mut VirtualRig| lock(w.tracker.device()).faults.corrupt_crc = 1),
+            "CRC",
+        ),
+        (
+            "disconnect",
+            Box::new(|w: &mut VirtualRig| w.tracker.disconnect()),
+            "tracker",
+        ),
+    ] {
+        let o = run_with(30, inject);
+        let e = failed(&o);
+        assert!(e.contains(expect), "{name}: {e}");
+        assert!(o.report.outputs_confirmed_off, "{name}");
+        assert_eq!(
+            o.psu_on,
+            [false, false],
+            "{name}: the supply itself says off"
+        );
+        assert_eq!(o.log_rows, o.report.samples, "{name}: every sample logged");
+        assert_eq!(o.report.samples, 30, "{name}: stopped at the faulty sample");
+    }
+}
+
+#[test]
+fn supply_faults_stop_the_loop() {
+    // Delay past the driver's timeout.
+    let o = run_with(30, |w| w.psu.set_reply_delay(Duration::from_millis(400)));
+    assert!(failed(&o).contains("supply"), "{}", failed(&o));
+    // A trip while SMA_B carries current.
+    // (The step comes at sample 10; at 12 SMA_B is heating.)
+    let o = run_with(12, |w| lock(w.psu.device()).trip(1));
+    let e = failed(&o);
+    assert!(e.contains("tripped"), "{e}");
+    assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);
+    assert_eq!(o.log_rows, o.report.samples);
+}
+
+#[test]
+fn a_missing_sensor_holds_outputs_off_then_faults() {
+    let o = run_with(40, |w| lock(w.tracker.device()).sensors[1].missing = true);
+    let e = failed(&o);
+    assert!(e.contains("sensor timeout"), "{e}");
+    // Off from the first missing sample; the fault after more than 5 in a row.
+    assert_eq!(o.report.samples, 40 + 6);
+    assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);
+}
+
+#[test]
+fn a_vanished_supply_is_reported_loudly() {
+    let o = run_with(30, |w| w.psu.disconnect());
+    assert!(failed(&o).contains("supply"));
+    assert!(
+        !o.report.outputs_confirmed_off,
+        "nothing can confirm an unplugged supply off"
+    );
+    assert!(o.report.shutdown_error.is_some());
+}
