@@ -76,6 +76,58 @@ impl<P: Read + Write> AngleSensor for EmtJoint<P> {
     }
 }
 
+/// Joint angles of several joints in series from a chain of sensors: base,
+/// tip of joint 1, tip of joint 2, … (thesis §4.7: three sensors, two joints).
+/// Joint i is the bend of sensor i + 1 relative to sensor i about its axis.
+pub struct EmtChainReader<P> {
+    tracker: AuroraTracker<P>,
+    chain: Vec<u8>,
+    joint_axes: Vec<Vec3>,
+}
+
+impl<P: Read + Write> EmtChainReader<P> {
+    /// `chain` lists the handles from the base outwards; one axis per joint.
+    pub fn new(
+        tracker: AuroraTracker<P>,
+        chain: Vec<u8>,
+        joint_axes: Vec<Vec3>,
+    ) -> Result<Self, DriverError> {
+        if chain.len() != joint_axes.len() + 1 {
+            return Err(DriverError::WrongDevice(format!(
+                "{} sensors cannot measure {} joints",
+                chain.len(),
+                joint_axes.len()
+            )));
+        }
+        Ok(Self {
+            tracker,
+            chain,
+            joint_axes,
+        })
+    }
+
+    /// Every joint's angle, rad (`None` where either of its sensors is not seen).
+    pub fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
+        let f = self.tracker.frame()?;
+        let axes: Vec<Option<Vec3>> = self
+            .chain
+            .iter()
+            .map(|h| match f.get(*h) {
+                Transform::Valid { q, .. } => axis(q),
+                _ => None,
+            })
+            .collect();
+        Ok(axes
+            .windows(2)
+            .zip(&self.joint_axes)
+            .map(|(pair, a)| match (pair[0], pair[1]) {
+                (Some(b), Some(t)) => Some(bend_angle(b, t, *a)),
+                _ => None,
+            })
+            .collect())
+    }
+}
+
 /// Timing of the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopConfig {

@@ -128,3 +128,26 @@ fn tracker_faults_are_typed_errors() {
     lock(emu.device()).faults.drop_replies = 1;
     assert!(matches!(t.frame(), Err(DriverError::Timeout(_))));
 }
+
+#[test]
+fn three_sensors_measure_two_joints_in_series() {
+    let emu = Emulator::spawn(AuroraDevice::new(3, "AURORA Rev 015")).expect("pty");
+    let (j1, j2) = (30f64.to_radians(), -12f64.to_radians());
+    {
+        let mut d = lock(emu.device());
+        let base = [0.0, 0.0, 1.0];
+        d.sensors[0].axis = base;
+        d.sensors[1].axis = rotate(base, [1.0, 0.0, 0.0], j1);
+        d.sensors[2].axis = rotate(d.sensors[1].axis, [1.0, 0.0, 0.0], j2);
+    }
+    let t = AuroraTracker::connect(open(emu.path()), true, TIMEOUT).expect("connects");
+    let mut chain =
+        smartjoint_hw::rt::EmtChainReader::new(t, vec![0x0A, 0x0B, 0x0C], vec![[1.0, 0.0, 0.0]; 2])
+            .expect("3 sensors, 2 joints");
+    let angles = chain.read_angles().expect("frame");
+    assert!((angles[0].expect("seen") - j1).abs() < 1e-5);
+    assert!((angles[1].expect("seen") - j2).abs() < 1e-5);
+    // The middle sensor lost: neither joint can be measured.
+    lock(emu.device()).sensors[1].missing = true;
+    assert_eq!(chain.read_angles().expect("frame"), vec![None, None]);
+}
