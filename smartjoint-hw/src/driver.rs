@@ -172,11 +172,28 @@ impl<P: Read + Write> CpxSupply<P> {
         }
     }
 
-    /// Switches both outputs off and confirms both read back off.
+    /// Switches both outputs off and confirms both read back off. Used on
+    /// the way out, often after a fault: it waits up to 5× the timeout for each
+    /// answer and skips stale replies to earlier queries still in the line.
     pub fn all_off(&mut self) -> Result<(), DriverError> {
         self.send(&Command::SetAllOutputs(false))?;
         for output in [Output::One, Output::Two] {
-            if self.is_on(output)? {
+            let query = Command::OutputState(output);
+            self.send(&query)?;
+            let deadline = Instant::now() + self.timeout * 5;
+            let on = loop {
+                let left = deadline.saturating_duration_since(Instant::now());
+                if left.is_zero() {
+                    return Err(DriverError::Timeout(self.timeout * 5));
+                }
+                let line = read_until(&mut self.port, b'\n', left)?;
+                if let Ok(Reply::OutputOn(on)) =
+                    parse_reply(&query, &String::from_utf8_lossy(&line))
+                {
+                    break on;
+                }
+            };
+            if on {
                 return Err(DriverError::StillOn(output.number()));
             }
         }

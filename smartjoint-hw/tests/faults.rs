@@ -23,6 +23,7 @@ struct Outcome {
     report: rt::LoopReport,
     log_rows: usize,
     psu_on: [bool; 2],
+    world: VirtualRig,
 }
 
 /// Runs 10 s of a 20° step at 50× and calls `inject` once at sample `at`.
@@ -76,6 +77,7 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
         report,
         log_rows,
         psu_on,
+        world,
     }
 }
 
@@ -131,9 +133,21 @@ fn tracker_faults_stop_the_loop_with_outputs_off() {
 
 #[test]
 fn supply_faults_stop_the_loop() {
-    // Delay past the driver's timeout.
+    // Delay past the driver's timeout (400 ms per reply, 200 ms timeout): the
+    // switch-off is sent, and the shutdown waits out the stale replies for its
+    // readback; the supply itself ends up off either way.
     let o = run_with(30, |w| w.psu.set_reply_delay(Duration::from_millis(400)));
     assert!(failed(&o).contains("supply"), "{}", failed(&o));
+    std::thread::sleep(Duration::from_millis(3000));
+    let off_later = {
+        let d = lock(o.world.psu.device());
+        [d.outputs[0].on, d.outputs[1].on]
+    };
+    println!(
+        "delay: {:?}, confirmed off: {}, supply now: {:?}",
+        o.report.ending, o.report.outputs_confirmed_off, off_later
+    );
+    assert_eq!(off_later, [false, false]);
     // A trip while SMA_B carries current.
     // (The step comes at sample 10; at 12 SMA_B is heating.)
     let o = run_with(12, |w| lock(w.psu.device()).trip(1));
