@@ -1,31 +1,83 @@
-//! One `JointController::step` (DISMC + DOB + arbiter + two thermal estimators).
+//! One controller sample: our `JointController::step` (DISMC + DOB + arbiter +
+//! two thermal estimators) in f64 and f32, the same joint controller with the
+//! PID law, the `pid` crate's bare PID step, and a hand-written P law — in the
+//! same run, so the ratios show what the robustness costs.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use smartjoint::core::{JointConfig, JointController, Setpoint};
+use smartjoint::core::{
+    ControllerParams, JointConfig, JointController, PidGains, Setpoint, WireParams,
+};
 use std::hint::black_box;
 
+/// A plant stand-in cheap enough not to dominate: the nominal model with a drift.
+fn closed<
+    T: Copy + std::ops::Mul<Output = T> + std::ops::Add<Output = T> + std::ops::Sub<Output = T>,
+>(
+    theta: T,
+    gamma: T,
+    u: T,
+    drift: T,
+) -> T {
+    theta + gamma * u - drift
+}
+
 fn controller_step(c: &mut Criterion) {
+    let wire = WireParams::<f64>::thesis_table1();
     let cfg64 = JointConfig::<f64>::thesis_default().expect("valid preset");
     let cfg32 = JointConfig::<f32>::thesis_default().expect("valid preset");
+    let cfg_pid = JointConfig::try_new(
+        wire,
+        ControllerParams::for_wire(&wire).pid(PidGains::baseline()),
+    )
+    .expect("valid");
     let gamma64 = cfg64.dismc().plant().gamma.x;
     let gamma32 = cfg32.dismc().plant().gamma.x;
     let mut group = c.benchmark_group("controller_step");
-    group.bench_function("f64", |b| {
+    group.bench_function("dismc_f64", |b| {
         let mut ctl = JointController::new(cfg64);
         let mut theta = 0.0f64;
         b.iter(|| {
             let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
-            theta += gamma64 * out.u_applied_a2 - 0.001;
+            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
             out
         })
     });
-    group.bench_function("f32", |b| {
+    group.bench_function("dismc_f32", |b| {
         let mut ctl = JointController::new(cfg32);
         let mut theta = 0.0f32;
         b.iter(|| {
             let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
-            theta += gamma32 * out.u_applied_a2 - 0.001;
+            theta = closed(theta, gamma32, out.u_applied_a2, 0.001);
             out
+        })
+    });
+    group.bench_function("joint_pid_law_f64", |b| {
+        let mut ctl = JointController::new(cfg_pid);
+        let mut theta = 0.0f64;
+        b.iter(|| {
+            let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
+            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
+            out
+        })
+    });
+    group.bench_function("pid_crate_f64", |b| {
+        // The baseline's gains per sample of τ = 50 ms: K_i τ and K_d / τ.
+        let tau = 0.05;
+        let mut pid = pid::Pid::new(0.35f64, 2.25);
+        pid.p(1.9, 2.25).i(0.95 * tau, 2.25).d(0.05 / tau, 2.25);
+        let mut theta = 0.0f64;
+        b.iter(|| {
+            let out = pid.next_control_output(black_box(theta));
+            theta = closed(theta, gamma64, out.output, 0.001);
+            out.output
+        })
+    });
+    group.bench_function("bare_p_law_f64", |b| {
+        let mut theta = 0.0f64;
+        b.iter(|| {
+            let u = (1.9 * (black_box(0.35) - theta)).clamp(-2.25, 2.25);
+            theta = closed(theta, gamma64, u, 0.001);
+            u
         })
     });
     group.finish();

@@ -58,6 +58,33 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Monte Carlo robustness: plant parameters drawn around nominal, DISMC and PID on each draw.
+    #[command(args_conflicts_with_subcommands = true)]
+    Robustness {
+        #[command(subcommand)]
+        merge: Option<RobustnessCmd>,
+        /// Number of draws.
+        #[arg(long, default_value_t = 100)]
+        runs: u64,
+        /// Relative spread of each parameter (0.1 = ±10 %).
+        #[arg(long, default_value_t = 0.1)]
+        spread: f64,
+        /// Scenario.
+        #[arg(long, default_value = "sine-0.04")]
+        scenario: String,
+        /// Seed of the draws.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only shard i of n (e.g. 2/4) of the draws.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Output directory (robustness.json, robustness.svg).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Print a complete parameter file with the defaults, to edit.
     Params {
         /// Which file.
@@ -129,6 +156,18 @@ enum EmulatedDevice {
     },
 }
 
+#[derive(Subcommand)]
+enum RobustnessCmd {
+    /// Combine the JSON files of the shards of one study.
+    Merge {
+        /// The shards' robustness.json files.
+        files: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum Controller {
     Dismc,
@@ -190,6 +229,27 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             &out,
         ),
+        Command::Robustness {
+            merge,
+            runs,
+            spread,
+            scenario,
+            seed,
+            threads,
+            shard,
+            out,
+        } => match merge {
+            Some(RobustnessCmd::Merge { files, out }) => robustness_merge(&files, &out),
+            None => robustness(
+                runs,
+                spread,
+                &scenario,
+                seed,
+                threads,
+                shard.as_deref(),
+                &out,
+            ),
+        },
         Command::Params { which } => {
             let plant = PlantParams::thesis_joint();
             match which {
@@ -562,4 +622,85 @@ fn run_real(
         rt::Ending::Failed(e) => Err(e),
         _ => Ok(()),
     }
+}
+
+fn write_study(
+    study: &smartjoint::model::robustness::Study,
+    out: &std::path::Path,
+    stem: &str,
+) -> Result<(), String> {
+    use smartjoint::model::robustness;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let json = serde_json::to_string_pretty(study).map_err(|e| e.to_string())?;
+    std::fs::write(out.join(format!("{stem}.json")), json).map_err(|e| e.to_string())?;
+    robustness::histogram_svg(&out.join(format!("{stem}.svg")), study)?;
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&serde_json::json!({
+            "scenario": study.scenario, "spread": study.spread, "seed": study.seed,
+            "draws": study.draws.len() / robustness::CONTROLLERS.len(), "total_runs": study.total_runs,
+            "stats": study.stats.iter().map(|(k, s)| (k.clone(), serde_json::to_value(s).unwrap_or_default())).collect::<serde_json::Map<_, _>>(),
+        }))
+        .unwrap_or_default()
+    );
+    Ok(())
+}
+
+fn robustness(
+    runs: u64,
+    spread: f64,
+    name: &str,
+    seed: u64,
+    threads: Option<usize>,
+    shard: Option<&str>,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    use smartjoint::model::robustness;
+    let sc = scenario::by_name(name)
+        .map_err(|e| e.to_string())?
+        .ok_or_else(|| format!("no scenario `{name}`"))?;
+    let (range, stem) = match shard {
+        None => (0..runs, "robustness".to_string()),
+        Some(s) => {
+            let (i, n) = s.split_once('/').ok_or("--shard takes i/n, e.g. 2/4")?;
+            let (i, n): (u64, u64) = (
+                i.parse().map_err(|_| "--shard i/n: i")?,
+                n.parse().map_err(|_| "--shard i/n: n")?,
+            );
+            let r = robustness::shard_range(runs, i, n).ok_or("--shard i/n needs 1 ≤ i ≤ n")?;
+            (r, format!("robustness-shard-{i}-of-{n}"))
+        }
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        pool = pool.num_threads(t);
+    }
+    let pool = pool.build().map_err(|e| e.to_string())?;
+    let bar = ProgressBar::new(range.end - range.start);
+    let start = Instant::now();
+    let study = pool
+        .install(|| robustness::run(&sc, spread, seed, runs, range, &|| bar.inc(1)))
+        .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    write_study(&study, out, &stem)?;
+    eprintln!(
+        "{} draws in {:.1} s",
+        study.draws.len() / robustness::CONTROLLERS.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn robustness_merge(files: &[PathBuf], out: &std::path::Path) -> Result<(), String> {
+    use smartjoint::model::robustness;
+    let parts = files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).map_err(|e| format!("{}: {e}", f.display()))?;
+            serde_json::from_str::<robustness::Study>(&text)
+                .map_err(|e| format!("{}: {e}", f.display()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let study = robustness::merge(parts)?;
+    write_study(&study, out, "robustness")
 }

@@ -142,3 +142,42 @@ fn the_virtual_rig_matches_the_simulation() {
     let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");
     assert_eq!(log.lines().count(), 2001);
 }
+
+#[test]
+fn robustness_shards_merge_from_the_command_line() {
+    let out = scratch("robust");
+    for shard in ["1/2", "2/2"] {
+        let o = bin()
+            .args([
+                "robustness",
+                "--runs",
+                "2",
+                "--spread",
+                "0.1",
+                "--scenario",
+                "obstacle",
+                "--threads",
+                "1",
+                "--shard",
+                shard,
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = bin()
+        .args(["robustness", "merge"])
+        .arg(out.join("robustness-shard-1-of-2.json"))
+        .arg(out.join("robustness-shard-2-of-2.json"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["draws"], 2);
+    assert_eq!(v["stats"]["dismc"]["runs"], 2);
+    assert!(out.join("robustness.svg").exists());
+}

@@ -96,6 +96,7 @@ pub mod material;
 pub mod metrics;
 pub mod report;
 pub mod rig;
+pub mod robustness;
 pub mod run;
 pub mod scenario;
 pub mod sensors;

@@ -1,0 +1,37 @@
+//! One 1 ms internal step of the simulated plant: a Liang-Rogers wire (stress
+//! solve + heat) and the whole joint (both wires and the moment balance).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use smartjoint::model::{PlantParams, Rig};
+use std::hint::black_box;
+
+fn plant(c: &mut Criterion) {
+    let p = PlantParams::thesis_joint();
+    let mut group = c.benchmark_group("plant_step");
+    let rig = Rig::new(p).expect("valid");
+    let wire = rig.joint().wire;
+    // Mid-transformation, so the kinetics do real work.
+    let mut state = rig.state().wire_b;
+    state.temp_c = 55.0;
+    group.bench_function("wire_step", |b| {
+        let mut s = state;
+        let mut t = 55.0;
+        b.iter(|| {
+            t = wire.heat(&s, black_box(0.8), 1e-3, 0.0, 20.0);
+            s = wire.solve(&s, black_box(0.02), t).expect("converges");
+            s.stress_pa
+        })
+    });
+    group.bench_function("joint_step", |b| {
+        let mut rig = Rig::new(p).expect("valid");
+        rig.step(1.0, 0.0, 2.5).expect("runs"); // mid-bend
+        b.iter(|| {
+            rig.step(black_box(0.7), 0.0, 1e-3).expect("runs");
+            rig.angle_rad()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, plant);
+criterion_main!(benches);

@@ -1,0 +1,298 @@
+//! Monte Carlo robustness: plant parameters drawn around nominal while the
+//! controller keeps its nominal model; DISMC and the PID baseline on each draw.
+//!
+//! Draw i uses its own generator seeded from (seed, i), so results do not depend
+//! on the thread count or on how the draws are split into shards.
+
+use crate::error::ModelError;
+use crate::metrics::metrics;
+use crate::rig::PlantParams;
+use crate::scenario::{self, ControllerKind, Scenario};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use smartjoint_core::ControllerParams;
+
+/// The plant of draw `index`: each listed quantity scaled by (1 + s·u),
+/// u uniform in [−1, 1]: h, R (and the phase resistances with it), c_p, C_A,
+/// ε_L, the ambient temperature, A_s − T_a, A_f − A_s (so A_s < A_f always),
+/// and the EMT orientation noise.
+pub fn draw(nominal: &PlantParams, spread: f64, seed: u64, index: u64) -> PlantParams {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut f = || 1.0 + spread * (2.0 * rand::RngExt::random::<f64>(&mut rng) - 1.0);
+    let mut p = *nominal;
+    let w = &mut p.wire;
+    w.convection_w_m2_c *= f();
+    let r = f();
+    w.resistance_ohm *= r;
+    p.material.resistance_martensite_ohm *= r;
+    p.material.resistance_austenite_ohm *= r;
+    w.specific_heat_j_kg_c *= f();
+    w.stress_influence_pa_c *= f();
+    w.max_recoverable_strain *= f();
+    let (ta, a_s, a_f) = (w.ambient_c, w.austenite_start_c, w.austenite_finish_c);
+    let ambient = ta * f();
+    let start = ambient + (a_s - ta) * f();
+    let finish = start + (a_f - a_s) * f();
+    w.ambient_c = ambient;
+    w.austenite_start_c = start;
+    w.austenite_finish_c = finish;
+    // Keep M_s at or below A_s, as the material requires.
+    p.material.martensite_start_c = p.material.martensite_start_c.min(start);
+    p.material.martensite_finish_c = p
+        .material
+        .martensite_finish_c
+        .min(p.material.martensite_start_c - 1.0);
+    p.sensors.emt_orientation_noise_rad *= f();
+    p
+}
+
+/// One draw's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DrawResult {
+    /// Draw index.
+    pub index: u64,
+    /// "dismc" or "pid".
+    pub controller: String,
+    /// RMS error of the true angle, rad (`None` if the run failed).
+    pub rms_error_rad: Option<f64>,
+    /// Faults that latched (or the plant error).
+    pub faults: Vec<String>,
+}
+
+/// Figures of one controller over the draws.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerStats {
+    /// Runs.
+    pub runs: usize,
+    /// Median RMS, rad (`None` without a finished run).
+    pub median_rms_rad: Option<f64>,
+    /// 95th percentile RMS, rad.
+    pub p95_rms_rad: Option<f64>,
+    /// Worst RMS, rad.
+    pub worst_rms_rad: Option<f64>,
+    /// Fraction of runs with a fault.
+    pub fault_fraction: f64,
+}
+
+/// A study (or a shard of one): its settings and every draw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Study {
+    /// Scenario name.
+    pub scenario: String,
+    /// Relative spread.
+    pub spread: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Total draws of the study (all shards).
+    pub total_runs: u64,
+    /// Every draw run here.
+    pub draws: Vec<DrawResult>,
+    /// Per controller, over `draws`.
+    pub stats: Vec<(String, ControllerStats)>,
+}
+
+/// The controllers compared.
+pub const CONTROLLERS: [ControllerKind; 2] = [ControllerKind::Dismc, ControllerKind::Pid];
+
+fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
+    sorted
+        .get((((sorted.len().max(1) - 1) as f64) * p).round() as usize)
+        .copied()
+}
+
+/// Statistics of `draws` per controller.
+pub fn stats(draws: &[DrawResult]) -> Vec<(String, ControllerStats)> {
+    CONTROLLERS
+        .iter()
+        .map(|k| {
+            let mine: Vec<&DrawResult> =
+                draws.iter().filter(|d| d.controller == k.name()).collect();
+            let mut rms: Vec<f64> = mine
+                .iter()
+                .filter_map(|d| d.rms_error_rad)
+                .filter(|v| v.is_finite())
+                .collect();
+            rms.sort_by(f64::total_cmp);
+            let faulted = mine.iter().filter(|d| !d.faults.is_empty()).count();
+            (
+                k.name().to_string(),
+                ControllerStats {
+                    runs: mine.len(),
+                    median_rms_rad: percentile(&rms, 0.5),
+                    p95_rms_rad: percentile(&rms, 0.95),
+                    worst_rms_rad: rms.last().copied(),
+                    fault_fraction: if mine.is_empty() {
+                        0.0
+                    } else {
+                        faulted as f64 / mine.len() as f64
+                    },
+                },
+            )
+        })
+        .collect()
+}
+
+/// Runs draws `indices` of a study (in parallel on the current rayon pool).
+pub fn run(
+    scenario: &Scenario,
+    spread: f64,
+    seed: u64,
+    total_runs: u64,
+    indices: std::ops::Range<u64>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Study, ModelError> {
+    if !(spread.is_finite() && (0.0..1.0).contains(&spread)) {
+        return Err(ModelError::Parameter {
+            field: "spread",
+            reason: "must be in [0, 1)",
+        });
+    }
+    // The controller keeps the nominal wire whatever the draw.
+    let nominal_controller = ControllerParams::for_wire(&scenario.plant.wire);
+    let mut draws: Vec<DrawResult> = indices
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let mut sc = scenario.clone();
+            sc.plant = draw(&scenario.plant, spread, seed, i);
+            let out: Vec<DrawResult> = CONTROLLERS
+                .iter()
+                .map(|k| {
+                    match scenario::run(&sc, k.params(nominal_controller), seed.wrapping_add(i)) {
+                        Ok(r) => {
+                            let m = metrics(&r);
+                            DrawResult {
+                                index: i,
+                                controller: k.name().into(),
+                                rms_error_rad: Some(m.rms_error_rad),
+                                faults: m.faults,
+                            }
+                        }
+                        Err(e) => DrawResult {
+                            index: i,
+                            controller: k.name().into(),
+                            rms_error_rad: None,
+                            faults: vec![format!("plant: {e}")],
+                        },
+                    }
+                })
+                .collect();
+            progress();
+            out
+        })
+        .collect();
+    draws.sort_by(|a, b| a.index.cmp(&b.index).then(a.controller.cmp(&b.controller)));
+    Ok(Study {
+        scenario: scenario.name.clone(),
+        spread,
+        seed,
+        total_runs,
+        stats: stats(&draws),
+        draws,
+    })
+}
+
+/// Combines shards of one study; they must share scenario, spread, seed and total, and not overlap.
+pub fn merge(parts: Vec<Study>) -> Result<Study, String> {
+    let first = parts.first().ok_or("nothing to merge")?.clone();
+    let mut draws = Vec::new();
+    for p in parts {
+        if p.scenario != first.scenario
+            || p.spread != first.spread
+            || p.seed != first.seed
+            || p.total_runs != first.total_runs
+        {
+            return Err(format!(
+                "shards of different studies: {} spread {} seed {} vs {} spread {} seed {}",
+                p.scenario, p.spread, p.seed, first.scenario, first.spread, first.seed
+            ));
+        }
+        draws.extend(p.draws);
+    }
+    draws.sort_by(|a, b| a.index.cmp(&b.index).then(a.controller.cmp(&b.controller)));
+    let before = draws.len();
+    draws.dedup_by(|a, b| a.index == b.index && a.controller == b.controller);
+    if draws.len() != before {
+        return Err("shards overlap: a draw appears twice".into());
+    }
+    Ok(Study {
+        stats: stats(&draws),
+        draws,
+        ..first
+    })
+}
+
+/// The draws `[start, end)` of shard `i` of `n` (1-based `i`).
+pub fn shard_range(total: u64, i: u64, n: u64) -> Option<std::ops::Range<u64>> {
+    (n > 0 && (1..=n).contains(&i)).then(|| (total * (i - 1) / n)..(total * i / n))
+}
+
+/// Draws the RMS histograms of both controllers.
+pub fn histogram_svg(path: &std::path::Path, study: &Study) -> Result<(), String> {
+    use plotters::prelude::*;
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let finite: Vec<f64> = study
+        .draws
+        .iter()
+        .filter_map(|d| d.rms_error_rad)
+        .filter(|v| v.is_finite())
+        .collect();
+    let hi = finite.iter().copied().fold(0.01f64, f64::max) * 1.05;
+    let bins = 40usize;
+    let width = hi / bins as f64;
+    let count = |name: &str| {
+        let mut c = vec![0u32; bins];
+        for v in study
+            .draws
+            .iter()
+            .filter(|d| d.controller == name)
+            .filter_map(|d| d.rms_error_rad)
+        {
+            c[((v / width) as usize).min(bins - 1)] += 1;
+        }
+        c
+    };
+    let (cd, cp) = (count("dismc"), count("pid"));
+    let top = cd.iter().chain(&cp).copied().max().unwrap_or(1) as f64 * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{} — RMS error over {} draws, spread {}",
+                study.scenario,
+                study.draws.len() / 2,
+                study.spread
+            ),
+            ("sans-serif", 18),
+        )
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..hi, 0.0..top)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE)
+        .x_desc("RMS error (rad)")
+        .y_desc("runs")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (c, colour, label) in [(&cd, BLUE.mix(0.6), "dismc"), (&cp, RED.mix(0.6), "pid")] {
+        chart
+            .draw_series(c.iter().enumerate().map(|(i, &n)| {
+                let x0 = i as f64 * width;
+                Rectangle::new([(x0, 0.0), (x0 + width, f64::from(n))], colour.filled())
+            }))
+            .map_err(|e| e.to_string())?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
