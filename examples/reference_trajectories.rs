@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (0.0, 1.0, 5.0),
                 (0.0, 0.0, 15.0),
             ] {
-                for _ in 0..((secs / 0.05) as f64).round() as usize {
+                for _ in 0..(secs / 0.05_f64).round() as usize {
                     rig.step(ib, ir, 0.05)?;
                     rows.push(rig.angle_rad());
                 }
