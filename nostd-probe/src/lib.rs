@@ -5,7 +5,14 @@
 
 extern crate smartjoint_core;
 
-use smartjoint_core::{JointConfig, JointController, Setpoint};
+use smartjoint_core::{JointConfig, JointController, JointOutput, Setpoint};
+
+/// One control sample, kept out of line so its code size can be read with `nm`.
+#[inline(never)]
+#[no_mangle]
+pub fn smartjoint_probe_step(ctl: &mut JointController<f32>, setpoint: Setpoint<f32>, measured: Option<f32>) -> JointOutput<f32> {
+    ctl.step(setpoint, measured)
+}
 
 /// Runs 100 samples of the thesis-default controller on its nominal plant
 /// and returns the final angle in rad (NaN if the preset were invalid).
@@ -18,7 +25,7 @@ pub extern "C" fn smartjoint_probe_run(target_rad: f32) -> f32 {
     let mut ctl = JointController::new(cfg);
     let mut angle = 0.0f32;
     for _ in 0..100 {
-        let out = ctl.step(Setpoint::hold(target_rad), Some(angle));
+        let out = smartjoint_probe_step(&mut ctl, Setpoint::hold(target_rad), Some(angle));
         angle += gamma * out.u_applied_a2;
     }
     angle
