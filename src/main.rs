@@ -494,6 +494,17 @@ fn print_report(
     }
 }
 
+/// The bench loop's CSV log in `out`.
+fn create_log(
+    out: &std::path::Path,
+    file: &str,
+) -> Result<(PathBuf, std::io::BufWriter<std::fs::File>), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let path = out.join(file);
+    let f = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((path, std::io::BufWriter::new(f)))
+}
+
 fn stop_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let s = stop.clone();
@@ -523,10 +534,7 @@ fn rig_virtual(name: &str, speed: f64, out: &std::path::Path) -> Result<(), Stri
         .map_err(|e| e.to_string())?;
     let mut sensor = rt::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
     let mut controller = bench_controller(&sc)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let log_path = out.join(format!("rig-{name}.csv"));
-    let mut log =
-        std::io::BufWriter::new(std::fs::File::create(&log_path).map_err(|e| e.to_string())?);
+    let (log_path, mut log) = create_log(out, &format!("rig-{name}.csv"))?;
     let stop = stop_flag();
     let period = 0.05;
     let mut sq = 0.0;
@@ -597,10 +605,7 @@ fn run_real(
     // The joint axis: the tracker's x until a calibration step exists (SPEC §5).
     let mut sensor = rt::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
     let mut controller = bench_controller(&sc)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let log_path = out.join(format!("run-{name}.csv"));
-    let mut log =
-        std::io::BufWriter::new(std::fs::File::create(&log_path).map_err(|e| e.to_string())?);
+    let (log_path, mut log) = create_log(out, &format!("run-{name}.csv"))?;
     let stop = stop_flag();
     let report = rt::run(
         &mut controller,

@@ -31,6 +31,35 @@ pub enum DriverError {
     StillOn(u8),
 }
 
+/// One read into `buf` before `deadline`: the byte count, 0 when the port's
+/// own timeout passed with nothing, or the error that ends the attempt.
+fn read_some<P: Read>(
+    port: &mut P,
+    buf: &mut [u8],
+    deadline: Instant,
+    timeout: Duration,
+) -> Result<usize, DriverError> {
+    if Instant::now() > deadline {
+        return Err(DriverError::Timeout(timeout));
+    }
+    match port.read(buf) {
+        Ok(0) => {
+            std::thread::sleep(Duration::from_millis(1));
+            Ok(0)
+        }
+        Ok(n) => Ok(n),
+        Err(e)
+            if matches!(
+                e.kind(),
+                io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted
+            ) =>
+        {
+            Ok(0)
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// Reads until `terminator` (included) or the deadline.
 fn read_until<P: Read>(
     port: &mut P,
@@ -41,25 +70,11 @@ fn read_until<P: Read>(
     let mut out = Vec::new();
     let mut byte = [0u8; 1];
     loop {
-        if Instant::now() > deadline {
-            return Err(DriverError::Timeout(timeout));
-        }
-        match port.read(&mut byte) {
-            Ok(0) => std::thread::sleep(Duration::from_millis(1)),
-            Ok(_) => {
-                out.push(byte[0]);
-                if byte[0] == terminator {
-                    return Ok(out);
-                }
+        if read_some(port, &mut byte, deadline, timeout)? == 1 {
+            out.push(byte[0]);
+            if byte[0] == terminator {
+                return Ok(out);
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::TimedOut
-                        | io::ErrorKind::WouldBlock
-                        | io::ErrorKind::Interrupted
-                ) => {}
-            Err(e) => return Err(e.into()),
         }
     }
 }
@@ -74,21 +89,7 @@ fn read_exact_by<P: Read>(
     let mut out = vec![0u8; n];
     let mut got = 0;
     while got < n {
-        if Instant::now() > deadline {
-            return Err(DriverError::Timeout(timeout));
-        }
-        match port.read(&mut out[got..]) {
-            Ok(0) => std::thread::sleep(Duration::from_millis(1)),
-            Ok(k) => got += k,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::TimedOut
-                        | io::ErrorKind::WouldBlock
-                        | io::ErrorKind::Interrupted
-                ) => {}
-            Err(e) => return Err(e.into()),
-        }
+        got += read_some(port, &mut out[got..], deadline, timeout)?;
     }
     Ok(out)
 }
