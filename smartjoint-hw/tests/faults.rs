@@ -30,7 +30,8 @@ struct Outcome {
 fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
     let plant = PlantParams::thesis_joint();
     let mut world = VirtualRig::new(plant, "AURORA Rev 015").expect("emulators start");
-    let timeout = Duration::from_millis(200);
+    // Generous, so a loaded CI machine never times out a healthy reply.
+    let timeout = Duration::from_millis(500);
     let mut psu = CpxSupply::connect(open(world.psu.path()), 12.0, timeout).expect("supply");
     let tracker =
         AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
@@ -133,12 +134,12 @@ fn tracker_faults_stop_the_loop_with_outputs_off() {
 
 #[test]
 fn supply_faults_stop_the_loop() {
-    // Delay past the driver's timeout (400 ms per reply, 200 ms timeout): the
+    // Delay past the driver's timeout (1.2 s per reply, 500 ms timeout): the
     // switch-off is sent, and the shutdown waits out the stale replies for its
     // readback; the supply itself ends up off either way.
-    let o = run_with(30, |w| w.psu.set_reply_delay(Duration::from_millis(400)));
+    let o = run_with(30, |w| w.psu.set_reply_delay(Duration::from_millis(1200)));
     assert!(failed(&o).contains("supply"), "{}", failed(&o));
-    std::thread::sleep(Duration::from_millis(3000));
+    std::thread::sleep(Duration::from_millis(10_000));
     let off_later = {
         let d = lock(o.world.psu.device());
         [d.outputs[0].on, d.outputs[1].on]
