@@ -505,6 +505,20 @@ fn create_log(
     Ok((path, std::io::BufWriter::new(f)))
 }
 
+/// Prints the report and turns a failed run into the command's error.
+fn finish_bench(
+    name: &str,
+    r: &smartjoint::hw::rt::LoopReport,
+    log: &std::path::Path,
+    extra: serde_json::Value,
+) -> Result<(), String> {
+    print_report(name, r, log, extra);
+    match &r.ending {
+        smartjoint::hw::rt::Ending::Failed(e) => Err(e.clone()),
+        _ => Ok(()),
+    }
+}
+
 fn stop_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let s = stop.clone();
@@ -569,16 +583,12 @@ fn rig_virtual(name: &str, speed: f64, out: &std::path::Path) -> Result<(), Stri
         let d = smartjoint::hw::pty::lock(world.psu.device());
         (d.outputs[0].on, d.outputs[1].on)
     };
-    print_report(
+    finish_bench(
         name,
         &report,
         &log_path,
         serde_json::json!({"speed": speed, "rms_error_rad": rms, "emulated_outputs_on": [psu_b, psu_r]}),
-    );
-    match report.ending {
-        rt::Ending::Failed(e) => Err(e),
-        _ => Ok(()),
-    }
+    )
 }
 
 fn run_real(
@@ -622,11 +632,7 @@ fn run_real(
         |_| Ok(()),
     );
     drop(log);
-    print_report(name, &report, &log_path, serde_json::json!({}));
-    match report.ending {
-        rt::Ending::Failed(e) => Err(e),
-        _ => Ok(()),
-    }
+    finish_bench(name, &report, &log_path, serde_json::json!({}))
 }
 
 fn write_study(

@@ -92,17 +92,6 @@ impl AuroraDevice {
         }
     }
 
-    /// The reply to a serial break: `RESET` (the device resets).
-    pub fn reset(&mut self) -> Vec<u8> {
-        self.tracking = false;
-        for s in &mut self.sensors {
-            s.initialised = false;
-            s.enabled = false;
-        }
-        self.requested_baud = 9600;
-        frame_reply("RESET")
-    }
-
     /// One command line (without its CR): the bytes to send back (empty when a reply is dropped).
     pub fn handle_line(&mut self, line: &[u8]) -> Vec<u8> {
         let reply = self.respond(line);

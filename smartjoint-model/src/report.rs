@@ -81,6 +81,16 @@ fn panel<'a>(
     Ok(chart)
 }
 
+/// Draws the series labels of a panel.
+fn legend(chart: &mut Panel<'_>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Draws the run: angles on top, currents in the middle, temperatures below.
 pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
@@ -127,12 +137,7 @@ pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), Stri
             .label(format!("true angle {}", j + 1))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
+    legend(&mut chart)?;
     // Currents.
     let i_max = run
         .samples
@@ -157,12 +162,7 @@ pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), Stri
         .map_err(|e| err(&e))?
         .label("I SMA_R")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLUE));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
+    legend(&mut chart)?;
     // Temperatures.
     let t_hi = run
         .samples
@@ -186,12 +186,7 @@ pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), Stri
             .label(label)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
+    legend(&mut chart)?;
     root.present().map_err(|e| err(&e))
 }
 

@@ -135,12 +135,12 @@ pub fn run_suite(
                         &run,
                     )
                     .map_err(|e| ModelError::Io(format!("{stem}.svg: {e}")))?;
-                    (s.name.clone(), Err(*k), metrics(&run))
+                    (*s, Err(*k), metrics(&run))
                 }
                 Job::Ablation(s, a) => {
                     let params = a.apply(ControllerParams::for_wire(&s.plant.wire));
                     let run = scenario::run(s, params, seed)?;
-                    (s.name.clone(), Ok(*a), metrics(&run))
+                    (*s, Ok(*a), metrics(&run))
                 }
             };
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
@@ -151,16 +151,12 @@ pub fn run_suite(
         scenarios: Vec::new(),
     };
     let mut ablation = Vec::new();
-    for (name, kind, m) in results {
-        let s = scenarios
-            .iter()
-            .find(|s| s.name == name)
-            .ok_or(ModelError::NonFinite("scenario"))?;
+    for (s, kind, m) in results {
         match kind {
             Err(k) => summary
                 .scenarios
                 .push(ScenarioSummary::new(s, k.name(), &m)),
-            Ok(a) => ablation.push((name, a, m)),
+            Ok(a) => ablation.push((s.name.clone(), a, m)),
         }
     }
     let report_md = report(&scenarios, &summary, &ablation)?;
