@@ -14,6 +14,7 @@
 //! 5. I = √|u| on the chosen wire, the other wire 0. Never both.
 
 use crate::thermal::ThermalModel;
+use crate::error::{check, ConfigError};
 use nalgebra::RealField;
 
 /// One of the two antagonistic wires.
@@ -104,9 +105,52 @@ pub struct Arbiter<T> {
     last: Option<Wire>,
 }
 
+impl<T: RealField + Copy> ArbiterLimits<T> {
+    /// Checks every limit; the error names the first bad one. Ranges as in
+    /// [`crate::ControllerParams::validate`]: 0 < I_max ≤ 20 A, 0 ≤ deadband <
+    /// I_max², switch threshold ≥ deadband, temperatures finite.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check::within(
+            self.max_current_a,
+            T::zero(),
+            crate::c(20.0),
+            true,
+            "max_current_a",
+            "0 < I_max <= 20 A",
+        )?;
+        check::non_negative(self.deadband_a2, "deadband_a2")?;
+        check::non_negative(self.switch_threshold_a2, "switch_threshold_a2")?;
+        if self.switch_threshold_a2 < self.deadband_a2 {
+            return Err(ConfigError::OutOfRange {
+                field: "switch_threshold_a2",
+                expected: "at least deadband_a2",
+            });
+        }
+        if self.deadband_a2 >= self.max_current_a * self.max_current_a {
+            return Err(ConfigError::OutOfRange {
+                field: "deadband_a2",
+                expected: "below max_current_a²",
+            });
+        }
+        if let Some(t) = self.interlock_threshold_c {
+            check::finite(t, "interlock_threshold_c")?;
+        }
+        if let Some(t) = self.max_temperature_c {
+            check::finite(t, "max_temperature_c")?;
+        }
+        Ok(())
+    }
+}
+
 impl<T: RealField + Copy> Arbiter<T> {
-    /// An arbiter that has selected no wire yet.
-    pub fn new(limits: ArbiterLimits<T>) -> Self {
+    /// An arbiter that has selected no wire yet; the limits are validated.
+    pub fn new(limits: ArbiterLimits<T>) -> Result<Self, ConfigError> {
+        limits.validate()?;
+        Ok(Self::from_valid(limits))
+    }
+
+    /// For limits already validated (a [`crate::JointConfig`]'s).
+    pub(crate) fn from_valid(limits: ArbiterLimits<T>) -> Self {
         Self { limits, last: None }
     }
 

@@ -27,7 +27,8 @@ const MAX_HALVINGS: u32 = 60;
 /// Discretizes (A, B) with a zero-order hold over `tau_s` seconds.
 ///
 /// Errors name `a`, `b` or `tau_s` when they are not finite, `tau_s` when it
-/// is not positive, and `a` when ‖A τ‖ is absurdly large.
+/// is not positive, `a` when ‖A τ‖ is absurdly large, and `a` or `b` when
+/// Φ or Γ would overflow.
 pub fn zoh<T: RealField + Copy, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     b: &SMatrix<T, N, M>,
@@ -70,8 +71,9 @@ pub fn zoh<T: RealField + Copy, const N: usize, const M: usize>(
         psi += phi * psi;
         phi = phi * phi;
     }
-    Ok(Discrete {
-        phi,
-        gamma: psi * b,
-    })
+    let gamma = psi * b;
+    // Finite inputs can still overflow (huge B, τ): never hand out a non-finite model.
+    check::all_finite(phi.iter(), "a")?;
+    check::all_finite(gamma.iter(), "b")?;
+    Ok(Discrete { phi, gamma })
 }

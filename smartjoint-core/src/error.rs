@@ -30,6 +30,14 @@ pub enum ConfigError {
     },
     /// A matrix built from the field (C Γ for the control law) is not invertible.
     Singular(&'static str),
+    /// A constant derived from valid-looking fields is not a finite, normal
+    /// number (e.g. a subnormal product of extreme values).
+    Derived {
+        /// The derived quantity.
+        quantity: &'static str,
+        /// The fields it comes from.
+        from: &'static str,
+    },
     /// More items than the fixed capacity allows.
     TooMany {
         /// Field name.
@@ -50,6 +58,9 @@ impl fmt::Display for ConfigError {
             }
             Self::Order { lower, upper } => write!(f, "`{lower}` must be < `{upper}`"),
             Self::Singular(field) => write!(f, "`{field}` gives a singular input matrix C·Γ"),
+            Self::Derived { quantity, from } => {
+                write!(f, "the derived {quantity} is not a finite, normal number (from {from})")
+            }
             Self::TooMany { field, capacity } => {
                 write!(f, "`{field}` holds more than {capacity} items")
             }
@@ -65,6 +76,7 @@ impl ConfigError {
         match *self {
             Self::NonFinite(f) | Self::NotPositive(f) | Self::Negative(f) | Self::Singular(f) => f,
             Self::OutOfRange { field, .. } | Self::TooMany { field, .. } => field,
+            Self::Derived { quantity, .. } => quantity,
             Self::Order { upper, .. } => upper,
         }
     }
@@ -93,6 +105,20 @@ pub(crate) mod check {
             Ok(())
         } else {
             Err(ConfigError::NonFinite(field))
+        }
+    }
+
+    /// Finite, non-zero and not subnormal in f32 (so in f64 too): a derived
+    /// constant a division or a decay can rely on.
+    pub fn normal<T: RealField + Copy>(
+        v: T,
+        quantity: &'static str,
+        from: &'static str,
+    ) -> Result<T, ConfigError> {
+        if v.is_finite() && v.abs() >= crate::c(f64::from(f32::MIN_POSITIVE)) {
+            Ok(v)
+        } else {
+            Err(ConfigError::Derived { quantity, from })
         }
     }
 

@@ -60,6 +60,8 @@ impl<T: RealField + Copy> JointConfig<T> {
         )?;
         // In 1..=1e6 by the check above, so the cast is exact.
         let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
+        let thermal = ThermalModel::new(&wire, params.sample_period_s);
+        check_derived(&plant, &thermal)?;
         let pid = match params.law {
             ControlLaw::Dismc => None,
             ControlLaw::Pid(gains) => {
@@ -72,7 +74,7 @@ impl<T: RealField + Copy> JointConfig<T> {
             plant,
             dismc,
             pid,
-            thermal: ThermalModel::new(&wire, params.sample_period_s),
+            thermal,
             limits: ArbiterLimits {
                 max_current_a: params.max_current_a,
                 deadband_a2: params.deadband_a2,
@@ -117,6 +119,25 @@ impl<T: RealField + Copy> JointConfig<T> {
     }
 }
 
+/// Every derived constant the step divides by or decays with is a finite,
+/// normal number, and the thermal decay lies in (0, 1).
+fn check_derived<T: RealField + Copy>(
+    plant: &LinearizedPlant<T>,
+    thermal: &ThermalModel<T>,
+) -> Result<(), ConfigError> {
+    let wire_fields = "the [wire] fields";
+    check::normal(plant.input_gain_rad_s_a2, "input gain B, rad/(s·A²)", wire_fields)?;
+    check::normal(thermal.rise_c_per_a2, "thermal rise per A², °C/A²", wire_fields)?;
+    let decay = check::normal(thermal.decay, "thermal decay e^(−τ/τ_th)", wire_fields)?;
+    if decay >= T::one() {
+        return Err(ConfigError::Derived {
+            quantity: "thermal decay e^(−τ/τ_th)",
+            from: "sample_period_s and the [wire] fields: τ is negligible against τ_th",
+        });
+    }
+    Ok(())
+}
+
 /// Why the controller latched off.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaultReason {
@@ -151,6 +172,52 @@ pub enum Mode {
     MissingSample,
     /// Latched off until reset.
     Fault(FaultReason),
+}
+
+impl FaultReason {
+    /// The reason's name in every CSV, report and message (`stall`, `sensor-timeout`, …).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::NonFiniteMeasurement => "non-finite-measurement",
+            Self::MeasurementOutOfRange => "measurement-out-of-range",
+            Self::SensorTimeout => "sensor-timeout",
+            Self::Stall => "stall",
+            Self::InvalidReference => "invalid-reference",
+            Self::ControlOverflow => "control-overflow",
+        }
+    }
+}
+
+impl core::fmt::Display for FaultReason {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Mode {
+    /// The mode's name in every CSV and report (`bending`, `waiting-resetting`, `fault-stall`, …).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Idle => "idle",
+            Self::Bending => "bending",
+            Self::Resetting => "resetting",
+            Self::Waiting(Wire::Bending) => "waiting-bending",
+            Self::Waiting(Wire::Resetting) => "waiting-resetting",
+            Self::MissingSample => "missing-sample",
+            Self::Fault(FaultReason::NonFiniteMeasurement) => "fault-non-finite-measurement",
+            Self::Fault(FaultReason::MeasurementOutOfRange) => "fault-measurement-out-of-range",
+            Self::Fault(FaultReason::SensorTimeout) => "fault-sensor-timeout",
+            Self::Fault(FaultReason::Stall) => "fault-stall",
+            Self::Fault(FaultReason::InvalidReference) => "fault-invalid-reference",
+            Self::Fault(FaultReason::ControlOverflow) => "fault-control-overflow",
+        }
+    }
+}
+
+impl core::fmt::Display for Mode {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 /// Everything one sample produced. Currents are what to drive; the rest is telemetry.
@@ -199,7 +266,7 @@ impl<T: RealField + Copy> JointController<T> {
                 None => Law::Dismc(Dismc::new(cfg.dismc)),
                 Some(pid) => Law::Pid(Pid::new(pid)),
             },
-            arbiter: Arbiter::new(cfg.limits),
+            arbiter: Arbiter::from_valid(cfg.limits),
             temp_b_c: ambient,
             temp_r_c: ambient,
             fault: None,

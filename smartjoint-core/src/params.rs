@@ -91,23 +91,42 @@ impl<T: RealField + Copy> WireParams<T> {
         self.mass_kg * self.specific_heat_j_kg_c / (self.convection_w_m2_c * self.surface_area_m2)
     }
 
-    /// Checks every field; the error names the first bad one.
+    /// Checks every field; the error names the first bad one. Besides sign
+    /// and order, each physical quantity must lie in a generous physical range
+    /// (stated in the error), so that every derived constant stays a finite,
+    /// normal number in f32 as in f64.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check::positive(self.density_kg_m3, "density_kg_m3")?;
-        check::positive(self.specific_heat_j_kg_c, "specific_heat_j_kg_c")?;
-        check::positive(self.diameter_m, "diameter_m")?;
-        check::positive(self.length_m, "length_m")?;
-        check::positive(self.curved_length_m, "curved_length_m")?;
+        let range = |v: T, lo: f64, hi: f64, field, expected| {
+            check::positive(v, field)?;
+            check::within(v, c(lo), c(hi), false, field, expected)
+        };
+        range(self.density_kg_m3, 100.0, 1e5, "density_kg_m3", "100 to 1e5 kg/m³")?;
+        range(
+            self.specific_heat_j_kg_c,
+            1.0,
+            1e5,
+            "specific_heat_j_kg_c",
+            "1 to 1e5 J/(kg·°C)",
+        )?;
+        range(self.diameter_m, 1e-6, 0.1, "diameter_m", "1e-6 to 0.1 m")?;
+        range(self.length_m, 1e-4, 10.0, "length_m", "1e-4 to 10 m")?;
+        range(self.curved_length_m, 1e-5, 10.0, "curved_length_m", "1e-5 to 10 m")?;
         if self.curved_length_m > self.length_m {
             return Err(ConfigError::OutOfRange {
                 field: "curved_length_m",
                 expected: "at most length_m",
             });
         }
-        check::positive(self.mass_kg, "mass_kg")?;
-        check::positive(self.surface_area_m2, "surface_area_m2")?;
-        check::positive(self.convection_w_m2_c, "convection_w_m2_c")?;
-        check::positive(self.resistance_ohm, "resistance_ohm")?;
+        range(self.mass_kg, 1e-12, 10.0, "mass_kg", "1e-12 to 10 kg")?;
+        range(self.surface_area_m2, 1e-12, 10.0, "surface_area_m2", "1e-12 to 10 m²")?;
+        range(
+            self.convection_w_m2_c,
+            1e-3,
+            1e6,
+            "convection_w_m2_c",
+            "1e-3 to 1e6 W/(m²·°C)",
+        )?;
+        range(self.resistance_ohm, 1e-4, 1e6, "resistance_ohm", "1e-4 to 1e6 Ω")?;
         check::within(
             self.ambient_c,
             c(-100.0),
@@ -140,7 +159,20 @@ impl<T: RealField + Copy> WireParams<T> {
                 expected: "0 < ζ_o <= 1",
             });
         }
-        check::positive(self.stress_influence_pa_c, "stress_influence_pa_c")?;
+        range(
+            self.stress_influence_pa_c,
+            1e3,
+            1e9,
+            "stress_influence_pa_c",
+            "1e3 to 1e9 Pa/°C",
+        )?;
+        range(
+            self.austenite_finish_c - self.austenite_start_c,
+            0.1,
+            500.0,
+            "austenite_finish_c",
+            "0.1 to 500 °C above austenite_start_c",
+        )?;
         Ok(())
     }
 }
@@ -259,17 +291,18 @@ impl<T: RealField + Copy> ControllerParams<T> {
 
     /// Checks every field against `wire`; the error names the first bad one.
     pub fn validate(&self, wire: &WireParams<T>) -> Result<(), ConfigError> {
+        // First: the other time fields are judged in samples of τ.
+        check::within(
+            self.sample_period_s,
+            c(1e-5),
+            c(10.0),
+            false,
+            "sample_period_s",
+            "1e-5 to 10 s",
+        )?;
         if let ControlLaw::Pid(gains) = &self.law {
             gains.validate()?;
         }
-        check::within(
-            self.sample_period_s,
-            T::zero(),
-            c(10.0),
-            true,
-            "sample_period_s",
-            "0 < τ < 10 s",
-        )?;
         check::within(
             self.integral_gain,
             T::zero(),
@@ -285,20 +318,18 @@ impl<T: RealField + Copy> ControllerParams<T> {
                 expected: "0 <= β < 1",
             });
         }
-        check::within(
-            self.max_current_a,
-            T::zero(),
-            c(20.0),
-            true,
-            "max_current_a",
-            "0 < I_max <= 20 A",
-        )?;
+        crate::ArbiterLimits {
+            max_current_a: self.max_current_a,
+            deadband_a2: self.deadband_a2,
+            switch_threshold_a2: self.switch_threshold_a2,
+            interlock_threshold_c: self.interlock_threshold_c,
+            max_temperature_c: self.max_temperature_c,
+        }
+        .validate()?;
         if let Some(t_max) = self.max_temperature_c {
-            check::finite(t_max, "max_temperature_c")?;
             check::order(wire.ambient_c, t_max, "ambient_c", "max_temperature_c")?;
         }
         if let Some(threshold) = self.interlock_threshold_c {
-            check::finite(threshold, "interlock_threshold_c")?;
             // At or below ambient a cooled wire would never release its antagonist.
             check::order(
                 wire.ambient_c,
@@ -306,20 +337,6 @@ impl<T: RealField + Copy> ControllerParams<T> {
                 "ambient_c",
                 "interlock_threshold_c",
             )?;
-        }
-        check::non_negative(self.deadband_a2, "deadband_a2")?;
-        check::non_negative(self.switch_threshold_a2, "switch_threshold_a2")?;
-        if self.switch_threshold_a2 < self.deadband_a2 {
-            return Err(ConfigError::OutOfRange {
-                field: "switch_threshold_a2",
-                expected: "at least deadband_a2",
-            });
-        }
-        if self.deadband_a2 >= self.max_current_a * self.max_current_a {
-            return Err(ConfigError::OutOfRange {
-                field: "deadband_a2",
-                expected: "below max_current_a²",
-            });
         }
         check::positive(self.stall_time_s, "stall_time_s")?;
         check::positive(self.stall_angle_rad, "stall_angle_rad")?;

@@ -11,6 +11,23 @@ use nalgebra::RealField;
 /// Most levels a [`Profile::Levels`] can hold (fixed capacity, no allocation).
 pub const MAX_LEVELS: usize = 32;
 
+/// Bounds of the validating constructors, so that every value a profile
+/// gives stays finite: angles within ±1000 rad, rates within ±1000 rad/s,
+/// frequencies up to 1000 Hz, times up to 1e9 s.
+const ANGLE_BOUND_RAD: f64 = 1e3;
+const RATE_BOUND_RAD_S: f64 = 1e3;
+const FREQUENCY_BOUND_HZ: f64 = 1e3;
+const TIME_BOUND_S: f64 = 1e9;
+
+fn angle<T: RealField + Copy>(v: T, field: &'static str) -> Result<T, ConfigError> {
+    let b: T = c(ANGLE_BOUND_RAD);
+    check::within(v, -b, b, false, field, "-1000 to 1000 rad")
+}
+
+fn time<T: RealField + Copy>(v: T, field: &'static str) -> Result<T, ConfigError> {
+    check::within(v, T::zero(), c(TIME_BOUND_S), false, field, "0 to 1e9 s")
+}
+
 /// The reference now and one sample ahead, rad.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Setpoint<T> {
@@ -30,7 +47,10 @@ impl<T: Copy> Setpoint<T> {
     }
 }
 
-/// A reference angle as a function of time. Build with the validating constructors.
+/// A reference angle as a function of time. Build with the validating
+/// constructors: a variant built by hand with absurd values may give a
+/// non-finite angle, which the controller treats as an invalid reference
+/// (a latched fault, outputs off).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Profile<T> {
     /// `before_rad` until `at_s`, then `after_rad`.
@@ -76,9 +96,9 @@ pub enum Profile<T> {
 impl<T: RealField + Copy> Profile<T> {
     /// A single step at `at_s` (s ≥ 0).
     pub fn step(before_rad: T, after_rad: T, at_s: T) -> Result<Self, ConfigError> {
-        check::finite(before_rad, "before_rad")?;
-        check::finite(after_rad, "after_rad")?;
-        check::non_negative(at_s, "at_s")?;
+        angle(before_rad, "before_rad")?;
+        angle(after_rad, "after_rad")?;
+        time(at_s, "at_s")?;
         Ok(Self::Step {
             before_rad,
             after_rad,
@@ -89,6 +109,7 @@ impl<T: RealField + Copy> Profile<T> {
     /// Arbitrary levels, each held `dwell_s` (> 0), at most [`MAX_LEVELS`].
     pub fn levels(levels: &[T], dwell_s: T) -> Result<Self, ConfigError> {
         check::positive(dwell_s, "dwell_s")?;
+        time(dwell_s, "dwell_s")?;
         if levels.is_empty() {
             return Err(ConfigError::OutOfRange {
                 field: "levels",
@@ -97,7 +118,7 @@ impl<T: RealField + Copy> Profile<T> {
         }
         let mut v = Vec::new();
         for &l in levels {
-            check::finite(l, "levels")?;
+            angle(l, "levels")?;
             v.push(l).map_err(|_| ConfigError::TooMany {
                 field: "levels",
                 capacity: MAX_LEVELS,
@@ -114,9 +135,9 @@ impl<T: RealField + Copy> Profile<T> {
         steps: usize,
         dwell_s: T,
     ) -> Result<Self, ConfigError> {
-        check::finite(start_rad, "start_rad")?;
-        check::finite(step_rad, "step_rad")?;
-        if 2 * steps + 1 > MAX_LEVELS {
+        angle(start_rad, "start_rad")?;
+        angle(step_rad, "step_rad")?;
+        if steps > (MAX_LEVELS - 1) / 2 {
             return Err(ConfigError::TooMany {
                 field: "steps",
                 capacity: (MAX_LEVELS - 1) / 2,
@@ -133,17 +154,24 @@ impl<T: RealField + Copy> Profile<T> {
         Self::levels(&v, dwell_s)
     }
 
-    /// A sine; `frequency_hz` ≥ 0.
+    /// A sine; angles within ±1000 rad, 0 ≤ `frequency_hz` ≤ 1000.
     pub fn sine(
         offset_rad: T,
         amplitude_rad: T,
         frequency_hz: T,
         phase_rad: T,
     ) -> Result<Self, ConfigError> {
-        check::finite(offset_rad, "offset_rad")?;
-        check::finite(amplitude_rad, "amplitude_rad")?;
-        check::non_negative(frequency_hz, "frequency_hz")?;
-        check::finite(phase_rad, "phase_rad")?;
+        angle(offset_rad, "offset_rad")?;
+        angle(amplitude_rad, "amplitude_rad")?;
+        check::within(
+            frequency_hz,
+            T::zero(),
+            c(FREQUENCY_BOUND_HZ),
+            false,
+            "frequency_hz",
+            "0 to 1000 Hz",
+        )?;
+        angle(phase_rad, "phase_rad")?;
         Ok(Self::Sine {
             offset_rad,
             amplitude_rad,
@@ -154,9 +182,11 @@ impl<T: RealField + Copy> Profile<T> {
 
     /// A ramp from `start_s` to `end_s` (0 ≤ start < end).
     pub fn ramp(start_rad: T, rate_rad_s: T, start_s: T, end_s: T) -> Result<Self, ConfigError> {
-        check::finite(start_rad, "start_rad")?;
-        check::finite(rate_rad_s, "rate_rad_s")?;
-        check::non_negative(start_s, "start_s")?;
+        angle(start_rad, "start_rad")?;
+        let r: T = c(RATE_BOUND_RAD_S);
+        check::within(rate_rad_s, -r, r, false, "rate_rad_s", "-1000 to 1000 rad/s")?;
+        time(start_s, "start_s")?;
+        time(end_s, "end_s")?;
         check::order(start_s, end_s, "start_s", "end_s")?;
         Ok(Self::Ramp {
             start_rad,

@@ -124,7 +124,7 @@ fn deadband_and_switch_hysteresis_gate_the_idle_wire() {
         interlock_threshold_c: p.interlock_threshold_c,
         max_temperature_c: p.max_temperature_c,
     };
-    let mut arbiter = smartjoint_core::Arbiter::new(limits);
+    let mut arbiter = smartjoint_core::Arbiter::new(limits).expect("valid limits");
     let mut decide = |u: f64| arbiter.decide(u, 20.0, 20.0, &thermal).selection;
     use smartjoint_core::Selection::{Energized, Idle};
     // Deadband: nothing, whatever the history.
@@ -143,7 +143,8 @@ fn deadband_and_switch_hysteresis_gate_the_idle_wire() {
         deadband_a2: 0.0,
         switch_threshold_a2: 0.0,
         ..limits
-    });
+    })
+    .expect("valid limits");
     assert_eq!(
         literal.decide(0.5, 20.0, 20.0, &thermal).selection,
         Energized(Wire::Bending)

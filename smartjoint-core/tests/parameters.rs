@@ -274,3 +274,85 @@ fn errors_display_the_field() {
     let boxed: Box<dyn std::error::Error> = Box::new(ConfigError::NotPositive("h"));
     assert!(boxed.to_string().contains('h'));
 }
+
+/// Values that pass a plain "finite and positive" check but break a derived
+/// constant, and public constructors that used to take anything.
+#[test]
+fn extreme_values_are_rejected_at_construction() {
+    // A subnormal area made both temperature estimates NaN from the first step.
+    let w = WireParams {
+        surface_area_m2: 5e-324,
+        ..WireParams::<f64>::thesis_table1()
+    };
+    let err = JointConfig::try_new(w, ControllerParams::for_wire(&WireParams::thesis_table1()))
+        .unwrap_err();
+    assert_eq!(err.field(), "surface_area_m2", "{err}");
+    let w32 = WireParams {
+        surface_area_m2: 1e-45f32,
+        ..WireParams::<f32>::thesis_table1()
+    };
+    let err = JointConfig::try_new(w32, ControllerParams::for_wire(&WireParams::thesis_table1()))
+        .unwrap_err();
+    assert_eq!(err.field(), "surface_area_m2", "{err}");
+    // A sample period of 1e-300 s is blamed on itself, not on stall_time_s.
+    let wire = WireParams::<f64>::thesis_table1();
+    let p = ControllerParams {
+        sample_period_s: 1e-300,
+        ..ControllerParams::for_wire(&wire)
+    };
+    assert_eq!(
+        JointConfig::try_new(wire, p).unwrap_err().field(),
+        "sample_period_s"
+    );
+    // In f32 a short period against a long thermal time constant rounds the
+    // decay to exactly 1: caught as a derived constant, not left to drift.
+    let slow = WireParams {
+        convection_w_m2_c: 1e-3,
+        ..WireParams::<f32>::thesis_table1()
+    };
+    let p32 = ControllerParams {
+        sample_period_s: 1e-5f32,
+        stall_time_s: 1e-3,
+        ..ControllerParams::for_wire(&WireParams::thesis_table1())
+    };
+    let err = JointConfig::try_new(slow, p32).unwrap_err();
+    assert!(matches!(err, ConfigError::Derived { .. }), "{err}");
+}
+
+#[test]
+fn public_constructors_validate() {
+    use smartjoint_core::{zoh, Arbiter, ArbiterLimits, Profile};
+    let limits = ArbiterLimits {
+        max_current_a: -1.0,
+        deadband_a2: 0.0,
+        switch_threshold_a2: 0.0,
+        interlock_threshold_c: None,
+        max_temperature_c: None,
+    };
+    assert_eq!(Arbiter::new(limits).unwrap_err().field(), "max_current_a");
+    let nan_threshold = ArbiterLimits {
+        max_current_a: 1.0,
+        interlock_threshold_c: Some(f64::NAN),
+        ..limits
+    };
+    assert_eq!(
+        Arbiter::new(nan_threshold).unwrap_err().field(),
+        "interlock_threshold_c"
+    );
+    // Finite B and τ whose product overflows: no model with a non-finite Γ.
+    let a = nalgebra::SMatrix::<f64, 1, 1>::zeros();
+    let b = nalgebra::SMatrix::<f64, 1, 1>::new(1e308);
+    assert_eq!(zoh(&a, &b, 10.0).unwrap_err().field(), "b");
+    assert_eq!(
+        Profile::sine(0.0, 1.0, 1e308, 0.0).unwrap_err().field(),
+        "frequency_hz"
+    );
+    assert_eq!(
+        Profile::ramp(0.0, 1e308, 0.0, 1.0).unwrap_err().field(),
+        "rate_rad_s"
+    );
+    assert_eq!(
+        Profile::step(0.0, 1e300, 0.0).unwrap_err().field(),
+        "after_rad"
+    );
+}
