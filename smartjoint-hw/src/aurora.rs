@@ -60,7 +60,11 @@ pub fn frame_reply(body: &str) -> Vec<u8> {
     out
 }
 
+/// Four hex digits, either case; nothing else (`from_str_radix` alone would take a `+`).
 fn hex_u16(digits: &[u8]) -> Option<u16> {
+    if digits.len() != 4 || !digits.iter().all(u8::is_ascii_hexdigit) {
+        return None;
+    }
     std::str::from_utf8(digits)
         .ok()
         .and_then(|s| u16::from_str_radix(s, 16).ok())
@@ -102,27 +106,34 @@ pub struct ReceivedCommand {
 }
 
 /// Parses one command line (without its CR), checking the CRC over the
-/// exact bytes when the separator is `:` (device side).
+/// exact bytes when the separator is `:` (device side). Works on bytes, so
+/// any input (non-ASCII, NUL, binary) is an error or a command, never a panic.
 pub fn parse_command(line: &[u8]) -> Result<ReceivedCommand, AuroraError> {
-    let text = std::str::from_utf8(line).map_err(|_| AuroraError::Malformed("not text"))?;
-    let name_len = text
-        .find(|c: char| !c.is_ascii_alphanumeric())
-        .unwrap_or(text.len());
-    if name_len == 0 {
+    if std::str::from_utf8(line).is_err() {
+        return Err(AuroraError::Malformed("not text"));
+    }
+    let name_len = line
+        .iter()
+        .position(|b| !b.is_ascii_alphanumeric())
+        .unwrap_or(line.len());
+    let (name, rest) = line.split_at(name_len);
+    if name.is_empty() {
         return Err(AuroraError::Malformed("no command name"));
     }
-    let name = text[..name_len].to_ascii_uppercase();
-    let rest = &text[name_len..];
-    if let Some(after) = rest.strip_prefix(':') {
-        if after.len() < 4 {
-            return Err(AuroraError::Malformed("missing CRC"));
-        }
-        let (args, crc) = after.split_at(after.len() - 4);
-        let received = hex_u16(crc.as_bytes()).ok_or(AuroraError::Malformed("CRC is not hex"))?;
+    // `name` is ASCII, so both halves stay valid UTF-8.
+    let name = String::from_utf8_lossy(name).to_ascii_uppercase();
+    if let Some(after) = rest.strip_prefix(b":") {
+        let split = after
+            .len()
+            .checked_sub(4)
+            .ok_or(AuroraError::Malformed("missing CRC"))?;
+        let (args, crc) = after.split_at(split);
+        let received = hex_u16(crc).ok_or(AuroraError::Malformed("CRC is not hex"))?;
         let computed = crc16(&line[..line.len() - 4]);
         if received != computed {
             return Err(AuroraError::Crc { received, computed });
         }
+        let args = std::str::from_utf8(args).map_err(|_| AuroraError::Malformed("not text"))?;
         Ok(ReceivedCommand {
             name,
             args: args.to_string(),
@@ -131,7 +142,7 @@ pub fn parse_command(line: &[u8]) -> Result<ReceivedCommand, AuroraError> {
     } else {
         Ok(ReceivedCommand {
             name,
-            args: rest.trim().to_string(),
+            args: String::from_utf8_lossy(rest).trim().to_string(),
             had_crc: false,
         })
     }

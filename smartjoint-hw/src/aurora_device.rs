@@ -14,6 +14,9 @@ use crate::emt::{quaternion_for_axis, Vec3};
 pub mod code {
     /// Invalid command.
     pub const INVALID: u8 = 0x01;
+    /// Command too long (longer than the emulator's line limit; code 0x02 as
+    /// ndicapi's error table lists it, not confirmed on a device).
+    pub const TOO_LONG: u8 = 0x02;
     /// Bad CRC on the command.
     pub const BAD_CRC: u8 = 0x04;
     /// Invalid in the current mode (e.g. TX before TSTART).
@@ -79,17 +82,42 @@ pub struct AuroraDevice {
     pub requested_baud: u32,
 }
 
+/// The most sensors an emulated tracker carries (an Aurora system control unit
+/// has four tool ports; a splitter puts two 5-DOF sensors on each).
+pub const MAX_SENSORS: usize = 8;
+/// The longest `Freeze Tag:` accepted, characters.
+pub const MAX_FREEZE_TAG: usize = 64;
+
+/// Why an emulated tracker cannot be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DeviceConfigError {
+    /// Too many sensors.
+    #[error("sensors: {0} is out of range (0 to {MAX_SENSORS})")]
+    Sensors(usize),
+    /// A freeze tag that would break the reply's framing.
+    #[error("freeze tag: must be 1 to {MAX_FREEZE_TAG} printable ASCII characters")]
+    FreezeTag,
+}
+
 impl AuroraDevice {
-    /// A tracker with `sensors` 5-DOF sensors on handles 0x0A, 0x0B, …
-    pub fn new(sensors: usize, freeze_tag: &str) -> Self {
-        Self {
-            sensors: (0..sensors).map(|i| Sensor::new(0x0A + i as u8)).collect(),
+    /// A tracker with `sensors` (0 to [`MAX_SENSORS`]) 5-DOF sensors on handles
+    /// 0x0A, 0x0B, …, answering VER 0 with `freeze_tag` (printable ASCII).
+    pub fn new(sensors: usize, freeze_tag: &str) -> Result<Self, DeviceConfigError> {
+        if sensors > MAX_SENSORS {
+            return Err(DeviceConfigError::Sensors(sensors));
+        }
+        let printable = freeze_tag.bytes().all(|b| b == b' ' || b.is_ascii_graphic());
+        if freeze_tag.is_empty() || freeze_tag.len() > MAX_FREEZE_TAG || !printable {
+            return Err(DeviceConfigError::FreezeTag);
+        }
+        Ok(Self {
+            sensors: (0x0A..).take(sensors).map(Sensor::new).collect(),
             tracking: false,
             freeze_tag: freeze_tag.to_string(),
             frame: 0,
             faults: Faults::default(),
             requested_baud: 9600,
-        }
+        })
     }
 
     /// One command line (without its CR): the bytes to send back (empty when a reply is dropped).

@@ -15,35 +15,62 @@ use std::time::Duration;
 pub trait LineDevice: Send + 'static {
     /// The byte that ends a command (LF for the supply, CR for the tracker).
     const TERMINATOR: u8;
-    /// The bytes to send back for one line (framed; empty for no reply).
-    fn reply(&mut self, line: &[u8]) -> Vec<u8>;
+    /// The longest line the device takes, bytes; a longer one is rejected whole.
+    const MAX_LINE: usize = 4096;
+    /// The bytes to send back for one line (framed; empty for no reply). An
+    /// error stops the emulator (e.g. its log cannot be written).
+    fn reply(&mut self, line: &[u8]) -> io::Result<Vec<u8>>;
+    /// What the device does with a line longer than [`Self::MAX_LINE`]: it is
+    /// never cut into a shorter, valid command.
+    fn reply_overlong(&mut self) -> Vec<u8>;
 }
 
 impl LineDevice for CpxDevice {
     const TERMINATOR: u8 = b'\n';
-    fn reply(&mut self, line: &[u8]) -> Vec<u8> {
-        self.handle_line(line)
+    fn reply(&mut self, line: &[u8]) -> io::Result<Vec<u8>> {
+        Ok(self
+            .handle_line(line)
             .into_iter()
             .flat_map(|r| format!("{r}\r\n").into_bytes())
-            .collect()
+            .collect())
+    }
+    fn reply_overlong(&mut self) -> Vec<u8> {
+        // As for any malformed command: no reply, ESR bit 5 (command error).
+        self.esr |= crate::cpx_device::ESR_COMMAND_ERROR;
+        Vec::new()
     }
 }
 
 impl LineDevice for AuroraDevice {
     const TERMINATOR: u8 = b'\r';
-    fn reply(&mut self, line: &[u8]) -> Vec<u8> {
-        self.handle_line(line)
+    fn reply(&mut self, line: &[u8]) -> io::Result<Vec<u8>> {
+        Ok(self.handle_line(line))
+    }
+    fn reply_overlong(&mut self) -> Vec<u8> {
+        crate::aurora::frame_reply(&format!(
+            "ERROR{:02X}",
+            crate::aurora_device::code::TOO_LONG
+        ))
     }
 }
 
 /// A device that also writes every line it receives to stderr (`emulate --log`).
+/// A failed write to stderr stops the emulator with that error.
 pub struct Logged<D>(pub D);
 
 impl<D: LineDevice> LineDevice for Logged<D> {
     const TERMINATOR: u8 = D::TERMINATOR;
-    fn reply(&mut self, line: &[u8]) -> Vec<u8> {
-        eprintln!("rx {}", String::from_utf8_lossy(line).trim_end());
+    const MAX_LINE: usize = D::MAX_LINE;
+    fn reply(&mut self, line: &[u8]) -> io::Result<Vec<u8>> {
+        let mut err = io::stderr().lock();
+        writeln!(err, "rx {}", String::from_utf8_lossy(line).trim_end())
+            .and_then(|()| err.flush())
+            .map_err(|e| io::Error::new(e.kind(), format!("log to stderr: {e}")))?;
         self.0.reply(line)
+    }
+    fn reply_overlong(&mut self) -> Vec<u8> {
+        let _ = writeln!(io::stderr(), "rx (line over {} bytes, rejected)", D::MAX_LINE);
+        self.0.reply_overlong()
     }
 }
 
@@ -61,7 +88,7 @@ pub struct Emulator<D: LineDevice> {
     device: Arc<Mutex<D>>,
     stop: Arc<AtomicBool>,
     delay_ms: Arc<AtomicU64>,
-    thread: Option<JoinHandle<()>>,
+    thread: Option<JoinHandle<io::Result<()>>>,
     _slave: Option<TTYPort>,
 }
 
@@ -119,6 +146,18 @@ impl<D: LineDevice> Emulator<D> {
         }
         self._slave = None;
     }
+
+    /// Blocks while the emulator serves; returns why it stopped serving (an
+    /// I/O error of the pty or of the log, or a panic of the serve thread).
+    pub fn wait(&mut self) -> io::Result<()> {
+        let Some(t) = self.thread.take() else {
+            return Ok(());
+        };
+        match t.join() {
+            Ok(result) => result,
+            Err(_) => Err(io::Error::other("the serve thread panicked")),
+        }
+    }
 }
 
 impl<D: LineDevice> Drop for Emulator<D> {
@@ -132,40 +171,63 @@ fn serve<D: LineDevice>(
     device: &Mutex<D>,
     stop: &AtomicBool,
     delay_ms: &AtomicU64,
-) {
+) -> io::Result<()> {
     let mut line = Vec::new();
+    let mut overlong = false;
     let mut buf = [0u8; 256];
     while !stop.load(Ordering::Relaxed) {
         let n = match master.read(&mut buf) {
             Ok(0) => continue,
             Ok(n) => n,
-            Err(e)
-                if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock =>
-            {
-                continue
-            }
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            Err(e) if is_transient(&e) => continue,
             // EIO while no client holds the slave: wait for one.
             Err(_) => {
                 std::thread::sleep(Duration::from_millis(10));
                 continue;
             }
         };
-        for &b in &buf[..n] {
+        for &b in buf.get(..n).unwrap_or_default() {
             if b == D::TERMINATOR {
-                let reply = lock(device).reply(&line);
+                let reply = if std::mem::take(&mut overlong) {
+                    lock(device).reply_overlong()
+                } else {
+                    lock(device).reply(&line)?
+                };
                 line.clear();
                 let delay = delay_ms.load(Ordering::Relaxed);
                 if delay > 0 {
                     std::thread::sleep(Duration::from_millis(delay));
                 }
-                if !reply.is_empty() {
-                    let _ = master.write_all(&reply);
-                    let _ = master.flush();
-                }
-            } else if line.len() < 4096 {
+                write_back(master, &reply, stop)?;
+            } else if line.len() < D::MAX_LINE {
                 line.push(b);
+            } else {
+                // Too long: the whole line is rejected at its terminator.
+                overlong = true;
+                line.clear();
             }
         }
     }
+    Ok(())
+}
+
+fn is_transient(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted
+    )
+}
+
+/// Writes a whole reply, waiting while the client does not read (back-pressure,
+/// as a line with flow control: no further command is read until the reply is
+/// out, so none is dropped).
+fn write_back(master: &mut TTYPort, mut reply: &[u8], stop: &AtomicBool) -> io::Result<()> {
+    while !reply.is_empty() && !stop.load(Ordering::Relaxed) {
+        match master.write(reply) {
+            Ok(n) => reply = reply.get(n..).unwrap_or_default(),
+            Err(e) if is_transient(&e) => std::thread::sleep(Duration::from_millis(1)),
+            Err(e) => return Err(e),
+        }
+    }
+    master.flush().or_else(|e| if is_transient(&e) { Ok(()) } else { Err(e) })
 }

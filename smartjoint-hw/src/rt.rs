@@ -1,8 +1,10 @@
-//! The real-time loop: one joint at τ = 50 ms from a monotonic clock, with
-//! overrun counting, a CSV log flushed on every exit path, and safe shutdown:
-//! on the end, on Ctrl-C (a stop flag), on any error and on drop (also while
-//! a panic unwinds) both outputs are switched off and confirmed off by
-//! readback; if the readback fails, the report says so loudly.
+//! The real-time loop: one joint at τ = 50 ms from a monotonic clock, with a
+//! deadline policy (a late period or K overruns in a row are faults), a CSV
+//! log flushed row by row (a write error ends the run), and safe shutdown:
+//! on the end, on a stop request (the CLI raises it on SIGINT, SIGTERM,
+//! SIGHUP, SIGQUIT and SIGTSTP), on any error and on drop (also while a panic
+//! unwinds) both outputs are switched off and confirmed off by readback; if
+//! the readback fails, the report says so loudly.
 
 use crate::aurora::Transform;
 use crate::cpx::Output;
@@ -11,7 +13,7 @@ use crate::emt::{axis, bend_angle, Vec3};
 use smartjoint_core::{FaultReason, JointController, Mode, Setpoint};
 use smartjoint_model::run::JointReference;
 use std::io::{Read, Write};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// Something that drives the two wires' currents.
@@ -128,6 +130,27 @@ impl<P: Read + Write> EmtChainReader<P> {
     }
 }
 
+/// When lateness is a fault (the joint's heaters must not run on a loop that
+/// has lost its clock: a stopped process, a stalled device, an overloaded machine).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeadlinePolicy {
+    /// A period that starts later than this many periods after its deadline
+    /// is a fault (default 1: after a stop or a stall, never a catch-up burst).
+    pub max_lateness_periods: f64,
+    /// This many overruns in a row (a period's work ending after the next
+    /// deadline) are a fault (default 3).
+    pub max_consecutive_overruns: u32,
+}
+
+impl Default for DeadlinePolicy {
+    fn default() -> Self {
+        Self {
+            max_lateness_periods: 1.0,
+            max_consecutive_overruns: 3,
+        }
+    }
+}
+
 /// Timing of the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopConfig {
@@ -137,6 +160,87 @@ pub struct LoopConfig {
     pub speed: f64,
     /// Length, s of loop time.
     pub duration_s: f64,
+    /// Lateness that ends the run; `None` only for a lockstep virtual rig,
+    /// whose physics waits for the loop.
+    pub deadline: Option<DeadlinePolicy>,
+}
+
+/// The most periods one run may have (10⁷: about six days at 50 ms).
+pub const MAX_PERIODS: f64 = 1e7;
+
+impl LoopConfig {
+    /// Checks every field; the error names it and the allowed range.
+    pub fn validate(&self) -> Result<usize, String> {
+        if !(self.period_s.is_finite() && self.period_s >= 1e-4 && self.period_s <= 10.0) {
+            return Err(format!("period_s = {}: allowed 1e-4 to 10 s", self.period_s));
+        }
+        if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 1000.0) {
+            return Err(format!("speed = {}: allowed above 0, up to 1000", self.speed));
+        }
+        let periods = self.duration_s / self.period_s;
+        if !(self.duration_s.is_finite() && self.duration_s >= 0.0 && periods <= MAX_PERIODS) {
+            return Err(format!(
+                "duration_s = {}: allowed 0 to {MAX_PERIODS} periods",
+                self.duration_s
+            ));
+        }
+        if let Some(d) = self.deadline {
+            if !(d.max_lateness_periods.is_finite() && d.max_lateness_periods > 0.0) {
+                return Err(format!(
+                    "max_lateness_periods = {}: allowed above 0",
+                    d.max_lateness_periods
+                ));
+            }
+            if d.max_consecutive_overruns == 0 {
+                return Err("max_consecutive_overruns = 0: allowed 1 or more".into());
+            }
+        }
+        Ok(periods.round() as usize)
+    }
+}
+
+/// Why a run failed. Every failure ends with both outputs switched off.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Failure {
+    /// The loop's configuration is out of range.
+    #[error("loop configuration: {0}")]
+    Config(String),
+    /// The tracker failed (timeout, CRC, disconnect, …).
+    #[error("tracker: {0}")]
+    Tracker(String),
+    /// The supply failed.
+    #[error("supply: {0}")]
+    Supply(String),
+    /// An output does not deliver what it was asked (a trip).
+    #[error("supply output {output} delivers {got_a:.3} A of {asked_a:.3} A (tripped?)")]
+    Trip {
+        /// Output 1 (SMA_B) or 2 (SMA_R).
+        output: u8,
+        /// Requested, A.
+        asked_a: f64,
+        /// Read back, A.
+        got_a: f64,
+    },
+    /// The controller latched a fault.
+    #[error("controller fault: {0}")]
+    Controller(FaultReason),
+    /// A period started too late.
+    #[error("deadline missed: a period started {late_ms:.1} ms late (allowed {allowed_ms:.1} ms)")]
+    Deadline {
+        /// How late, ms of wall time.
+        late_ms: f64,
+        /// The policy's limit, ms of wall time.
+        allowed_ms: f64,
+    },
+    /// Too many overruns in a row.
+    #[error("{0} consecutive overruns (the period's work took longer than the period)")]
+    Overruns(u32),
+    /// The log could not be written.
+    #[error("log: {0}")]
+    Log(String),
+    /// The virtual rig's physics failed.
+    #[error("plant: {0}")]
+    Plant(String),
 }
 
 /// How a run ended.
@@ -144,16 +248,16 @@ pub struct LoopConfig {
 pub enum Ending {
     /// The reference ran out.
     Completed,
-    /// The stop flag was raised (Ctrl-C).
-    Interrupted,
-    /// A device, controller or plant error; the text says which.
-    Failed(String),
+    /// A stop was requested (the value given to the stop flag: the CLI uses the signal number).
+    Interrupted(usize),
+    /// A device, controller, timing, log or plant failure.
+    Failed(Failure),
 }
 
 /// What a run measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopReport {
-    /// Samples run.
+    /// Samples run (= rows in the log after its header).
     pub samples: usize,
     /// Periods whose work overran the wall period.
     pub overruns: usize,
@@ -184,8 +288,15 @@ impl<S: CurrentSource> SafeOff<'_, S> {
 
 impl<S: CurrentSource> Drop for SafeOff<'_, S> {
     fn drop(&mut self) {
-        if let Err(e) = self.shut_down() {
-            eprintln!("DANGER: could not confirm both outputs off: {e}");
+        // Only a panic unwinding past `run` gets here without a shutdown; the
+        // normal path reports its own result once, in the `LoopReport`.
+        if self.confirmed.is_none() {
+            if let Err(e) = self.shut_down() {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "DANGER: could not confirm both outputs off: {e}"
+                );
+            }
         }
     }
 }
@@ -198,9 +309,16 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i.min(sorted.len() - 1)]
 }
 
+/// The log's header; one row per sample follows.
+pub const LOG_HEADER: &str = "time_s,wall_s,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode";
+
 /// Runs one joint. `after_period(t)` is called after each period's currents
 /// are set (the virtual rig advances its physics there; no-op on hardware).
-/// The CSV log gets one row per sample and is flushed on every exit path.
+/// The CSV log gets one row per sample, flushed as it is written: a log that
+/// cannot be written ends the run. `stop` is polled every period: any
+/// non-zero value ends the run as [`Ending::Interrupted`] with that value.
+/// On every exit both outputs are switched off and confirmed by readback
+/// before this returns.
 #[allow(clippy::too_many_arguments)]
 pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
     controller: &mut JointController<f64>,
@@ -209,104 +327,39 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
     sensor: &mut A,
     config: LoopConfig,
     log: &mut W,
-    stop: &AtomicBool,
+    stop: &AtomicUsize,
     mut after_period: impl FnMut(f64) -> Result<(), String>,
 ) -> LoopReport {
     let mut guard = SafeOff {
         source,
         confirmed: None,
     };
-    let wall_period = Duration::from_secs_f64(config.period_s / config.speed.max(1e-9));
-    let steps = (config.duration_s / config.period_s).round() as usize;
-    let mut starts = Vec::with_capacity(steps);
+    let mut starts = Vec::new();
     let mut overruns = 0;
-    let mut ending = Ending::Completed;
-    let _ = writeln!(log, "time_s,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode");
-    let t0 = Instant::now();
     let mut samples = 0;
-    for k in 0..steps {
-        if stop.load(Ordering::Relaxed) {
-            ending = Ending::Interrupted;
-            break;
+    let ending = match config.validate() {
+        Err(e) => Ending::Failed(Failure::Config(e)),
+        Ok(steps) => {
+            starts.reserve(steps);
+            run_periods(
+                controller,
+                reference,
+                guard.source,
+                sensor,
+                config,
+                steps,
+                log,
+                stop,
+                &mut after_period,
+                (&mut starts, &mut overruns, &mut samples),
+            )
         }
-        let deadline = t0 + wall_period * k as u32;
-        let now = Instant::now();
-        if now < deadline {
-            std::thread::sleep(deadline - now);
-        }
-        starts.push(Instant::now());
-        let t = k as f64 * config.period_s;
-        let measured = match sensor.read_angle() {
-            Ok(m) => m,
-            Err(e) => {
-                ending = Ending::Failed(format!("tracker: {e}"));
-                break;
-            }
-        };
-        let sp = Setpoint {
-            now_rad: reference.at(t),
-            next_rad: reference.at(t + config.period_s),
-        };
-        let out = controller.step(sp, measured);
-        let applied = match guard.source.drive(out.current_b_a, out.current_r_a) {
-            Ok(a) => a,
-            Err(e) => {
-                ending = Ending::Failed(format!("supply: {e}"));
-                break;
-            }
-        };
-        let _ = writeln!(
-            log,
-            "{t:.3},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{:?}",
-            sp.now_rad,
-            measured.map_or(String::new(), |m| format!("{m:.6}")),
-            out.current_b_a,
-            out.current_r_a,
-            applied.0,
-            applied.1,
-            out.temp_b_c,
-            out.temp_r_c,
-            out.mode
-        );
-        samples += 1;
-        // A supply that does not deliver what it was asked (a trip) is a fault.
-        for (asked, got, n) in [
-            (out.current_b_a, applied.0, 1),
-            (out.current_r_a, applied.1, 2),
-        ] {
-            if asked > 0.05 && got < 0.5 * asked {
-                ending = Ending::Failed(format!(
-                    "supply output {n} delivers {got:.3} A of {asked:.3} A (tripped?)"
-                ));
-            }
-        }
-        if let Mode::Fault(reason) = out.mode {
-            let why = match reason {
-                FaultReason::Stall => "stall (obstacle)",
-                FaultReason::SensorTimeout => "sensor timeout",
-                FaultReason::NonFiniteMeasurement => "non-finite measurement",
-                FaultReason::MeasurementOutOfRange => "measurement out of range",
-                FaultReason::InvalidReference => "invalid reference",
-                FaultReason::ControlOverflow => "control overflow",
-            };
-            ending = Ending::Failed(format!("controller fault: {why}"));
-        }
-        if ending != Ending::Completed {
-            break;
-        }
-        if let Err(e) = after_period(t + config.period_s) {
-            ending = Ending::Failed(format!("plant: {e}"));
-            break;
-        }
-        if Instant::now() > deadline + wall_period {
-            overruns += 1;
-        }
-    }
+    };
     let shutdown = guard.shut_down();
-    let _ = log.flush();
+    let wall_period_s = config.period_s / config.speed;
     let mut jitter: Vec<f64> = starts
         .windows(2)
-        .map(|w| ((w[1] - w[0]).as_secs_f64() - wall_period.as_secs_f64()).abs() * 1e3)
+        .map(|w| ((w[1] - w[0]).as_secs_f64() - wall_period_s).abs() * 1e3)
         .collect();
     jitter.sort_by(f64::total_cmp);
     LoopReport {
@@ -321,4 +374,123 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
         outputs_confirmed_off: shutdown.is_ok(),
         shutdown_error: shutdown.err(),
     }
+}
+
+fn log_row<W: Write>(log: &mut W, row: std::fmt::Arguments<'_>) -> Result<(), Failure> {
+    log.write_fmt(row)
+        .and_then(|()| log.write_all(b"\n"))
+        .and_then(|()| log.flush())
+        .map_err(|e| Failure::Log(e.to_string()))
+}
+
+/// The periods of one run; returns how it ended (outputs still as last set).
+#[allow(clippy::too_many_arguments)]
+fn run_periods<S: CurrentSource, A: AngleSensor, W: Write>(
+    controller: &mut JointController<f64>,
+    reference: &JointReference,
+    source: &mut S,
+    sensor: &mut A,
+    config: LoopConfig,
+    steps: usize,
+    log: &mut W,
+    stop: &AtomicUsize,
+    after_period: &mut impl FnMut(f64) -> Result<(), String>,
+    (starts, overruns, samples): (&mut Vec<Instant>, &mut usize, &mut usize),
+) -> Ending {
+    let wall_period = Duration::from_secs_f64(config.period_s / config.speed);
+    if let Err(f) = log_row(log, format_args!("{LOG_HEADER}")) {
+        return Ending::Failed(f);
+    }
+    let mut consecutive_overruns = 0;
+    let t0 = Instant::now();
+    for k in 0..steps {
+        let deadline = t0 + wall_period.mul_f64(k as f64);
+        let now = Instant::now();
+        if now < deadline {
+            std::thread::sleep(deadline - now);
+        }
+        // Checked after the sleep, so a stop requested while waiting ends the
+        // run before another current is set.
+        match stop.load(Ordering::Relaxed) {
+            0 => {}
+            cause => return Ending::Interrupted(cause),
+        }
+        let start = Instant::now();
+        if let Some(policy) = config.deadline {
+            let late = start.saturating_duration_since(deadline);
+            let allowed = wall_period.mul_f64(policy.max_lateness_periods);
+            if late > allowed {
+                return Ending::Failed(Failure::Deadline {
+                    late_ms: late.as_secs_f64() * 1e3,
+                    allowed_ms: allowed.as_secs_f64() * 1e3,
+                });
+            }
+        }
+        starts.push(start);
+        let t = k as f64 * config.period_s;
+        let measured = match sensor.read_angle() {
+            Ok(m) => m,
+            Err(e) => return Ending::Failed(Failure::Tracker(e.to_string())),
+        };
+        let sp = Setpoint {
+            now_rad: reference.at(t),
+            next_rad: reference.at(t + config.period_s),
+        };
+        let out = controller.step(sp, measured);
+        let applied = match source.drive(out.current_b_a, out.current_r_a) {
+            Ok(a) => a,
+            Err(e) => return Ending::Failed(Failure::Supply(e.to_string())),
+        };
+        let row = log_row(
+            log,
+            format_args!(
+                "{t:.3},{:.3},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{}",
+                start.duration_since(t0).as_secs_f64(),
+                sp.now_rad,
+                measured.map_or(String::new(), |m| format!("{m:.6}")),
+                out.current_b_a,
+                out.current_r_a,
+                applied.0,
+                applied.1,
+                out.temp_b_c,
+                out.temp_r_c,
+                out.mode.as_str(),
+            ),
+        );
+        if let Err(f) = row {
+            return Ending::Failed(f);
+        }
+        *samples += 1;
+        // A supply that does not deliver what it was asked (a trip) is a fault.
+        for (asked_a, got_a, output) in [
+            (out.current_b_a, applied.0, 1),
+            (out.current_r_a, applied.1, 2),
+        ] {
+            if asked_a > 0.05 && got_a < 0.5 * asked_a {
+                return Ending::Failed(Failure::Trip {
+                    output,
+                    asked_a,
+                    got_a,
+                });
+            }
+        }
+        if let Mode::Fault(reason) = out.mode {
+            return Ending::Failed(Failure::Controller(reason));
+        }
+        if let Err(e) = after_period(t + config.period_s) {
+            return Ending::Failed(Failure::Plant(e));
+        }
+        if Instant::now() > deadline + wall_period {
+            *overruns += 1;
+            consecutive_overruns += 1;
+            if let Some(policy) = config.deadline {
+                if consecutive_overruns >= policy.max_consecutive_overruns {
+                    return Ending::Failed(Failure::Overruns(consecutive_overruns));
+                }
+            }
+        } else {
+            consecutive_overruns = 0;
+        }
+    }
+    Ending::Completed
 }

@@ -28,8 +28,8 @@ impl VirtualRig {
     pub fn new(plant: PlantParams, freeze_tag: &str) -> Result<Self, String> {
         let rig = Rig::new(plant).map_err(|e| e.to_string())?;
         let psu = Emulator::spawn(CpxDevice::new()).map_err(|e| e.to_string())?;
-        let tracker =
-            Emulator::spawn(AuroraDevice::new(2, freeze_tag)).map_err(|e| e.to_string())?;
+        let device = AuroraDevice::new(2, freeze_tag).map_err(|e| e.to_string())?;
+        let tracker = Emulator::spawn(device).map_err(|e| e.to_string())?;
         let mut v = Self { psu, tracker, rig };
         v.publish();
         Ok(v)

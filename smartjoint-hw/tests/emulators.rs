@@ -70,7 +70,7 @@ fn tracker(
     binary: bool,
     tag: &str,
 ) -> (Emulator<AuroraDevice>, AuroraTracker<serialport::TTYPort>) {
-    let emu = Emulator::spawn(AuroraDevice::new(2, tag)).expect("pty");
+    let emu = Emulator::spawn(AuroraDevice::new(2, tag).expect("valid")).expect("pty");
     let t = AuroraTracker::connect(open(emu.path()), binary, TIMEOUT).expect("connects");
     (emu, t)
 }
@@ -131,7 +131,7 @@ fn tracker_faults_are_typed_errors() {
 
 #[test]
 fn three_sensors_measure_two_joints_in_series() {
-    let emu = Emulator::spawn(AuroraDevice::new(3, "AURORA Rev 015")).expect("pty");
+    let emu = Emulator::spawn(AuroraDevice::new(3, "AURORA Rev 015").expect("valid")).expect("pty");
     let (j1, j2) = (30f64.to_radians(), -12f64.to_radians());
     {
         let mut d = lock(emu.device());

@@ -9,7 +9,7 @@ use smartjoint_hw::rt::{self, EmtJoint, Ending, LoopConfig};
 use smartjoint_hw::virtual_rig::{VirtualRig, JOINT_AXIS};
 use smartjoint_model::run::JointReference;
 use smartjoint_model::PlantParams;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::AtomicUsize;
 use std::time::Duration;
 
 fn open(path: &str) -> serialport::TTYPort {
@@ -44,7 +44,7 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
         delay_s: 0.0,
     };
     let mut log = Vec::new();
-    let stop = AtomicBool::new(false);
+    let stop = AtomicUsize::new(0);
     let mut k = 0;
     let mut inject = Some(inject);
     let report = rt::run(
@@ -56,6 +56,8 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
             period_s: 0.05,
             speed: 50.0,
             duration_s: 10.0,
+            // Lockstep at 50×: the deadline policy is tested at speed 1 in tests/bench_signals.rs.
+            deadline: None,
         },
         &mut log,
         &stop,
@@ -84,7 +86,7 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
 
 fn failed(o: &Outcome) -> String {
     match &o.report.ending {
-        Ending::Failed(e) => e.clone(),
+        Ending::Failed(e) => e.to_string(),
         other => panic!("expected a failure, got {other:?}"),
     }
 }
@@ -162,7 +164,7 @@ fn supply_faults_stop_the_loop() {
 fn a_missing_sensor_holds_outputs_off_then_faults() {
     let o = run_with(40, |w| lock(w.tracker.device()).sensors[1].missing = true);
     let e = failed(&o);
-    assert!(e.contains("sensor timeout"), "{e}");
+    assert!(e.contains("sensor-timeout"), "{e}");
     // Off from the first missing sample; the fault after more than 5 in a row.
     assert_eq!(o.report.samples, 40 + 6);
     assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);

@@ -91,6 +91,7 @@
 pub mod calibration;
 pub mod config;
 pub mod error;
+pub mod files;
 pub mod joint;
 pub mod material;
 pub mod metrics;

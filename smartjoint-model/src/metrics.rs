@@ -24,14 +24,7 @@ pub struct Metrics {
 
 /// A fault's name in reports.
 pub fn fault_name(reason: FaultReason) -> &'static str {
-    match reason {
-        FaultReason::NonFiniteMeasurement => "non-finite-measurement",
-        FaultReason::MeasurementOutOfRange => "measurement-out-of-range",
-        FaultReason::SensorTimeout => "sensor-timeout",
-        FaultReason::Stall => "stall",
-        FaultReason::InvalidReference => "invalid-reference",
-        FaultReason::ControlOverflow => "control-overflow",
-    }
+    reason.as_str()
 }
 
 fn rms(values: impl Iterator<Item = f64>) -> f64 {

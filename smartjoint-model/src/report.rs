@@ -6,26 +6,29 @@ use crate::metrics::Metrics;
 use crate::scenario::{Scenario, ScenarioRun};
 use plotters::prelude::*;
 use serde::Serialize;
-use smartjoint_core::{Mode, Wire};
+use smartjoint_core::Mode;
 use std::io::Write;
 use std::path::Path;
 
 /// A mode's name in the CSV.
 pub fn mode_name(mode: Mode) -> String {
-    match mode {
-        Mode::Idle => "idle".into(),
-        Mode::Bending => "bending".into(),
-        Mode::Resetting => "resetting".into(),
-        Mode::Waiting(Wire::Bending) => "waiting-bending".into(),
-        Mode::Waiting(Wire::Resetting) => "waiting-resetting".into(),
-        Mode::MissingSample => "missing-sample".into(),
-        Mode::Fault(r) => format!("fault-{}", crate::metrics::fault_name(r)),
-    }
+    mode.as_str().to_string()
 }
 
-/// Writes every sample as CSV (angles in rad, currents in A, temperatures in °C).
-pub fn write_csv(path: &Path, run: &ScenarioRun) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+/// Writes every sample as CSV (see [`csv`]) to `path`, atomically.
+pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), crate::ModelError> {
+    crate::files::write_atomic(path, &csv(run))
+}
+
+/// Every sample as CSV (angles in rad, currents in A, temperatures in °C).
+pub fn csv(run: &ScenarioRun) -> Vec<u8> {
+    let mut w = Vec::new();
+    // Writing to a Vec cannot fail.
+    let _ = write_rows(&mut w, run);
+    w
+}
+
+fn write_rows(w: &mut Vec<u8>, run: &ScenarioRun) -> std::io::Result<()> {
     writeln!(
         w,
         "time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode"
@@ -49,7 +52,7 @@ pub fn write_csv(path: &Path, run: &ScenarioRun) -> std::io::Result<()> {
             mode_name(s.mode)
         )?;
     }
-    w.flush()
+    Ok(())
 }
 
 type Panel<'a> = ChartContext<
@@ -91,10 +94,22 @@ fn legend(chart: &mut Panel<'_>) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
-/// Draws the run: angles on top, currents in the middle, temperatures below.
+/// Writes the run's figure (see [`svg`]) to `path`, atomically.
 pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), String> {
+    let text = svg(title, run)?;
+    crate::files::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// The run as an SVG figure: angles on top, currents in the middle, temperatures below.
+pub fn svg(title: &str, run: &ScenarioRun) -> Result<String, String> {
+    let mut text = String::new();
+    draw_svg(&mut text, title, run)?;
+    Ok(text)
+}
+
+fn draw_svg(text: &mut String, title: &str, run: &ScenarioRun) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
-    let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
+    let root = SVGBackend::with_string(text, (1000, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 18))

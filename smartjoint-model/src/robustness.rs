@@ -143,6 +143,12 @@ pub fn run(
     indices: std::ops::Range<u64>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Study, ModelError> {
+    if !(1..=MAX_RUNS).contains(&total_runs) || indices.end > total_runs {
+        return Err(ModelError::Parameter {
+            field: "runs",
+            reason: "must be 1 to 1,000,000, and every draw index below it",
+        });
+    }
     if !(spread.is_finite() && (0.0..1.0).contains(&spread)) {
         return Err(ModelError::Parameter {
             field: "spread",
@@ -193,28 +199,70 @@ pub fn run(
     })
 }
 
-/// Combines shards of one study; they must share scenario, spread, seed and total, and not overlap.
-pub fn merge(parts: Vec<Study>) -> Result<Study, String> {
-    let first = parts.first().ok_or("nothing to merge")?.clone();
+/// The most draws one study may have.
+pub const MAX_RUNS: u64 = 1_000_000;
+
+/// Combines the shards of one study. They must agree on scenario, spread,
+/// seed and total_runs, carry only the known controllers, draw indices below
+/// total_runs, no draw twice, and together every draw of the study for every
+/// controller; the error names the part (by its label, e.g. its file), the
+/// field that differs or the draws missing.
+pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
+    let (first_label, first) = parts.first().ok_or("nothing to merge")?.clone();
     let mut draws = Vec::new();
-    for p in parts {
-        if p.scenario != first.scenario
-            || p.spread != first.spread
-            || p.seed != first.seed
-            || p.total_runs != first.total_runs
-        {
-            return Err(format!(
-                "shards of different studies: {} spread {} seed {} vs {} spread {} seed {}",
-                p.scenario, p.spread, p.seed, first.scenario, first.spread, first.seed
-            ));
+    for (label, p) in parts {
+        let differs = |field: &str, a: &dyn std::fmt::Display, b: &dyn std::fmt::Display| {
+            format!("{label} is of another study: {field} is {a}, {first_label} has {b}")
+        };
+        if p.scenario != first.scenario {
+            return Err(differs("scenario", &p.scenario, &first.scenario));
+        }
+        if p.spread.to_bits() != first.spread.to_bits() {
+            return Err(differs("spread", &p.spread, &first.spread));
+        }
+        if p.seed != first.seed {
+            return Err(differs("seed", &p.seed, &first.seed));
+        }
+        if p.total_runs != first.total_runs {
+            return Err(differs("total_runs", &p.total_runs, &first.total_runs));
+        }
+        for d in &p.draws {
+            if !CONTROLLERS.iter().any(|k| k.name() == d.controller) {
+                return Err(format!(
+                    "{label}: draw {} has unknown controller `{}` (known: {})",
+                    d.index,
+                    d.controller,
+                    CONTROLLERS.map(|k| k.name()).join(", ")
+                ));
+            }
+            if d.index >= first.total_runs {
+                return Err(format!(
+                    "{label}: draw index {} is not below total_runs {}",
+                    d.index,
+                    first.total_runs
+                ));
+            }
         }
         draws.extend(p.draws);
     }
     draws.sort_by(|a, b| a.index.cmp(&b.index).then(a.controller.cmp(&b.controller)));
-    let before = draws.len();
-    draws.dedup_by(|a, b| a.index == b.index && a.controller == b.controller);
-    if draws.len() != before {
-        return Err("shards overlap: a draw appears twice".into());
+    if let Some(w) = draws
+        .windows(2)
+        .find(|w| w[0].index == w[1].index && w[0].controller == w[1].controller)
+    {
+        return Err(format!(
+            "shards overlap: draw {} of {} appears twice",
+            w[0].index, w[0].controller
+        ));
+    }
+    let missing = missing_draws(&draws, first.total_runs);
+    if !missing.is_empty() {
+        return Err(format!(
+            "incomplete study: {} of {} draws missing (indices {})",
+            missing.len(),
+            first.total_runs,
+            ranges(&missing)
+        ));
     }
     Ok(Study {
         stats: stats(&draws),
@@ -223,15 +271,64 @@ pub fn merge(parts: Vec<Study>) -> Result<Study, String> {
     })
 }
 
-/// The draws `[start, end)` of shard `i` of `n` (1-based `i`).
+/// Indices below `total` that lack a result for some controller (`draws` sorted).
+fn missing_draws(draws: &[DrawResult], total: u64) -> Vec<u64> {
+    let mut complete = draws.chunk_by(|a, b| a.index == b.index).filter_map(|c| {
+        (c.len() == CONTROLLERS.len()).then(|| c.first().map(|d| d.index))?
+    });
+    let mut next = complete.next();
+    (0..total)
+        .filter(|i| {
+            if next == Some(*i) {
+                next = complete.next();
+                false
+            } else {
+                true
+            }
+        })
+        .collect()
+}
+
+/// `0-4, 9, 12-13` (the first 20 runs, then how many more).
+fn ranges(indices: &[u64]) -> String {
+    let mut runs: Vec<(u64, u64)> = Vec::new();
+    for &i in indices {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == i => *end = i,
+            _ => runs.push((i, i)),
+        }
+    }
+    let mut text: Vec<String> = runs
+        .iter()
+        .take(20)
+        .map(|&(a, b)| if a == b { a.to_string() } else { format!("{a}-{b}") })
+        .collect();
+    if runs.len() > 20 {
+        text.push(format!("… {} more ranges", runs.len() - 20));
+    }
+    text.join(", ")
+}
+
+/// The draws `[start, end)` of shard `i` of `n` (1-based `i`); `None` unless
+/// 1 ≤ i ≤ n ≤ total. Computed in 128 bits: no overflow for any u64.
 pub fn shard_range(total: u64, i: u64, n: u64) -> Option<std::ops::Range<u64>> {
-    (n > 0 && (1..=n).contains(&i)).then(|| (total * (i - 1) / n)..(total * i / n))
+    if !(n > 0 && n <= total && (1..=n).contains(&i)) {
+        return None;
+    }
+    let at = |k: u64| u64::try_from(u128::from(total) * u128::from(k) / u128::from(n)).ok();
+    Some(at(i - 1)?..at(i)?)
 }
 
 /// Draws the RMS histograms of both controllers.
 pub fn histogram_svg(path: &std::path::Path, study: &Study) -> Result<(), String> {
+    let mut text = String::new();
+    draw_histogram(&mut text, study)?;
+    crate::files::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+}
+
+fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
     use plotters::prelude::*;
-    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    let root = SVGBackend::with_string(text, (900, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let finite: Vec<f64> = study
         .draws

@@ -1,8 +1,11 @@
 //! `smartjoint thesis`: every scenario with every controller, the ablation,
-//! and the files they leave (CSV, SVG, report.md, summary.json).
+//! and the files they leave (CSV, SVG, report.md, summary.json). The suite owns
+//! its output directory (see [`crate::files`]): stale files of its previous run
+//! are removed first and `summary.json` is written last.
 
 use crate::calibration;
 use crate::error::ModelError;
+use crate::files::{self, OwnedDir};
 use crate::metrics::{metrics, Metrics};
 use crate::report::{write_csv, write_svg, ScenarioSummary, Summary};
 use crate::rig::PlantParams;
@@ -101,14 +104,20 @@ pub fn run_suite(
     seed: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SuiteResult, ModelError> {
-    std::fs::create_dir_all(out_dir).map_err(|e| io_error(out_dir, &e))?;
     let scenarios = scenario::all()?;
     let mut jobs = Vec::new();
+    let mut files = vec!["report.md".to_string(), files::COMPLETION_FILE.to_string()];
     for s in &scenarios {
         for k in ControllerKind::ALL {
             jobs.push(Job::Main(s, k));
+            files.push(format!("{}-{}.csv", s.name, k.name()));
+            files.push(format!("{}-{}.svg", s.name, k.name()));
         }
     }
+    // Checked before any work: a read-only or unusable directory fails at once.
+    let names: Vec<&str> = files.iter().map(String::as_str).collect();
+    let mut dir = OwnedDir::take(out_dir, &names)?;
+    let dir_ref = &dir;
     for s in scenarios
         .iter()
         .filter(|s| ABLATION_SCENARIOS.contains(&s.name.as_str()))
@@ -127,10 +136,9 @@ pub fn run_suite(
                     let params = k.params(ControllerParams::for_wire(&s.plant.wire));
                     let run = scenario::run(s, params, seed)?;
                     let stem = format!("{}-{}", s.name, k.name());
-                    write_csv(&out_dir.join(format!("{stem}.csv")), &run)
-                        .map_err(|e| io_error(out_dir, &e))?;
+                    write_csv(&dir_ref.path(&format!("{stem}.csv")), &run)?;
                     write_svg(
-                        &out_dir.join(format!("{stem}.svg")),
+                        &dir_ref.path(&format!("{stem}.svg")),
                         &format!("{} — {}", s.name, k.name()),
                         &run,
                     )
@@ -161,17 +169,17 @@ pub fn run_suite(
     }
     let report_md = report(&scenarios, &summary, &ablation)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| ModelError::Io(e.to_string()))?;
-    std::fs::write(out_dir.join("summary.json"), json).map_err(|e| io_error(out_dir, &e))?;
-    std::fs::write(out_dir.join("report.md"), &report_md).map_err(|e| io_error(out_dir, &e))?;
+    for name in files.iter().filter(|f| f.ends_with(".csv") || f.ends_with(".svg")) {
+        dir.record(name);
+    }
+    dir.write("report.md", report_md.as_bytes())?;
+    // Last: its presence marks a complete run.
+    dir.finish(json.as_bytes())?;
     Ok(SuiteResult {
         summary,
         ablation,
         report_md,
     })
-}
-
-fn io_error(path: &Path, e: &std::io::Error) -> ModelError {
-    ModelError::Io(format!("{}: {e}", path.display()))
 }
 
 fn find<'a>(summary: &'a Summary, name: &str, controller: &str) -> Option<&'a ScenarioSummary> {

@@ -20,12 +20,30 @@ fn draws_are_independent_of_threads_and_shards() {
     let one = study(1, 0..6);
     let two = study(2, 0..6);
     assert_eq!(one, two);
-    let parts: Vec<_> = (1..=3)
-        .map(|i| study(2, shard_range(6, i, 3).expect("valid")))
+    let parts: Vec<(String, _)> = (1..=3)
+        .map(|i| (format!("shard{i}.json"), study(2, shard_range(6, i, 3).expect("valid"))))
         .collect();
     assert_eq!(merge(parts.clone()).expect("disjoint"), one);
     // Overlapping shards are refused.
-    assert!(merge(vec![parts[0].clone(), parts[0].clone()]).is_err());
+    let err = merge(vec![parts[0].clone(), parts[0].clone()]).unwrap_err();
+    assert!(err.contains("appears twice"), "{err}");
+    // An incomplete set names the draws it lacks.
+    let err = merge(vec![parts[0].clone(), parts[2].clone()]).unwrap_err();
+    assert!(err.contains("2 of 6 draws missing (indices 2-3)"), "{err}");
+    // A shard of another study names the field and the file.
+    let mut other = parts[1].clone();
+    other.1.total_runs = 7;
+    let err = merge(vec![parts[0].clone(), other, parts[2].clone()]).unwrap_err();
+    assert!(err.contains("shard2.json") && err.contains("total_runs is 7"), "{err}");
+    // Unknown controllers and indices beyond the study are refused.
+    let mut alien = parts[1].clone();
+    alien.1.draws[0].controller = "lqr".into();
+    let err = merge(vec![parts[0].clone(), alien, parts[2].clone()]).unwrap_err();
+    assert!(err.contains("unknown controller `lqr`"), "{err}");
+    let mut beyond = parts[1].clone();
+    beyond.1.draws[0].index = 6;
+    let err = merge(vec![parts[0].clone(), beyond, parts[2].clone()]).unwrap_err();
+    assert!(err.contains("draw index 6 is not below total_runs 6"), "{err}");
     assert_eq!(one.draws.len(), 12, "6 draws × 2 controllers");
     assert!(one.stats.iter().all(|(_, s)| s.runs == 6));
 }
@@ -51,4 +69,17 @@ fn draws_spread_the_parameters_and_stay_valid() {
     assert_eq!(shard_range(10, 1, 3), Some(0..3));
     assert_eq!(shard_range(10, 3, 3), Some(6..10));
     assert_eq!(shard_range(10, 4, 3), None);
+    assert_eq!(shard_range(2, 1, 3), None, "more shards than draws");
+    // No overflow near u64::MAX.
+    let max = u64::MAX;
+    assert_eq!(shard_range(max, 2, 2), Some(max / 2..max));
+    assert!(run(
+        &scenario::by_name("obstacle").expect("builds").expect("exists"),
+        0.1,
+        1,
+        0,
+        0..0,
+        &|| {}
+    )
+    .is_err());
 }

@@ -1,0 +1,125 @@
+//! Result files that can be trusted. Each file is written under a temporary
+//! name beside it and renamed into place, so a reader finds the old file or
+//! the new one, never half of one; every error names the path.
+//!
+//! `smartjoint thesis` *owns* its output directory ([`OwnedDir`]): it removes
+//! the files its previous run listed in the directory's manifest
+//! (`.smartjoint-thesis`), `summary.json` first, and writes `summary.json`
+//! last. A directory holding a `summary.json` therefore holds one complete
+//! run; files it did not write (another command's) are left alone.
+
+use crate::error::ModelError;
+use std::path::{Path, PathBuf};
+
+fn io_error(path: &Path, e: &std::io::Error) -> ModelError {
+    ModelError::Io(format!("{}: {e}", path.display()))
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| ModelError::Io(format!("{}: not a file name", path.display())))?;
+    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
+    let written = std::fs::write(&tmp, bytes)
+        .map_err(|e| io_error(path, &e))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| io_error(path, &e)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
+
+/// Creates `dir` if needed and proves it takes a file, before any work is
+/// done (a read-only or full directory is found in milliseconds, not after a
+/// run). Paths in `files` that exist but are not files are refused too.
+pub fn prepare_dir(dir: &Path, files: &[&str]) -> Result<(), ModelError> {
+    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+    let probe = dir.join(".smartjoint-write-test");
+    std::fs::write(&probe, b"probe")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| io_error(dir, &e))?;
+    for f in files {
+        let p = dir.join(f);
+        if p.exists() && !p.is_file() {
+            return Err(ModelError::Io(format!(
+                "{}: exists and is not a file",
+                p.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// An output directory a command owns (see the module docs).
+#[derive(Debug)]
+pub struct OwnedDir {
+    dir: PathBuf,
+    written: Vec<String>,
+}
+
+/// The manifest: one file name per line, the files the last run wrote.
+pub const MANIFEST: &str = ".smartjoint-thesis";
+/// The file written last; its presence marks a complete run.
+pub const COMPLETION_FILE: &str = "summary.json";
+
+impl OwnedDir {
+    /// Takes `dir`: checks it (see [`prepare_dir`]), then removes `summary.json`
+    /// and every file the previous run's manifest lists.
+    pub fn take(dir: &Path, files: &[&str]) -> Result<Self, ModelError> {
+        prepare_dir(dir, files)?;
+        let completion = dir.join(COMPLETION_FILE);
+        if completion.is_file() {
+            std::fs::remove_file(&completion).map_err(|e| io_error(&completion, &e))?;
+        }
+        let manifest = dir.join(MANIFEST);
+        if let Ok(text) = std::fs::read_to_string(&manifest) {
+            for name in text.lines().filter(|l| is_plain_name(l)) {
+                let stale = dir.join(name);
+                if stale.is_file() {
+                    std::fs::remove_file(&stale).map_err(|e| io_error(&stale, &e))?;
+                }
+            }
+            std::fs::remove_file(&manifest).map_err(|e| io_error(&manifest, &e))?;
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            written: Vec::new(),
+        })
+    }
+
+    /// The path of `name` in the directory.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Records `name` as written by this run (for the manifest).
+    pub fn record(&mut self, name: &str) {
+        self.written.push(name.to_string());
+    }
+
+    /// Writes `name` atomically and records it.
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), ModelError> {
+        write_atomic(&self.path(name), bytes)?;
+        self.record(name);
+        Ok(())
+    }
+
+    /// Writes the manifest, then the completion file last.
+    pub fn finish(mut self, completion: &[u8]) -> Result<(), ModelError> {
+        self.written.push(COMPLETION_FILE.to_string());
+        let manifest = self.written.join("\n") + "\n";
+        write_atomic(&self.path(MANIFEST), manifest.as_bytes())?;
+        write_atomic(&self.path(COMPLETION_FILE), completion)
+    }
+}
+
+/// A bare file name (no separator, not `.`/`..`): a manifest cannot point outside its directory.
+fn is_plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name != "."
+        && name != ".."
+        && !name.contains('/')
+        && !name.contains('\\')
+        && !name.contains('\0')
+}

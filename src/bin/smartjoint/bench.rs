@@ -1,0 +1,304 @@
+//! `smartjoint rig --virtual` and `smartjoint run`: the real-time loop over
+//! emulated or real devices, with safe stops on signals and faults.
+
+use crate::error::CliError;
+use crate::output::{json, warn};
+use crate::signals;
+use smartjoint::core::{ControllerParams, JointConfig, JointController};
+use smartjoint::hw::driver::{AuroraTracker, CpxSupply};
+use smartjoint::hw::rt::{self, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport};
+use smartjoint::hw::virtual_rig::{self, VirtualRig};
+use smartjoint::model::run::JointReference;
+use smartjoint::model::scenario::{self, Scenario};
+use smartjoint::model::PlantParams;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The controller period on the bench, s (thesis: 50 ms).
+const PERIOD_S: f64 = 0.05;
+/// The supply's compliance voltage in constant-current mode, V.
+const COMPLIANCE_V: f64 = 12.0;
+/// Every device read's deadline.
+const DEVICE_TIMEOUT: Duration = Duration::from_millis(500);
+/// The serial line rate both devices start at, baud.
+const BAUD: u32 = 9600;
+
+/// The full stack (drivers, real-time loop, controller) over emulated devices driven by the rig's physics.
+#[derive(clap::Args)]
+pub struct RigArgs {
+    /// Required: the emulated bench (there is no other kind yet).
+    #[arg(long = "virtual")]
+    virtual_rig: bool,
+    /// A single-part scenario (e.g. sine-0.04).
+    #[arg(long, default_value = "sine-0.04")]
+    scenario: String,
+    /// Run simulated time this many times faster than the wall clock (above 0, up to 1000).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    #[command(flatten)]
+    deadline: DeadlineArgs,
+    /// The deadline policy: `auto` applies it at --speed 1 (the bench's own
+    /// timing) and not above, where the virtual rig's lockstep physics waits
+    /// for the loop and a late period changes only the wall time.
+    #[arg(long, value_enum, default_value_t = Deadline::Auto)]
+    deadline_policy: Deadline,
+    /// Output directory for the CSV log.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Drive the real bench: a CPX200DP (output 1 → SMA_B, 2 → SMA_R) and an Aurora (handles base, tip).
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The supply's serial port.
+    #[arg(long)]
+    psu: String,
+    /// The tracker's serial port.
+    #[arg(long)]
+    tracker: String,
+    /// A single-part scenario (e.g. sine-0.04).
+    #[arg(long, default_value = "sine-0.04")]
+    scenario: String,
+    #[command(flatten)]
+    deadline: DeadlineArgs,
+    /// Output directory for the CSV log.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Deadline {
+    Auto,
+    On,
+    Off,
+}
+
+/// The deadline policy: a period starting more than one period late, or
+/// `--max-overruns` overruns in a row, is a fault (outputs off).
+#[derive(clap::Args)]
+struct DeadlineArgs {
+    /// Consecutive overruns that are a fault (1 to 1000).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    max_overruns: u32,
+}
+
+impl DeadlineArgs {
+    fn policy(&self) -> DeadlinePolicy {
+        DeadlinePolicy {
+            max_consecutive_overruns: self.max_overruns,
+            ..DeadlinePolicy::default()
+        }
+    }
+}
+
+/// A scenario the real-time loop can run: one joint, one part.
+fn bench_scenario(name: &str) -> Result<(Scenario, JointReference, f64), CliError> {
+    let sc = scenario::by_name(name)?.ok_or_else(|| {
+        CliError::Usage(format!(
+            "no scenario `{name}` (`smartjoint simulate list` lists them)"
+        ))
+    })?;
+    match (sc.joints, sc.segments.as_slice()) {
+        (1, [seg]) => {
+            let reference = seg.references[0].clone();
+            let duration = seg.duration_s;
+            Ok((sc, reference, duration))
+        }
+        _ => Err(CliError::Usage(format!(
+            "`{name}` has several joints or parts; the bench loop runs one joint and one part"
+        ))),
+    }
+}
+
+/// The controller on its nominal model (thesis Table 1), interlock as the scenario says.
+fn bench_controller(sc: &Scenario) -> Result<JointController<f64>, CliError> {
+    let nominal = PlantParams::thesis_joint().wire;
+    let mut p = ControllerParams::for_wire(&nominal);
+    if !sc.interlock {
+        p.interlock_threshold_c = None;
+    }
+    let cfg = JointConfig::try_new(nominal, p).map_err(|e| CliError::Failed(e.to_string()))?;
+    Ok(JointController::new(cfg))
+}
+
+/// The bench loop's CSV log in `out`.
+fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliError> {
+    std::fs::create_dir_all(out).map_err(|e| CliError::Output(format!("{}: {e}", out.display())))?;
+    let path = out.join(file);
+    let f = File::create(&path).map_err(|e| CliError::Output(format!("{}: {e}", path.display())))?;
+    Ok((path, BufWriter::new(f)))
+}
+
+fn open_port(path: &str) -> Result<serialport::TTYPort, CliError> {
+    serialport::new(path, BAUD)
+        .timeout(Duration::from_millis(20))
+        .open_native()
+        .map_err(|e| CliError::Failed(format!("{path}: {e}")))
+}
+
+fn ending_text(ending: &Ending) -> String {
+    match ending {
+        Ending::Completed => "completed".into(),
+        Ending::Interrupted(sig) => format!("interrupted by {}", signals::name(signals::from_flag(*sig))),
+        Ending::Failed(f) => format!("failed: {f}"),
+    }
+}
+
+/// Prints the report, says why the run ended on stderr in one line, and turns
+/// the ending into the command's result. A run stopped by SIGTSTP stops the
+/// process here, after its outputs were confirmed off, and ends when continued.
+fn finish(
+    name: &str,
+    r: &LoopReport,
+    log: &Path,
+    extra: serde_json::Value,
+) -> Result<(), CliError> {
+    let mut v = serde_json::json!({
+        "scenario": name,
+        "samples": r.samples,
+        "overruns": r.overruns,
+        "jitter_ms": {"p50": r.jitter_ms.0, "p99": r.jitter_ms.1, "max": r.jitter_ms.2},
+        "ending": ending_text(&r.ending),
+        "outputs_confirmed_off": r.outputs_confirmed_off,
+        "log": log.display().to_string(),
+    });
+    if let (Some(o), Some(e)) = (v.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
+    }
+    let printed = json(&v);
+    if !r.outputs_confirmed_off {
+        return Err(CliError::Danger(format!(
+            "both outputs could NOT be confirmed off ({}): {}",
+            ending_text(&r.ending),
+            r.shutdown_error.as_deref().unwrap_or("no readback")
+        )));
+    }
+    let logged = format!("{} samples logged in {}", r.samples, log.display());
+    match &r.ending {
+        Ending::Completed => printed,
+        Ending::Interrupted(flag) => {
+            let sig = signals::from_flag(*flag);
+            if signals::is_terminal_stop(sig) {
+                warn(format!(
+                    "smartjoint: {}: both outputs off (confirmed), {logged}; the run ends when continued",
+                    signals::name(sig)
+                ));
+                signals::suspend()?;
+            }
+            warn(format!(
+                "smartjoint: stopped by {}: both outputs off (confirmed), {logged}",
+                signals::name(sig)
+            ));
+            Err(CliError::Interrupted(sig))
+        }
+        Ending::Failed(Failure::Log(e)) => Err(CliError::Output(format!(
+            "log {}: {e} (both outputs off, confirmed)",
+            log.display()
+        ))),
+        Ending::Failed(f) => Err(CliError::Bench(format!(
+            "{f} (both outputs off, confirmed; {logged})"
+        ))),
+    }
+}
+
+pub fn rig(args: RigArgs) -> Result<(), CliError> {
+    if !args.virtual_rig {
+        return Err(CliError::Usage(
+            "`rig` needs --virtual (for the real bench use `smartjoint run`)".into(),
+        ));
+    }
+    let stop = signals::stop_flag()?;
+    let (sc, reference, duration_s) = bench_scenario(&args.scenario)?;
+    let config = LoopConfig {
+        period_s: PERIOD_S,
+        speed: args.speed,
+        duration_s,
+        deadline: match args.deadline_policy {
+            Deadline::On => Some(args.deadline.policy()),
+            Deadline::Auto if args.speed == 1.0 => Some(args.deadline.policy()),
+            Deadline::Auto | Deadline::Off => None,
+        },
+    };
+    config
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
+    let mut world = VirtualRig::new(sc.plant, "AURORA Rev 015").map_err(CliError::Failed)?;
+    let mut psu = CpxSupply::connect(open_port(world.psu.path())?, COMPLIANCE_V, DEVICE_TIMEOUT)
+        .map_err(|e| CliError::Failed(format!("supply: {e}")))?;
+    let tracker = AuroraTracker::connect(open_port(world.tracker.path())?, true, DEVICE_TIMEOUT)
+        .map_err(|e| CliError::Failed(format!("tracker: {e}")))?;
+    let mut sensor = rt::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
+    let mut controller = bench_controller(&sc)?;
+    let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
+    let mut sq = 0.0;
+    let mut n = 0usize;
+    let report = rt::run(
+        &mut controller,
+        &reference,
+        &mut psu,
+        &mut sensor,
+        config,
+        &mut log,
+        &stop,
+        |t| {
+            // The error of the true angle at the start of the sample just run.
+            let e = reference.at(t - PERIOD_S) - world.rig.angle_rad();
+            sq += e * e;
+            n += 1;
+            world.advance(PERIOD_S).map_err(|e| e.to_string())
+        },
+    );
+    drop(log);
+    let rms = (n > 0).then(|| (sq / n as f64).sqrt());
+    let (psu_b, psu_r) = {
+        let d = smartjoint::hw::pty::lock(world.psu.device());
+        (d.outputs[0].on, d.outputs[1].on)
+    };
+    finish(
+        &args.scenario,
+        &report,
+        &log_path,
+        serde_json::json!({"speed": args.speed, "rms_error_rad": rms, "emulated_outputs_on": [psu_b, psu_r]}),
+    )
+}
+
+pub fn run(args: RunArgs) -> Result<(), CliError> {
+    let stop = signals::stop_flag()?;
+    let (sc, reference, duration_s) = bench_scenario(&args.scenario)?;
+    let config = LoopConfig {
+        period_s: PERIOD_S,
+        speed: 1.0,
+        duration_s,
+        deadline: Some(args.deadline.policy()),
+    };
+    // Both devices must identify themselves before anything is switched on.
+    let mut psu = CpxSupply::connect(open_port(&args.psu)?, COMPLIANCE_V, DEVICE_TIMEOUT)
+        .map_err(|e| CliError::Failed(format!("supply on {} refused: {e}", args.psu)))?;
+    let tracker = AuroraTracker::connect(open_port(&args.tracker)?, true, DEVICE_TIMEOUT)
+        .map_err(|e| CliError::Failed(format!("tracker on {} refused: {e}", args.tracker)))?;
+    let handles = tracker.handles().to_vec();
+    let [base, tip, ..] = handles.as_slice() else {
+        return Err(CliError::Failed(format!(
+            "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+            handles.len()
+        )));
+    };
+    // The joint axis: the tracker's x until a calibration step exists.
+    let mut sensor = rt::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
+    let mut controller = bench_controller(&sc)?;
+    let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
+    let report = rt::run(
+        &mut controller,
+        &reference,
+        &mut psu,
+        &mut sensor,
+        config,
+        &mut log,
+        &stop,
+        |_| Ok(()),
+    );
+    drop(log);
+    finish(&args.scenario, &report, &log_path, serde_json::json!({}))
+}

@@ -1,0 +1,75 @@
+//! The `smartjoint` command line: the thesis experiments on the simulated rig
+//! (`thesis`, `simulate`, `robustness`, `params`), the bench over emulated or
+//! real devices (`rig --virtual`, `run`) and the device emulators (`emulate`).
+//! Exit codes: 0 success, 1 a run or emulator failed, 2 a bad argument or
+//! file, 3 a bench run ended on a fault (outputs confirmed off), 4 the outputs
+//! could not be confirmed off, 5 a result, log or stdout could not be
+//! written, 128 + N stopped by signal N (outputs confirmed off).
+
+mod bench;
+mod emulate;
+mod error;
+mod output;
+mod params_cmd;
+mod robustness_cmd;
+mod signals;
+mod simulate;
+mod thesis;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "smartjoint",
+    version,
+    about = "DISMC control of an antagonistic SMA smart joint"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Thesis(thesis::Args),
+    Simulate(simulate::Args),
+    Robustness(robustness_cmd::Args),
+    Params(params_cmd::Args),
+    Rig(bench::RigArgs),
+    Run(bench::RunArgs),
+    Emulate(emulate::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version go to stdout; a closed stdout is exit 5.
+            let printed = e.print();
+            return match (e.exit_code(), printed) {
+                (0, Err(_)) => ExitCode::from(5),
+                (code, _) => ExitCode::from(u8::try_from(code).unwrap_or(2)),
+            };
+        }
+    };
+    let result = match cli.command {
+        Command::Thesis(a) => thesis::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Robustness(a) => robustness_cmd::run(a),
+        Command::Params(a) => params_cmd::run(a),
+        Command::Rig(a) => bench::rig(a),
+        Command::Run(a) => bench::run(a),
+        Command::Emulate(a) => emulate::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // An interrupted bench run has said its one line already.
+            if !matches!(e, error::CliError::Interrupted(_)) {
+                output::warn(format!("smartjoint: {e}"));
+            }
+            e.exit_code()
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! `smartjoint robustness`: Monte Carlo over plant parameters, and `merge` of shards.
+
+use crate::error::CliError;
+use crate::output::{json, warn};
+use indicatif::ProgressBar;
+use smartjoint::model::robustness::{self, Study, MAX_RUNS};
+use smartjoint::model::{files, scenario};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The most worker threads (`--threads`).
+const MAX_THREADS: usize = 256;
+
+/// Monte Carlo robustness: plant parameters drawn around nominal, DISMC and PID on each draw.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    merge: Option<Merge>,
+    /// Number of draws (1 to 1,000,000).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS))]
+    runs: u64,
+    /// Relative spread of each parameter, 0 ≤ s < 1 (0.1 = ±10 %).
+    #[arg(long, default_value_t = 0.1, value_parser = parse_spread)]
+    spread: f64,
+    /// Scenario.
+    #[arg(long, default_value = "sine-0.04")]
+    scenario: String,
+    /// Seed of the draws.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads, 1 to 256 (default: all cores).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS as u64))]
+    threads: Option<usize>,
+    /// Run only shard i of n (1 ≤ i ≤ n ≤ runs), e.g. 2/4.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Output directory (robustness.json, robustness.svg).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+#[derive(clap::Subcommand)]
+enum Merge {
+    /// Combine the JSON files of the shards of one study (all of them).
+    Merge {
+        /// The shards' robustness.json files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
+fn parse_spread(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && (0.0..1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range: allowed 0 ≤ spread < 1"))
+    }
+}
+
+/// `i/n` with 1 ≤ i ≤ n ≤ runs.
+fn parse_shard(s: &str, runs: u64) -> Result<(u64, u64), CliError> {
+    let bad = || CliError::Usage(format!("--shard {s}: expected i/n with 1 ≤ i ≤ n ≤ --runs ({runs})"));
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n) = (
+        i.trim().parse::<u64>().map_err(|_| bad())?,
+        n.trim().parse::<u64>().map_err(|_| bad())?,
+    );
+    if (1..=n).contains(&i) && n <= runs {
+        Ok((i, n))
+    } else {
+        Err(bad())
+    }
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(Merge::Merge { files, out }) = args.merge {
+        return merge(&files, &out);
+    }
+    let sc = scenario::by_name(&args.scenario)?.ok_or_else(|| {
+        CliError::Usage(format!(
+            "no scenario `{}` (`smartjoint simulate list` lists them)",
+            args.scenario
+        ))
+    })?;
+    let (range, stem) = match &args.shard {
+        None => (0..args.runs, "robustness".to_string()),
+        Some(s) => {
+            let (i, n) = parse_shard(s, args.runs)?;
+            let range = robustness::shard_range(args.runs, i, n)
+                .ok_or_else(|| CliError::Usage(format!("--shard {s}: out of range")))?;
+            (range, format!("robustness-shard-{i}-of-{n}"))
+        }
+    };
+    files::prepare_dir(&args.out, &[&format!("{stem}.json"), &format!("{stem}.svg")])?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = args.threads {
+        pool = pool.num_threads(t);
+    }
+    let pool = pool
+        .build()
+        .map_err(|e| CliError::Failed(format!("thread pool: {e}")))?;
+    let bar = ProgressBar::new(range.end - range.start);
+    let start = Instant::now();
+    let study = pool.install(|| {
+        robustness::run(&sc, args.spread, args.seed, args.runs, range, &|| bar.inc(1))
+    })?;
+    bar.finish_and_clear();
+    write_study(&study, &args.out, &stem)?;
+    warn(format!(
+        "{} draws in {:.1} s",
+        study.draws.len() / robustness::CONTROLLERS.len(),
+        start.elapsed().as_secs_f64()
+    ));
+    Ok(())
+}
+
+fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(study)
+        .map_err(|e| CliError::Failed(format!("JSON: {e}")))?;
+    files::write_atomic(&out.join(format!("{stem}.json")), text.as_bytes())?;
+    robustness::histogram_svg(&out.join(format!("{stem}.svg")), study).map_err(CliError::Output)?;
+    let stats: serde_json::Map<String, serde_json::Value> = study
+        .stats
+        .iter()
+        .map(|(k, s)| (k.clone(), serde_json::to_value(s).unwrap_or_default()))
+        .collect();
+    json(&serde_json::json!({
+        "scenario": study.scenario, "spread": study.spread, "seed": study.seed,
+        "draws": study.draws.len() / robustness::CONTROLLERS.len(),
+        "total_runs": study.total_runs, "stats": stats,
+    }))
+}
+
+fn merge(paths: &[PathBuf], out: &Path) -> Result<(), CliError> {
+    let parts = paths
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| CliError::Usage(format!("{}: {e}", f.display())))?;
+            let study = serde_json::from_str::<Study>(&text)
+                .map_err(|e| CliError::Usage(format!("{}: {e}", f.display())))?;
+            Ok::<_, CliError>((f.display().to_string(), study))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let study = robustness::merge(parts).map_err(CliError::Usage)?;
+    files::prepare_dir(out, &["robustness.json", "robustness.svg"])?;
+    write_study(&study, out, "robustness")
+}

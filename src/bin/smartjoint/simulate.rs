@@ -1,0 +1,116 @@
+//! `smartjoint simulate SCENARIO`: one scenario, its figures as JSON on stdout.
+
+use crate::error::CliError;
+use crate::output::{json, say};
+use indicatif::ProgressBar;
+use smartjoint::core::ControllerParams;
+use smartjoint::model::scenario::{self, ControllerKind};
+use smartjoint::model::{config, files, metrics, report, PlantParams};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Run one scenario and print its figures.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario name (e.g. sine-0.04); `smartjoint simulate list` lists them.
+    scenario: String,
+    /// Controller.
+    #[arg(long, value_enum, default_value_t = Controller::Dismc)]
+    controller: Controller,
+    /// Override the scenario's interlock.
+    #[arg(long, value_enum)]
+    interlock: Option<OnOff>,
+    /// Plant parameter file (TOML; `smartjoint params plant` prints one).
+    #[arg(long)]
+    plant_params: Option<PathBuf>,
+    /// Controller parameter file (TOML; `smartjoint params controller` prints one).
+    #[arg(long)]
+    controller_params: Option<PathBuf>,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output directory for the CSV and SVG.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Controller {
+    Dismc,
+    DismcNoDob,
+    DismcThesis,
+    Pid,
+}
+
+impl Controller {
+    fn kind(self) -> ControllerKind {
+        match self {
+            Self::Dismc => ControllerKind::Dismc,
+            Self::DismcNoDob => ControllerKind::DismcNoDob,
+            Self::DismcThesis => ControllerKind::DismcThesis,
+            Self::Pid => ControllerKind::Pid,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum OnOff {
+    On,
+    Off,
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    let scenarios = scenario::all()?;
+    if args.scenario == "list" {
+        for s in &scenarios {
+            say(format!("{:22} {}", s.name, s.description))?;
+        }
+        return Ok(());
+    }
+    let mut sc = scenarios
+        .into_iter()
+        .find(|s| s.name == args.scenario)
+        .ok_or_else(|| {
+            CliError::Usage(format!(
+                "no scenario `{}` (`smartjoint simulate list` lists them)",
+                args.scenario
+            ))
+        })?;
+    if let Some(path) = &args.plant_params {
+        let mut plant = config::read(&path.to_string_lossy(), config::parse_plant)?;
+        // The scenario's own mechanics (a hard stop, the single-wire bench) stay.
+        plant.joint.hard_stop_rad = sc.plant.joint.hard_stop_rad;
+        plant.joint.resetting_wire = sc.plant.joint.resetting_wire;
+        sc.plant = plant;
+    }
+    if let Some(i) = args.interlock {
+        sc.interlock = matches!(i, OnOff::On);
+    }
+    // The controller keeps its nominal model (thesis Table 1) whatever the plant file says.
+    let nominal = PlantParams::thesis_joint().wire;
+    let base = match &args.controller_params {
+        Some(path) => config::read(&path.to_string_lossy(), |p, t| {
+            config::parse_controller(p, t, &nominal)
+        })?,
+        None => ControllerParams::for_wire(&nominal),
+    };
+    let kind = args.controller.kind();
+    let stem = format!("{}-{}", sc.name, kind.name());
+    let (csv, svg) = (format!("{stem}.csv"), format!("{stem}.svg"));
+    // Before the run: an unusable --out fails now, not after the work.
+    files::prepare_dir(&args.out, &[&csv, &svg])?;
+    let spinner = ProgressBar::new_spinner();
+    spinner.enable_steady_tick(Duration::from_millis(200));
+    spinner.set_message(format!("simulating {} with {}", sc.name, kind.name()));
+    let run = scenario::run(&sc, kind.params(base), args.seed)?;
+    spinner.finish_and_clear();
+    report::write_csv(&args.out.join(&csv), &run)?;
+    report::write_svg(
+        &args.out.join(&svg),
+        &format!("{} — {}", sc.name, kind.name()),
+        &run,
+    )
+    .map_err(CliError::Output)?;
+    let m = metrics::metrics(&run);
+    json(&report::ScenarioSummary::new(&sc, kind.name(), &m))
+}

@@ -1,0 +1,43 @@
+//! `smartjoint thesis`: every thesis experiment on the simulated rig.
+
+use crate::error::CliError;
+use crate::output::say;
+use indicatif::{ProgressBar, ProgressStyle};
+use smartjoint::model::suite;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Re-run every thesis experiment on the simulated rig (CSV, SVG, report.md, summary.json).
+///
+/// The output directory is owned by this command: the files of its previous
+/// run there are removed first and summary.json is written last, so a
+/// directory with a summary.json holds one complete run.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    let start = Instant::now();
+    let bar = ProgressBar::new(0);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs {elapsed}") {
+        bar.set_style(style);
+    }
+    let result = suite::run_suite(&args.out, args.seed, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    say(&result.report_md)?;
+    say(format!(
+        "wrote {} runs to {} (CSV, SVG, report.md, summary.json) in {:.1} s",
+        result.summary.scenarios.len(),
+        args.out.display(),
+        start.elapsed().as_secs_f64()
+    ))
+}
