@@ -13,8 +13,8 @@
 //! 4. an interlocked wire waits (both off);
 //! 5. I = √|u| on the chosen wire, the other wire 0. Never both.
 
-use crate::thermal::ThermalModel;
 use crate::error::{check, ConfigError};
+use crate::thermal::ThermalModel;
 use nalgebra::RealField;
 
 /// One of the two antagonistic wires.

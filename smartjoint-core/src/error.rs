@@ -59,7 +59,10 @@ impl fmt::Display for ConfigError {
             Self::Order { lower, upper } => write!(f, "`{lower}` must be < `{upper}`"),
             Self::Singular(field) => write!(f, "`{field}` gives a singular input matrix C·Γ"),
             Self::Derived { quantity, from } => {
-                write!(f, "the derived {quantity} is not a finite, normal number (from {from})")
+                write!(
+                    f,
+                    "the derived {quantity} is not a finite, normal number (from {from})"
+                )
             }
             Self::TooMany { field, capacity } => {
                 write!(f, "`{field}` holds more than {capacity} items")

@@ -126,8 +126,16 @@ fn check_derived<T: RealField + Copy>(
     thermal: &ThermalModel<T>,
 ) -> Result<(), ConfigError> {
     let wire_fields = "the [wire] fields";
-    check::normal(plant.input_gain_rad_s_a2, "input gain B, rad/(s·A²)", wire_fields)?;
-    check::normal(thermal.rise_c_per_a2, "thermal rise per A², °C/A²", wire_fields)?;
+    check::normal(
+        plant.input_gain_rad_s_a2,
+        "input gain B, rad/(s·A²)",
+        wire_fields,
+    )?;
+    check::normal(
+        thermal.rise_c_per_a2,
+        "thermal rise per A², °C/A²",
+        wire_fields,
+    )?;
     let decay = check::normal(thermal.decay, "thermal decay e^(−τ/τ_th)", wire_fields)?;
     if decay >= T::one() {
         return Err(ConfigError::Derived {

@@ -100,7 +100,13 @@ impl<T: RealField + Copy> WireParams<T> {
             check::positive(v, field)?;
             check::within(v, c(lo), c(hi), false, field, expected)
         };
-        range(self.density_kg_m3, 100.0, 1e5, "density_kg_m3", "100 to 1e5 kg/m³")?;
+        range(
+            self.density_kg_m3,
+            100.0,
+            1e5,
+            "density_kg_m3",
+            "100 to 1e5 kg/m³",
+        )?;
         range(
             self.specific_heat_j_kg_c,
             1.0,
@@ -110,7 +116,13 @@ impl<T: RealField + Copy> WireParams<T> {
         )?;
         range(self.diameter_m, 1e-6, 0.1, "diameter_m", "1e-6 to 0.1 m")?;
         range(self.length_m, 1e-4, 10.0, "length_m", "1e-4 to 10 m")?;
-        range(self.curved_length_m, 1e-5, 10.0, "curved_length_m", "1e-5 to 10 m")?;
+        range(
+            self.curved_length_m,
+            1e-5,
+            10.0,
+            "curved_length_m",
+            "1e-5 to 10 m",
+        )?;
         if self.curved_length_m > self.length_m {
             return Err(ConfigError::OutOfRange {
                 field: "curved_length_m",
@@ -118,7 +130,13 @@ impl<T: RealField + Copy> WireParams<T> {
             });
         }
         range(self.mass_kg, 1e-12, 10.0, "mass_kg", "1e-12 to 10 kg")?;
-        range(self.surface_area_m2, 1e-12, 10.0, "surface_area_m2", "1e-12 to 10 m²")?;
+        range(
+            self.surface_area_m2,
+            1e-12,
+            10.0,
+            "surface_area_m2",
+            "1e-12 to 10 m²",
+        )?;
         range(
             self.convection_w_m2_c,
             1e-3,
@@ -126,7 +144,13 @@ impl<T: RealField + Copy> WireParams<T> {
             "convection_w_m2_c",
             "1e-3 to 1e6 W/(m²·°C)",
         )?;
-        range(self.resistance_ohm, 1e-4, 1e6, "resistance_ohm", "1e-4 to 1e6 Ω")?;
+        range(
+            self.resistance_ohm,
+            1e-4,
+            1e6,
+            "resistance_ohm",
+            "1e-4 to 1e6 Ω",
+        )?;
         check::within(
             self.ambient_c,
             c(-100.0),

@@ -184,7 +184,14 @@ impl<T: RealField + Copy> Profile<T> {
     pub fn ramp(start_rad: T, rate_rad_s: T, start_s: T, end_s: T) -> Result<Self, ConfigError> {
         angle(start_rad, "start_rad")?;
         let r: T = c(RATE_BOUND_RAD_S);
-        check::within(rate_rad_s, -r, r, false, "rate_rad_s", "-1000 to 1000 rad/s")?;
+        check::within(
+            rate_rad_s,
+            -r,
+            r,
+            false,
+            "rate_rad_s",
+            "-1000 to 1000 rad/s",
+        )?;
         time(start_s, "start_s")?;
         time(end_s, "end_s")?;
         check::order(start_s, end_s, "start_s", "end_s")?;

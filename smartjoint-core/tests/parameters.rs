@@ -291,8 +291,11 @@ fn extreme_values_are_rejected_at_construction() {
         surface_area_m2: 1e-45f32,
         ..WireParams::<f32>::thesis_table1()
     };
-    let err = JointConfig::try_new(w32, ControllerParams::for_wire(&WireParams::thesis_table1()))
-        .unwrap_err();
+    let err = JointConfig::try_new(
+        w32,
+        ControllerParams::for_wire(&WireParams::thesis_table1()),
+    )
+    .unwrap_err();
     assert_eq!(err.field(), "surface_area_m2", "{err}");
     // A sample period of 1e-300 s is blamed on itself, not on stall_time_s.
     let wire = WireParams::<f64>::thesis_table1();

@@ -106,7 +106,9 @@ impl AuroraDevice {
         if sensors > MAX_SENSORS {
             return Err(DeviceConfigError::Sensors(sensors));
         }
-        let printable = freeze_tag.bytes().all(|b| b == b' ' || b.is_ascii_graphic());
+        let printable = freeze_tag
+            .bytes()
+            .all(|b| b == b' ' || b.is_ascii_graphic());
         if freeze_tag.is_empty() || freeze_tag.len() > MAX_FREEZE_TAG || !printable {
             return Err(DeviceConfigError::FreezeTag);
         }

@@ -23,6 +23,10 @@ pub trait LineDevice: Send + 'static {
     /// What the device does with a line longer than [`Self::MAX_LINE`]: it is
     /// never cut into a shorter, valid command.
     fn reply_overlong(&mut self) -> Vec<u8>;
+    /// A one-line summary of the device's state for the log (`None`: nothing to add).
+    fn status(&self) -> Option<String> {
+        None
+    }
 }
 
 impl LineDevice for CpxDevice {
@@ -39,6 +43,17 @@ impl LineDevice for CpxDevice {
         self.esr |= crate::cpx_device::ESR_COMMAND_ERROR;
         Vec::new()
     }
+    fn status(&self) -> Option<String> {
+        let [one, two] = &self.outputs;
+        let amps = |o: &crate::cpx_device::OutputChannel| o.measured().1;
+        Some(format!(
+            "OP1 {} OP2 {} I1O {:.3} A I2O {:.3} A",
+            u8::from(one.on),
+            u8::from(two.on),
+            amps(one),
+            amps(two)
+        ))
+    }
 }
 
 impl LineDevice for AuroraDevice {
@@ -54,23 +69,39 @@ impl LineDevice for AuroraDevice {
     }
 }
 
-/// A device that also writes every line it receives to stderr (`emulate --log`).
+/// A device that also writes every line it receives to stderr (`emulate --log`),
+/// with the device's state after it (the supply: both outputs and currents).
 /// A failed write to stderr stops the emulator with that error.
 pub struct Logged<D>(pub D);
+
+impl<D: LineDevice> Logged<D> {
+    fn log(&self, received: &str) -> io::Result<()> {
+        let mut err = io::stderr().lock();
+        match self.0.status() {
+            Some(state) => writeln!(err, "rx {received} | {state}"),
+            None => writeln!(err, "rx {received}"),
+        }
+        .and_then(|()| err.flush())
+        .map_err(|e| io::Error::new(e.kind(), format!("log to stderr: {e}")))
+    }
+}
 
 impl<D: LineDevice> LineDevice for Logged<D> {
     const TERMINATOR: u8 = D::TERMINATOR;
     const MAX_LINE: usize = D::MAX_LINE;
     fn reply(&mut self, line: &[u8]) -> io::Result<Vec<u8>> {
-        let mut err = io::stderr().lock();
-        writeln!(err, "rx {}", String::from_utf8_lossy(line).trim_end())
-            .and_then(|()| err.flush())
-            .map_err(|e| io::Error::new(e.kind(), format!("log to stderr: {e}")))?;
-        self.0.reply(line)
+        let reply = self.0.reply(line)?;
+        self.log(String::from_utf8_lossy(line).trim_end())?;
+        Ok(reply)
     }
     fn reply_overlong(&mut self) -> Vec<u8> {
-        let _ = writeln!(io::stderr(), "rx (line over {} bytes, rejected)", D::MAX_LINE);
-        self.0.reply_overlong()
+        let reply = self.0.reply_overlong();
+        // The reply stands; a log failure shows at the next ordinary line.
+        let _ = self.log(&format!("(line over {} bytes, rejected)", D::MAX_LINE));
+        reply
+    }
+    fn status(&self) -> Option<String> {
+        self.0.status()
     }
 }
 
@@ -229,5 +260,7 @@ fn write_back(master: &mut TTYPort, mut reply: &[u8], stop: &AtomicBool) -> io::
             Err(e) => return Err(e),
         }
     }
-    master.flush().or_else(|e| if is_transient(&e) { Ok(()) } else { Err(e) })
+    master
+        .flush()
+        .or_else(|e| if is_transient(&e) { Ok(()) } else { Err(e) })
 }

@@ -172,10 +172,16 @@ impl LoopConfig {
     /// Checks every field; the error names it and the allowed range.
     pub fn validate(&self) -> Result<usize, String> {
         if !(self.period_s.is_finite() && self.period_s >= 1e-4 && self.period_s <= 10.0) {
-            return Err(format!("period_s = {}: allowed 1e-4 to 10 s", self.period_s));
+            return Err(format!(
+                "period_s = {}: allowed 1e-4 to 10 s",
+                self.period_s
+            ));
         }
         if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 1000.0) {
-            return Err(format!("speed = {}: allowed above 0, up to 1000", self.speed));
+            return Err(format!(
+                "speed = {}: allowed above 0, up to 1000",
+                self.speed
+            ));
         }
         let periods = self.duration_s / self.period_s;
         if !(self.duration_s.is_finite() && self.duration_s >= 0.0 && periods <= MAX_PERIODS) {

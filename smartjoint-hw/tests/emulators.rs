@@ -151,3 +151,98 @@ fn three_sensors_measure_two_joints_in_series() {
     lock(emu.device()).sensors[1].missing = true;
     assert_eq!(chain.read_angles().expect("frame"), vec![None, None]);
 }
+
+/// Reads CR LF-terminated lines from `port` until `n` are in or `limit` passes.
+fn read_lines(port: &mut serialport::TTYPort, n: usize, limit: Duration) -> Vec<String> {
+    use std::io::Read;
+    let start = std::time::Instant::now();
+    let mut text = Vec::new();
+    let mut buf = [0u8; 4096];
+    while text.iter().filter(|&&b| b == b'\n').count() < n && start.elapsed() < limit {
+        match port.read(&mut buf) {
+            Ok(k) => text.extend_from_slice(&buf[..k]),
+            Err(_) => continue,
+        }
+    }
+    String::from_utf8_lossy(&text)
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+/// A client that writes 10,000 queries before reading any answer gets all
+/// 10,000: the emulator waits for the client as a line with flow control
+/// would, instead of dropping replies.
+#[test]
+fn the_supply_emulator_applies_back_pressure_instead_of_dropping_replies() {
+    use serialport::SerialPort;
+    use std::io::Write;
+    let emu = Emulator::spawn(CpxDevice::new()).expect("pty");
+    // One open port (a serial port is opened exclusively), a second handle to write.
+    let mut r = open(emu.path());
+    let mut w = r.try_clone_native().expect("clone");
+    w.set_timeout(Duration::from_secs(60)).expect("timeout");
+    let writer = std::thread::spawn(move || {
+        for _ in 0..10_000 {
+            w.write_all(b"*IDN?\n")
+                .expect("the line takes every query, in time");
+        }
+        w.flush().expect("flush");
+        w
+    });
+    // Start reading only once the writer has filled every buffer on the way.
+    std::thread::sleep(Duration::from_millis(500));
+    let lines = read_lines(&mut r, 10_000, Duration::from_secs(60));
+    let _w = writer.join().expect("writer");
+    let answered = lines.iter().filter(|l| l.contains("CPX200DP")).count();
+    assert_eq!(answered, 10_000, "every *IDN? answered");
+}
+
+/// A line longer than the device takes is rejected whole, never cut into a
+/// shorter command that happens to be valid.
+#[test]
+fn over_long_lines_are_rejected_whole() {
+    use std::io::Write;
+    let emu = Emulator::spawn(CpxDevice::new()).expect("pty");
+    let mut port = open(emu.path());
+    let long = format!("OP1 1{}junk\n", " ".repeat(5_000));
+    port.write_all(long.as_bytes()).expect("write");
+    // Even a valid command padded past the limit is refused.
+    let padded = format!("OP2 1{}\n", " ".repeat(5_000));
+    port.write_all(padded.as_bytes()).expect("write");
+    port.write_all(b"OP1?\nOP2?\n*ESR?\n").expect("write");
+    let lines = read_lines(&mut port, 3, Duration::from_secs(5));
+    assert_eq!(
+        lines,
+        ["0", "0", "160"],
+        "both off; ESR: power-on + command error"
+    );
+    assert!(!lock(emu.device()).outputs[0].on && !lock(emu.device()).outputs[1].on);
+
+    let emu = Emulator::spawn(AuroraDevice::new(2, "AURORA Rev 015").expect("valid")).expect("pty");
+    let mut port = open(emu.path());
+    let long = format!("BEEP:{}\r", "1".repeat(5_000));
+    port.write_all(long.as_bytes()).expect("write");
+    let reply = read_until_cr(&mut port);
+    assert_eq!(reply, b"ERROR02", "command too long, framed with its CRC");
+}
+
+fn read_until_cr(port: &mut serialport::TTYPort) -> Vec<u8> {
+    use std::io::Read;
+    let start = std::time::Instant::now();
+    let mut out = Vec::new();
+    let mut b = [0u8; 1];
+    while !out.ends_with(b"\r") && start.elapsed() < Duration::from_secs(5) {
+        if let Ok(1) = port.read(&mut b) {
+            out.push(b[0]);
+        }
+    }
+    smartjoint_hw::aurora::parse_text_reply(&out)
+        .map(String::into_bytes)
+        .unwrap_or_else(|e| match e {
+            smartjoint_hw::aurora::AuroraError::Device(code) => {
+                format!("ERROR{code:02X}").into_bytes()
+            }
+            other => panic!("{other}: {:?}", String::from_utf8_lossy(&out)),
+        })
+}

@@ -279,7 +279,7 @@ pub fn parse_plant(path: &str, text: &str) -> Result<PlantParams, FileError> {
         damage: file.damage,
         internal_step_s: file.internal_step_s,
     };
-    params.validate().map_err(|e| {
+    let located = |e: ModelError| {
         let message = e.to_string();
         match model_field(&e) {
             Some(f) => field_error(path, text, f, message),
@@ -289,8 +289,31 @@ pub fn parse_plant(path: &str, text: &str) -> Result<PlantParams, FileError> {
                 message,
             },
         }
+    };
+    params.validate().map_err(located)?;
+    trial(&params).map_err(|e| FileError {
+        path: path.to_string(),
+        line: None,
+        message: format!(
+            "the plant does not run with these parameters ({e}); check the [material] and [joint] tables"
+        ),
     })?;
     Ok(params)
+}
+
+/// A short open-loop run of a plant: 2 s at rest, then 5 s heating each wire
+/// at the default current limit. Values that pass every field's check but
+/// leave the mechanics without a solution fail here, at load time, instead
+/// of in the middle of a scenario.
+fn trial(params: &PlantParams) -> Result<(), ModelError> {
+    let mut rig = crate::Rig::new(*params)?;
+    let amps = ControllerParams::for_wire(&params.wire).max_current_a;
+    for (ib, ir, seconds) in [(0.0, 0.0, 2.0), (amps, 0.0, 5.0), (0.0, amps, 5.0)] {
+        for _ in 0..(seconds / 0.05) as usize {
+            rig.step(ib, ir, 0.05)?;
+        }
+    }
+    Ok(())
 }
 
 /// Parses and validates a controller file's text against the wire it drives.
@@ -303,8 +326,8 @@ pub fn parse_controller(
     let params = file
         .to_params()
         .map_err(|(f, m)| field_error(path, text, f, m))?;
-    params
-        .validate(wire)
+    // The whole configuration, derived constants included, as the run builds it.
+    smartjoint_core::JointConfig::try_new(*wire, params)
         .map_err(|e| field_error(path, text, e.field(), e.to_string()))?;
     // The [pid] table is checked even when the DISMC runs: a bad file is bad.
     let gains = PidGains {

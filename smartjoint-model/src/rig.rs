@@ -111,10 +111,11 @@ impl PlantParams {
         self.sensors.validate()?;
         self.damage.validate()?;
         check(self.internal_step_s, "internal_step_s", true)?;
-        if self.internal_step_s > 0.01 {
+        // Below 0.1 ms a thesis run takes hours; above 10 ms the kinetics step over the transformation.
+        if !(1e-4..=0.01).contains(&self.internal_step_s) {
             return Err(ModelError::Parameter {
                 field: "internal_step_s",
-                reason: "must be at most 10 ms",
+                reason: "must be 1e-4 to 0.01 s",
             });
         }
         Ok(())

@@ -238,8 +238,7 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
             if d.index >= first.total_runs {
                 return Err(format!(
                     "{label}: draw index {} is not below total_runs {}",
-                    d.index,
-                    first.total_runs
+                    d.index, first.total_runs
                 ));
             }
         }
@@ -273,9 +272,9 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
 
 /// Indices below `total` that lack a result for some controller (`draws` sorted).
 fn missing_draws(draws: &[DrawResult], total: u64) -> Vec<u64> {
-    let mut complete = draws.chunk_by(|a, b| a.index == b.index).filter_map(|c| {
-        (c.len() == CONTROLLERS.len()).then(|| c.first().map(|d| d.index))?
-    });
+    let mut complete = draws
+        .chunk_by(|a, b| a.index == b.index)
+        .filter_map(|c| (c.len() == CONTROLLERS.len()).then(|| c.first().map(|d| d.index))?);
     let mut next = complete.next();
     (0..total)
         .filter(|i| {
@@ -301,7 +300,13 @@ fn ranges(indices: &[u64]) -> String {
     let mut text: Vec<String> = runs
         .iter()
         .take(20)
-        .map(|&(a, b)| if a == b { a.to_string() } else { format!("{a}-{b}") })
+        .map(|&(a, b)| {
+            if a == b {
+                a.to_string()
+            } else {
+                format!("{a}-{b}")
+            }
+        })
         .collect();
     if runs.len() > 20 {
         text.push(format!("… {} more ranges", runs.len() - 20));

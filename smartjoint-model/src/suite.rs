@@ -169,7 +169,10 @@ pub fn run_suite(
     }
     let report_md = report(&scenarios, &summary, &ablation)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| ModelError::Io(e.to_string()))?;
-    for name in files.iter().filter(|f| f.ends_with(".csv") || f.ends_with(".svg")) {
+    for name in files
+        .iter()
+        .filter(|f| f.ends_with(".csv") || f.ends_with(".svg"))
+    {
         dir.record(name);
     }
     dir.write("report.md", report_md.as_bytes())?;

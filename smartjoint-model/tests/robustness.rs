@@ -21,7 +21,12 @@ fn draws_are_independent_of_threads_and_shards() {
     let two = study(2, 0..6);
     assert_eq!(one, two);
     let parts: Vec<(String, _)> = (1..=3)
-        .map(|i| (format!("shard{i}.json"), study(2, shard_range(6, i, 3).expect("valid"))))
+        .map(|i| {
+            (
+                format!("shard{i}.json"),
+                study(2, shard_range(6, i, 3).expect("valid")),
+            )
+        })
         .collect();
     assert_eq!(merge(parts.clone()).expect("disjoint"), one);
     // Overlapping shards are refused.
@@ -34,7 +39,10 @@ fn draws_are_independent_of_threads_and_shards() {
     let mut other = parts[1].clone();
     other.1.total_runs = 7;
     let err = merge(vec![parts[0].clone(), other, parts[2].clone()]).unwrap_err();
-    assert!(err.contains("shard2.json") && err.contains("total_runs is 7"), "{err}");
+    assert!(
+        err.contains("shard2.json") && err.contains("total_runs is 7"),
+        "{err}"
+    );
     // Unknown controllers and indices beyond the study are refused.
     let mut alien = parts[1].clone();
     alien.1.draws[0].controller = "lqr".into();
@@ -43,7 +51,10 @@ fn draws_are_independent_of_threads_and_shards() {
     let mut beyond = parts[1].clone();
     beyond.1.draws[0].index = 6;
     let err = merge(vec![parts[0].clone(), beyond, parts[2].clone()]).unwrap_err();
-    assert!(err.contains("draw index 6 is not below total_runs 6"), "{err}");
+    assert!(
+        err.contains("draw index 6 is not below total_runs 6"),
+        "{err}"
+    );
     assert_eq!(one.draws.len(), 12, "6 draws × 2 controllers");
     assert!(one.stats.iter().all(|(_, s)| s.runs == 6));
 }
@@ -74,7 +85,9 @@ fn draws_spread_the_parameters_and_stay_valid() {
     let max = u64::MAX;
     assert_eq!(shard_range(max, 2, 2), Some(max / 2..max));
     assert!(run(
-        &scenario::by_name("obstacle").expect("builds").expect("exists"),
+        &scenario::by_name("obstacle")
+            .expect("builds")
+            .expect("exists"),
         0.1,
         1,
         0,

@@ -125,9 +125,11 @@ fn bench_controller(sc: &Scenario) -> Result<JointController<f64>, CliError> {
 
 /// The bench loop's CSV log in `out`.
 fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliError> {
-    std::fs::create_dir_all(out).map_err(|e| CliError::Output(format!("{}: {e}", out.display())))?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::Output(format!("{}: {e}", out.display())))?;
     let path = out.join(file);
-    let f = File::create(&path).map_err(|e| CliError::Output(format!("{}: {e}", path.display())))?;
+    let f =
+        File::create(&path).map_err(|e| CliError::Output(format!("{}: {e}", path.display())))?;
     Ok((path, BufWriter::new(f)))
 }
 
@@ -141,7 +143,9 @@ fn open_port(path: &str) -> Result<serialport::TTYPort, CliError> {
 fn ending_text(ending: &Ending) -> String {
     match ending {
         Ending::Completed => "completed".into(),
-        Ending::Interrupted(sig) => format!("interrupted by {}", signals::name(signals::from_flag(*sig))),
+        Ending::Interrupted(sig) => {
+            format!("interrupted by {}", signals::name(signals::from_flag(*sig)))
+        }
         Ending::Failed(f) => format!("failed: {f}"),
     }
 }

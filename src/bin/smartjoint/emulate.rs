@@ -86,8 +86,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 axis = emt::rotate(axis, [1.0, 0.0, 0.0], bend_deg.to_radians());
             }
             if let Some(h) = missing {
-                let handle = u8::from_str_radix(&h, 16)
-                    .map_err(|_| CliError::Usage(format!("--missing takes a hex handle, not `{h}`")))?;
+                let handle = u8::from_str_radix(&h, 16).map_err(|_| {
+                    CliError::Usage(format!("--missing takes a hex handle, not `{h}`"))
+                })?;
                 let s = tracker
                     .sensors
                     .iter_mut()

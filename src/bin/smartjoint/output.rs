@@ -16,8 +16,8 @@ pub fn say(text: impl Display) -> Result<(), CliError> {
 
 /// A JSON value, pretty-printed, on stdout.
 pub fn json(value: &impl serde::Serialize) -> Result<(), CliError> {
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| CliError::Failed(format!("JSON: {e}")))?;
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| CliError::Failed(format!("JSON: {e}")))?;
     say(text)
 }
 

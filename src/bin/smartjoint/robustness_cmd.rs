@@ -64,7 +64,11 @@ fn parse_spread(s: &str) -> Result<f64, String> {
 
 /// `i/n` with 1 ≤ i ≤ n ≤ runs.
 fn parse_shard(s: &str, runs: u64) -> Result<(u64, u64), CliError> {
-    let bad = || CliError::Usage(format!("--shard {s}: expected i/n with 1 ≤ i ≤ n ≤ --runs ({runs})"));
+    let bad = || {
+        CliError::Usage(format!(
+            "--shard {s}: expected i/n with 1 ≤ i ≤ n ≤ --runs ({runs})"
+        ))
+    };
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n) = (
         i.trim().parse::<u64>().map_err(|_| bad())?,
@@ -96,7 +100,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
             (range, format!("robustness-shard-{i}-of-{n}"))
         }
     };
-    files::prepare_dir(&args.out, &[&format!("{stem}.json"), &format!("{stem}.svg")])?;
+    files::prepare_dir(
+        &args.out,
+        &[&format!("{stem}.json"), &format!("{stem}.svg")],
+    )?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         pool = pool.num_threads(t);
@@ -107,7 +114,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let bar = ProgressBar::new(range.end - range.start);
     let start = Instant::now();
     let study = pool.install(|| {
-        robustness::run(&sc, args.spread, args.seed, args.runs, range, &|| bar.inc(1))
+        robustness::run(&sc, args.spread, args.seed, args.runs, range, &|| {
+            bar.inc(1)
+        })
     })?;
     bar.finish_and_clear();
     write_study(&study, &args.out, &stem)?;
@@ -120,8 +129,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
 }
 
 fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
-    let text = serde_json::to_string_pretty(study)
-        .map_err(|e| CliError::Failed(format!("JSON: {e}")))?;
+    let text =
+        serde_json::to_string_pretty(study).map_err(|e| CliError::Failed(format!("JSON: {e}")))?;
     files::write_atomic(&out.join(format!("{stem}.json")), text.as_bytes())?;
     robustness::histogram_svg(&out.join(format!("{stem}.svg")), study).map_err(CliError::Output)?;
     let stats: serde_json::Map<String, serde_json::Value> = study

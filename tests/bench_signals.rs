@@ -1,0 +1,336 @@
+//! The bench as a user (and a hostile user) drives it: the real binary's
+//! `run` against the real binary's emulators on real pseudo-terminals. Every
+//! stop signal, a stopped process and a stalled tracker end with both supply
+//! outputs off — as the supply emulator itself reports — and a complete log.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_smartjoint"))
+}
+
+/// The bench loop keeps real time: one test at a time keeps the machine quiet enough.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("smartjoint-bench-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// An emulator process: its pty path and every line it logged (`--log`).
+struct Emulator {
+    child: Child,
+    path: String,
+    log: Arc<Mutex<Vec<String>>>,
+}
+
+impl Emulator {
+    fn start(args: &[&str]) -> Self {
+        let mut child = bin()
+            .arg("emulate")
+            .arg("--log")
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("emulator starts");
+        let mut path = String::new();
+        BufReader::new(child.stdout.take().expect("stdout"))
+            .read_line(&mut path)
+            .expect("prints its path");
+        assert!(
+            path.starts_with("/dev/"),
+            "emulate {args:?} printed {path:?}"
+        );
+        let log = Arc::new(Mutex::new(Vec::new()));
+        let sink = Arc::clone(&log);
+        let stderr = child.stderr.take().expect("stderr");
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                sink.lock().expect("log").push(line);
+            }
+        });
+        Self {
+            child,
+            path: path.trim().to_string(),
+            log,
+        }
+    }
+
+    /// The supply's state after the last command it received (`OP1 1 OP2 0 …`).
+    fn state(&self) -> String {
+        let log = self.log.lock().expect("log");
+        log.iter()
+            .rev()
+            .find_map(|l| l.split_once(" | ").map(|(_, s)| s.to_string()))
+            .unwrap_or_default()
+    }
+
+    fn wait_for(&self, what: &str, pred: impl Fn(&str) -> bool) {
+        let start = Instant::now();
+        while !pred(&self.state()) {
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "never saw {what}; last state {:?}",
+                self.state()
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// Asks the supply itself, over its serial line (once no other client holds it).
+    fn query(&self, command: &str) -> String {
+        let mut port = serialport::new(&self.path, 9600)
+            .timeout(Duration::from_millis(50))
+            .open_native()
+            .expect("the supply's port is free again");
+        port.write_all(format!("{command}\n").as_bytes())
+            .expect("write");
+        let start = Instant::now();
+        let mut reply = Vec::new();
+        let mut b = [0u8; 1];
+        while !reply.ends_with(b"\n") && start.elapsed() < Duration::from_secs(5) {
+            if let Ok(1) = port.read(&mut b) {
+                reply.push(b[0]);
+            }
+        }
+        String::from_utf8_lossy(&reply).trim().to_string()
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn heater_on(state: &str) -> bool {
+    state.starts_with("OP1 1") || state.contains("OP2 1")
+}
+
+fn both_off(state: &str) -> bool {
+    state.starts_with("OP1 0 OP2 0")
+}
+
+/// Both emulators and the output directory of one `run`.
+struct Bench {
+    psu: Emulator,
+    _tracker: Emulator,
+    out: PathBuf,
+}
+
+/// Starts both emulators and `smartjoint run` against them.
+fn start_bench(name: &str, tracker_args: &[&str]) -> (Bench, Child) {
+    let psu = Emulator::start(&["psu"]);
+    // Options of `emulate` come before the device.
+    let tracker = Emulator::start(&[tracker_args, &["aurora", "--sensors", "2"]].concat());
+    let out = scratch(name);
+    let run = bin()
+        .args(["run", "--psu", &psu.path, "--tracker", &tracker.path])
+        .args(["--scenario", "sine-0.04", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run starts");
+    (
+        Bench {
+            psu,
+            _tracker: tracker,
+            out,
+        },
+        run,
+    )
+}
+
+fn signal(child: &Child, sig: &str) {
+    let ok = Command::new("kill")
+        .arg(format!("-{sig}"))
+        .arg(child.id().to_string())
+        .status()
+        .expect("kill runs")
+        .success();
+    assert!(ok, "kill -{sig}");
+}
+
+/// The process state letter from /proc (`T` while stopped).
+fn proc_state(child: &Child) -> char {
+    let stat = std::fs::read_to_string(format!("/proc/{}/stat", child.id())).unwrap_or_default();
+    stat.rsplit_once(") ")
+        .and_then(|(_, rest)| rest.chars().next())
+        .unwrap_or('?')
+}
+
+fn wait_exit(mut child: Child) -> Output {
+    let start = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the run did not end"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.wait_with_output().expect("output")
+}
+
+/// Rows of the log after its header; every row complete (11 fields, a final newline).
+fn log_rows(out: &Path) -> usize {
+    let text = std::fs::read_to_string(out.join("run-sine-0.04.csv")).expect("log written");
+    assert!(text.ends_with('\n'), "the last row is complete");
+    for row in text.lines() {
+        assert_eq!(row.split(',').count(), 11, "complete row: {row}");
+    }
+    text.lines().count() - 1
+}
+
+fn report(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "JSON report on stdout ({e}): {}\nstderr: {}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    })
+}
+
+/// What every safe ending shows: the supply says off, the log is complete.
+fn check_safe_end(b: &Bench, o: &Output) -> (usize, String) {
+    let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    let r = report(o);
+    assert_eq!(r["outputs_confirmed_off"], true, "{stderr}");
+    assert!(both_off(&b.psu.state()), "emulator state {}", b.psu.state());
+    assert_eq!(b.psu.query("OP1?"), "0");
+    assert_eq!(b.psu.query("OP2?"), "0");
+    let rows = log_rows(&b.out);
+    assert_eq!(
+        rows as u64,
+        r["samples"].as_u64().expect("samples"),
+        "one row per sample"
+    );
+    assert!(!stderr.contains("DANGER"), "{stderr}");
+    (rows, stderr)
+}
+
+#[test]
+fn every_stop_signal_switches_both_outputs_off_confirmed() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for (sig, number) in [("INT", 2), ("TERM", 15), ("HUP", 1), ("QUIT", 3)] {
+        let (b, run) = start_bench(&format!("sig{sig}"), &[]);
+        b.psu.wait_for("a heater on", heater_on);
+        std::thread::sleep(Duration::from_millis(300));
+        signal(&run, sig);
+        let o = wait_exit(run);
+        assert_eq!(o.status.code(), Some(128 + number), "SIG{sig}");
+        let (rows, stderr) = check_safe_end(&b, &o);
+        assert!(rows >= 6, "SIG{sig}: ran a while first ({rows} rows)");
+        assert!(
+            stderr.contains(&format!(
+                "stopped by SIG{sig}: both outputs off (confirmed), {rows} samples logged"
+            )),
+            "SIG{sig}: {stderr}"
+        );
+        assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+        let r = report(&o);
+        assert_eq!(r["ending"], format!("interrupted by SIG{sig}"));
+    }
+}
+
+/// Ctrl-Z: both outputs off and confirmed *before* the process stops; they
+/// stay off while it is stopped; when continued the run ends as interrupted.
+#[test]
+fn a_terminal_stop_switches_off_first_and_ends_the_run_when_continued() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (b, run) = start_bench("tstp", &[]);
+    b.psu.wait_for("a heater on", heater_on);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&run, "TSTP");
+    let start = Instant::now();
+    while proc_state(&run) != 'T' {
+        assert!(start.elapsed() < Duration::from_secs(10), "never stopped");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // Stopped: the supply was switched off and read back before the stop.
+    let state = b.psu.state();
+    assert!(both_off(&state), "off before the stop: {state}");
+    let received = b.psu.log.lock().expect("log").clone();
+    let tail: Vec<&String> = received.iter().rev().take(3).collect();
+    assert!(
+        tail.iter().any(|l| l.starts_with("rx OP2?"))
+            && tail.iter().any(|l| l.starts_with("rx OP1?")),
+        "the readback came last: {tail:?}"
+    );
+    // Longer than many periods: nothing runs, nothing switches on.
+    std::thread::sleep(Duration::from_millis(600));
+    assert_eq!(
+        b.psu.log.lock().expect("log").len(),
+        received.len(),
+        "silent while stopped"
+    );
+    signal(&run, "CONT");
+    let o = wait_exit(run);
+    assert_eq!(o.status.code(), Some(128 + 20), "SIGTSTP");
+    let (rows, stderr) = check_safe_end(&b, &o);
+    assert!(
+        stderr.contains("SIGTSTP: both outputs off (confirmed)"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!(
+            "stopped by SIGTSTP: both outputs off (confirmed), {rows} samples"
+        )),
+        "{stderr}"
+    );
+}
+
+/// SIGSTOP cannot be caught; after SIGCONT the loop finds itself late and
+/// stops with a deadline fault instead of running the missed periods back to back.
+#[test]
+fn a_process_stopped_behind_its_back_faults_on_the_deadline_when_continued() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (b, run) = start_bench("stop", &[]);
+    b.psu.wait_for("a heater on", heater_on);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&run, "STOP");
+    while proc_state(&run) != 'T' {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let before = log_rows(&b.out);
+    std::thread::sleep(Duration::from_millis(500));
+    signal(&run, "CONT");
+    let o = wait_exit(run);
+    assert_eq!(o.status.code(), Some(3), "a bench fault");
+    let (rows, stderr) = check_safe_end(&b, &o);
+    assert!(stderr.contains("deadline missed"), "{stderr}");
+    assert!(
+        rows <= before + 1,
+        "no catch-up burst: {before} rows, then {rows}"
+    );
+}
+
+/// A tracker that answers 350 ms late (period 50 ms): the first late period
+/// is a deadline fault, with both outputs off.
+#[test]
+fn a_stalled_tracker_is_a_deadline_fault() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (b, run) = start_bench("stall", &["--reply-delay-ms", "350"]);
+    let o = wait_exit(run);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (rows, stderr) = check_safe_end(&b, &o);
+    assert!(
+        stderr.contains("deadline missed: a period started"),
+        "{stderr}"
+    );
+    assert!(rows <= 2, "stopped at once: {rows} rows");
+}
