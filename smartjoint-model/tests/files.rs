@@ -94,3 +94,64 @@ fn bad_controller_files_name_the_field_and_line() {
         parse_controller("c.toml", &edit(CONTROLLER, "kp_a2_per_rad", "-3.0"), &wire).unwrap_err();
     assert!(e.message.contains("kp_a2_per_rad"), "{e}");
 }
+
+/// `thesis` owns its output directory: the files its last run listed go,
+/// summary.json first; files of other commands stay; the manifest and the
+/// completion file come last.
+#[test]
+fn an_owned_directory_removes_its_stale_files_and_marks_completion_last() {
+    use smartjoint_model::files::{write_atomic, OwnedDir, COMPLETION_FILE, MANIFEST};
+    let dir = std::env::temp_dir().join(format!("smartjoint-owned-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    // A complete older run, plus another command's file.
+    for f in [
+        "old-scenario-dismc.csv",
+        "report.md",
+        COMPLETION_FILE,
+        "rig-sine-0.04.csv",
+    ] {
+        std::fs::write(dir.join(f), "old").expect("write");
+    }
+    std::fs::write(
+        dir.join(MANIFEST),
+        "old-scenario-dismc.csv\nreport.md\nsummary.json\n../outside\n",
+    )
+    .expect("manifest");
+    std::fs::write(dir.parent().expect("parent").join("outside"), "keep").ok();
+    let mut owned = OwnedDir::take(&dir, &["new-dismc.csv", "report.md"]).expect("taken");
+    assert!(
+        !dir.join("old-scenario-dismc.csv").exists(),
+        "stale file removed"
+    );
+    assert!(
+        !dir.join(COMPLETION_FILE).exists(),
+        "no summary while running"
+    );
+    assert!(
+        dir.join("rig-sine-0.04.csv").exists(),
+        "another command's file stays"
+    );
+    owned.write("new-dismc.csv", b"new").expect("write");
+    // Interrupted here, the directory has no summary.json: it does not look complete.
+    assert!(!dir.join(COMPLETION_FILE).exists());
+    owned.finish(b"{}").expect("finish");
+    assert_eq!(
+        std::fs::read_to_string(dir.join(COMPLETION_FILE)).expect("summary"),
+        "{}"
+    );
+    let manifest = std::fs::read_to_string(dir.join(MANIFEST)).expect("manifest");
+    assert_eq!(manifest, "new-dismc.csv\nsummary.json\n");
+    // A name in the manifest cannot reach outside the directory.
+    assert!(dir.parent().expect("parent").join("outside").exists());
+    // Atomic writes leave no temporary file and refuse a directory in the way.
+    assert!(std::fs::read_dir(&dir).expect("list").all(|e| !e
+        .expect("entry")
+        .file_name()
+        .to_string_lossy()
+        .ends_with(".tmp")));
+    std::fs::create_dir_all(dir.join("blocked")).expect("dir");
+    let err = write_atomic(&dir.join("blocked"), b"x").unwrap_err();
+    assert!(err.to_string().contains("blocked"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

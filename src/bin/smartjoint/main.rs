@@ -46,9 +46,11 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             // --help and --version go to stdout; a closed stdout is exit 5.
-            let printed = e.print();
-            return match (e.exit_code(), printed) {
-                (0, Err(_)) => ExitCode::from(5),
+            return match (e.exit_code(), e.print()) {
+                (0, Err(io)) => {
+                    output::warn(format!("smartjoint: stdout: {io}"));
+                    ExitCode::from(5)
+                }
                 (code, _) => ExitCode::from(u8::try_from(code).unwrap_or(2)),
             };
         }

@@ -1,0 +1,225 @@
+//! The binary against absurd numbers, unusable output paths, full devices and
+//! bad parameter files: each ends with a message naming the argument, file,
+//! line or path, and a documented exit code — never a panic (exit 101).
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_smartjoint"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("smartjoint-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+#[test]
+fn every_number_a_user_types_is_bounded() {
+    for (args, names) in [
+        (&["emulate", "aurora", "--sensors", "300"][..], "--sensors"),
+        (
+            &["emulate", "aurora", "--sensors", "1000000000"],
+            "--sensors",
+        ),
+        (
+            &["emulate", "--reply-delay-ms", "99999999", "psu"],
+            "--reply-delay-ms",
+        ),
+        (&["emulate", "psu", "--load-ohm", "nan"], "--load-ohm"),
+        (&["robustness", "--threads", "100000"], "--threads"),
+        (&["robustness", "--threads", "0"], "--threads"),
+        (&["robustness", "--runs", "0"], "--runs"),
+        (
+            &[
+                "robustness",
+                "--runs",
+                "18446744073709551615",
+                "--shard",
+                "2/2",
+            ],
+            "--runs",
+        ),
+        (&["robustness", "--runs", "10", "--shard", "3/2"], "--shard"),
+        (&["robustness", "--runs", "10", "--shard", "0/2"], "--shard"),
+        (&["robustness", "--runs", "2", "--shard", "1/3"], "--shard"),
+        (&["robustness", "--spread", "1.5"], "--spread"),
+        (&["robustness", "--spread", "inf"], "--spread"),
+        (&["rig", "--virtual", "--speed", "0"], "--speed"),
+        (&["rig", "--virtual", "--speed", "1e9"], "--speed"),
+        (
+            &["run", "--psu", "x", "--tracker", "y", "--max-overruns", "0"],
+            "--max-overruns",
+        ),
+    ] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(names), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_closed_or_full_stdout_is_an_error_not_a_panic() {
+    for args in [&["simulate", "list"][..], &["params", "plant"], &["--help"]] {
+        let full = std::fs::File::create("/dev/full").expect("/dev/full");
+        let o = bin().args(args).stdout(full).output().expect("runs");
+        assert_eq!(o.status.code(), Some(5), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("stdout"), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn unusable_output_paths_are_found_before_any_work() {
+    // summary.json is a directory: refused at once, with the path.
+    let out = scratch("summary-dir");
+    std::fs::create_dir_all(out.join("summary.json")).expect("dir");
+    let start = Instant::now();
+    let o = bin()
+        .args(["thesis", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&out.join("summary.json").display().to_string()),
+        "{}",
+        stderr(&o)
+    );
+    println!("refused in {:?}", start.elapsed());
+    // An --out under a file: the path is in the message.
+    let o = run(&["simulate", "obstacle", "--out", "/proc/version/x"]);
+    assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+    assert!(stderr(&o).contains("/proc/version/x"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_full_disk_under_the_bench_log_ends_the_run_with_outputs_off() {
+    let out = scratch("full-log");
+    // The log file is the full device: the first row cannot be written.
+    std::os::unix::fs::symlink("/dev/full", out.join("rig-sine-0.04.csv")).expect("symlink");
+    let o = bin()
+        .args([
+            "rig",
+            "--virtual",
+            "--scenario",
+            "sine-0.04",
+            "--speed",
+            "20",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("rig-sine-0.04.csv") && stderr(&o).contains("No space left"),
+        "{}",
+        stderr(&o)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON report");
+    assert_eq!(r["outputs_confirmed_off"], true);
+    assert_eq!(r["emulated_outputs_on"], serde_json::json!([false, false]));
+    assert!(!stderr(&o).contains("completed"));
+}
+
+#[test]
+fn an_emulator_whose_log_fails_exits_with_the_reason() {
+    let full = std::fs::File::create("/dev/full").expect("/dev/full");
+    let mut child = bin()
+        .args(["emulate", "--log", "psu"])
+        .stdout(Stdio::piped())
+        .stderr(full)
+        .spawn()
+        .expect("starts");
+    let mut path = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut path)
+        .expect("path");
+    let mut port = serialport::new(path.trim(), 9600)
+        .timeout(Duration::from_millis(50))
+        .open_native()
+        .expect("opens");
+    port.write_all(b"*IDN?\n").expect("write");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the emulator lives on with a dead log"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert_eq!(status.code(), Some(1));
+}
+
+/// Files that pass the field checks but used to fail later with internal
+/// names: now refused at load, naming the file and, where there is one, the line.
+#[test]
+fn parameter_files_are_checked_whole_at_load() {
+    let out = scratch("files");
+    let plant = String::from_utf8(run(&["params", "plant"]).stdout).expect("utf-8");
+    let controller = String::from_utf8(run(&["params", "controller"]).stdout).expect("utf-8");
+    let line_of = |text: &str, field: &str| {
+        text.lines()
+            .position(|l| l.starts_with(&format!("{field} =")))
+            .map(|i| i + 1)
+            .expect("field in the file")
+    };
+    let edit = |text: &str, field: &str, value: &str| {
+        text.lines()
+            .map(|l| {
+                if l.starts_with(&format!("{field} =")) {
+                    format!("{field} = {value}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    for (kind, base, field, value) in [
+        ("plant", &plant, "internal_step_s", "1e-300"),
+        ("plant", &plant, "internal_step_s", "1e-6"),
+        ("plant", &plant, "surface_area_m2", "5e-324"),
+        ("plant", &plant, "resistance_ohm", "1e300"),
+        ("controller", &controller, "sample_period_s", "1e-300"),
+    ] {
+        let file = out.join(format!("{kind}-{field}.toml"));
+        std::fs::write(&file, edit(base, field, value)).expect("write");
+        let o = bin()
+            .args(["simulate", "sine-0.04", &format!("--{kind}-params")])
+            .arg(&file)
+            .arg("--out")
+            .arg(out.join("results"))
+            .output()
+            .expect("runs");
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{field} = {value}: {}",
+            stderr(&o)
+        );
+        let want = format!("{kind}-{field}.toml:{}:", line_of(base, field));
+        assert!(
+            stderr(&o).contains(&want) && stderr(&o).contains(field),
+            "{field} = {value}: {}",
+            stderr(&o)
+        );
+    }
+    assert!(!out.join("results").exists(), "no output from a bad file");
+}
