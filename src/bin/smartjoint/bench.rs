@@ -133,11 +133,22 @@ fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliE
     Ok((path, BufWriter::new(f)))
 }
 
-fn open_port(path: &str) -> Result<serialport::TTYPort, CliError> {
+fn open_port(path: &str) -> Result<Port, CliError> {
     serialport::new(path, BAUD)
         .timeout(Duration::from_millis(20))
         .open_native()
         .map_err(|e| CliError::Failed(format!("{path}: {e}")))
+}
+
+type Port = serialport::TTYPort;
+
+/// Both devices, each of which must identify itself before anything is switched on.
+fn connect(psu: &str, tracker: &str) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
+    let supply = CpxSupply::connect(open_port(psu)?, COMPLIANCE_V, DEVICE_TIMEOUT)
+        .map_err(|e| CliError::Failed(format!("supply on {psu} refused: {e}")))?;
+    let tracker = AuroraTracker::connect(open_port(tracker)?, true, DEVICE_TIMEOUT)
+        .map_err(|e| CliError::Failed(format!("tracker on {tracker} refused: {e}")))?;
+    Ok((supply, tracker))
 }
 
 fn ending_text(ending: &Ending) -> String {
@@ -229,10 +240,7 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         .validate()
         .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
     let mut world = VirtualRig::new(sc.plant, "AURORA Rev 015").map_err(CliError::Failed)?;
-    let mut psu = CpxSupply::connect(open_port(world.psu.path())?, COMPLIANCE_V, DEVICE_TIMEOUT)
-        .map_err(|e| CliError::Failed(format!("supply: {e}")))?;
-    let tracker = AuroraTracker::connect(open_port(world.tracker.path())?, true, DEVICE_TIMEOUT)
-        .map_err(|e| CliError::Failed(format!("tracker: {e}")))?;
+    let (mut psu, tracker) = connect(world.psu.path(), world.tracker.path())?;
     let mut sensor = rt::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
     let mut controller = bench_controller(&sc)?;
     let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
@@ -277,11 +285,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         duration_s,
         deadline: Some(args.deadline.policy()),
     };
-    // Both devices must identify themselves before anything is switched on.
-    let mut psu = CpxSupply::connect(open_port(&args.psu)?, COMPLIANCE_V, DEVICE_TIMEOUT)
-        .map_err(|e| CliError::Failed(format!("supply on {} refused: {e}", args.psu)))?;
-    let tracker = AuroraTracker::connect(open_port(&args.tracker)?, true, DEVICE_TIMEOUT)
-        .map_err(|e| CliError::Failed(format!("tracker on {} refused: {e}", args.tracker)))?;
+    let (mut psu, tracker) = connect(&args.psu, &args.tracker)?;
     let handles = tracker.handles().to_vec();
     let [base, tip, ..] = handles.as_slice() else {
         return Err(CliError::Failed(format!(
