@@ -215,6 +215,14 @@ fn check_safe_end(b: &Bench, o: &Output) -> (usize, String) {
         "one row per sample"
     );
     assert!(!stderr.contains("DANGER"), "{stderr}");
+    // The fault table of the closing note: what the user sees, the outputs, the log.
+    println!(
+        "exit {:?} | {} | supply OP1? {} OP2? {} | {rows} log rows = samples",
+        o.status.code(),
+        stderr.trim().replace('\n', " / "),
+        b.psu.query("OP1?"),
+        b.psu.query("OP2?")
+    );
     (rows, stderr)
 }
 
@@ -333,4 +341,44 @@ fn a_stalled_tracker_is_a_deadline_fault() {
         "{stderr}"
     );
     assert!(rows <= 2, "stopped at once: {rows} rows");
+}
+
+/// The virtual rig under SIGTERM: the same safe stop, and its log keeps every row.
+#[test]
+fn the_virtual_rig_stops_safely_on_sigterm() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let out = scratch("rig-term");
+    let rig = bin()
+        .args(["rig", "--virtual", "--scenario", "sine-0.04", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("rig starts");
+    let log = out.join("rig-sine-0.04.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 20 {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the rig never ran"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    signal(&rig, "TERM");
+    let o = wait_exit(rig);
+    assert_eq!(
+        o.status.code(),
+        Some(143),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r = report(&o);
+    assert_eq!(r["outputs_confirmed_off"], true);
+    assert_eq!(r["emulated_outputs_on"], serde_json::json!([false, false]));
+    let text = std::fs::read_to_string(&log).expect("log");
+    assert!(text.ends_with('\n'));
+    assert_eq!(
+        (text.lines().count() - 1) as u64,
+        r["samples"].as_u64().expect("samples")
+    );
 }
