@@ -34,7 +34,7 @@ impl<T: RealField + Copy> JointConfig<T> {
     pub fn try_new(wire: WireParams<T>, params: ControllerParams<T>) -> Result<Self, ConfigError> {
         wire.validate()?;
         params.validate(&wire)?;
-        let plant = LinearizedPlant::new(&wire, params.gain_form);
+        let plant = LinearizedPlant::try_new(&wire, params.gain_form)?;
         // Thesis §3.3: A = 0, B = K R/(m c_p), C = 1.
         let discrete = zoh(
             &SMatrix::<T, 1, 1>::zeros(),
@@ -60,8 +60,7 @@ impl<T: RealField + Copy> JointConfig<T> {
         )?;
         // In 1..=1e6 by the check above, so the cast is exact.
         let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
-        let thermal = ThermalModel::new(&wire, params.sample_period_s);
-        check_derived(&plant, &thermal)?;
+        let thermal = ThermalModel::try_new(&wire, params.sample_period_s)?;
         let pid = match params.law {
             ControlLaw::Dismc => None,
             ControlLaw::Pid(gains) => {
@@ -117,33 +116,6 @@ impl<T: RealField + Copy> JointConfig<T> {
     pub fn stall_samples(&self) -> u32 {
         self.stall_samples
     }
-}
-
-/// Every derived constant the step divides by or decays with is a finite,
-/// normal number, and the thermal decay lies in (0, 1).
-fn check_derived<T: RealField + Copy>(
-    plant: &LinearizedPlant<T>,
-    thermal: &ThermalModel<T>,
-) -> Result<(), ConfigError> {
-    let wire_fields = "the [wire] fields";
-    check::normal(
-        plant.input_gain_rad_s_a2,
-        "input gain B, rad/(s·A²)",
-        wire_fields,
-    )?;
-    check::normal(
-        thermal.rise_c_per_a2,
-        "thermal rise per A², °C/A²",
-        wire_fields,
-    )?;
-    let decay = check::normal(thermal.decay, "thermal decay e^(−τ/τ_th)", wire_fields)?;
-    if decay >= T::one() {
-        return Err(ConfigError::Derived {
-            quantity: "thermal decay e^(−τ/τ_th)",
-            from: "sample_period_s and the [wire] fields: τ is negligible against τ_th",
-        });
-    }
-    Ok(())
 }
 
 /// Why the controller latched off.

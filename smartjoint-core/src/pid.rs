@@ -49,8 +49,9 @@ pub struct PidConfig<T> {
 }
 
 impl<T: RealField + Copy> PidConfig<T> {
-    /// From validated wire parameters, the linearized plant and the period.
-    pub fn new(
+    /// From validated wire parameters, the linearized plant and the period
+    /// (built by [`crate::JointConfig::try_new`], which validates them).
+    pub(crate) fn new(
         gains: PidGains<T>,
         wire: &WireParams<T>,
         plant: &LinearizedPlant<T>,

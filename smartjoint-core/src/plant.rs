@@ -5,6 +5,7 @@
 //! (Eq. 12) and combined with dT/dt = I² R / (m c_p) (Eq. 7, no convection)
 //! into dθ/dt = B u + d with B = K R / (m c_p) and u = I² (Eq. 15).
 
+use crate::error::{check, ConfigError};
 use crate::params::WireParams;
 use nalgebra::RealField;
 
@@ -37,9 +38,21 @@ pub struct LinearizedPlant<T> {
 }
 
 impl<T: RealField + Copy> LinearizedPlant<T> {
-    /// Linearizes the wire at T_o with the chosen gain form.
-    /// Call on validated parameters (finite, A_s < A_f).
-    pub fn new(wire: &WireParams<T>, form: GainForm) -> Self {
+    /// Validates the wire and linearizes it at T_o with the chosen gain form;
+    /// the input gain B must come out a finite, normal number.
+    pub fn try_new(wire: &WireParams<T>, form: GainForm) -> Result<Self, ConfigError> {
+        wire.validate()?;
+        let plant = Self::new(wire, form);
+        check::normal(
+            plant.input_gain_rad_s_a2,
+            "input gain B, rad/(s·A²)",
+            "the [wire] fields",
+        )?;
+        Ok(plant)
+    }
+
+    /// Linearizes a wire already validated (finite, A_s < A_f).
+    pub(crate) fn new(wire: &WireParams<T>, form: GainForm) -> Self {
         let two = T::one() + T::one();
         let (stroke, a_a) = stroke_and_rate(wire);
         let t_o = (wire.austenite_start_c + wire.austenite_finish_c) / two;

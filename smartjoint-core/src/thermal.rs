@@ -5,6 +5,7 @@
 //! T⁺ = T_a + (T − T_a) e^{−τ/τ_th} + (I² R / (h A_c)) (1 − e^{−τ/τ_th}),
 //! τ_th = m c_p / (h A_c).
 
+use crate::error::{check, ConfigError};
 use crate::params::WireParams;
 use nalgebra::RealField;
 
@@ -20,8 +21,38 @@ pub struct ThermalModel<T> {
 }
 
 impl<T: RealField + Copy> ThermalModel<T> {
-    /// Constants for `wire` sampled every `sample_period_s`; call on validated values.
-    pub fn new(wire: &WireParams<T>, sample_period_s: T) -> Self {
+    /// Validates the wire and the period (1e-5 to 10 s) and derives the
+    /// constants; the rise per A² must be a finite, normal number and the
+    /// decay lie in (0, 1) (not rounded to 1 by a period negligible against τ_th).
+    pub fn try_new(wire: &WireParams<T>, sample_period_s: T) -> Result<Self, ConfigError> {
+        wire.validate()?;
+        check::within(
+            sample_period_s,
+            crate::c(1e-5),
+            crate::c(10.0),
+            false,
+            "sample_period_s",
+            "1e-5 to 10 s",
+        )?;
+        let model = Self::new(wire, sample_period_s);
+        let wire_fields = "the [wire] fields";
+        check::normal(
+            model.rise_c_per_a2,
+            "thermal rise per A², °C/A²",
+            wire_fields,
+        )?;
+        let decay = check::normal(model.decay, "thermal decay e^(−τ/τ_th)", wire_fields)?;
+        if decay >= T::one() {
+            return Err(ConfigError::Derived {
+                quantity: "thermal decay e^(−τ/τ_th)",
+                from: "sample_period_s and the [wire] fields: τ is negligible against τ_th",
+            });
+        }
+        Ok(model)
+    }
+
+    /// Constants for a wire and period already validated.
+    pub(crate) fn new(wire: &WireParams<T>, sample_period_s: T) -> Self {
         let decay = (-sample_period_s / wire.thermal_time_constant_s()).exp();
         Self {
             ambient_c: wire.ambient_c,

@@ -44,8 +44,8 @@ fn table1_preset_and_its_resolutions() {
 #[test]
 fn linearization_exact_and_thesis_forms() {
     let w = WireParams::<f64>::thesis_table1();
-    let exact = LinearizedPlant::new(&w, GainForm::Exact);
-    let thesis = LinearizedPlant::new(&w, GainForm::ThesisEq12);
+    let exact = LinearizedPlant::try_new(&w, GainForm::Exact).expect("valid");
+    let thesis = LinearizedPlant::try_new(&w, GainForm::ThesisEq12).expect("valid");
     // k = l_c ε_L ζ_o / d = 0.01 · 0.0768 / 0.00064 = 1.2 rad.
     assert_relative_eq!(exact.stroke_rad, 1.2, max_relative = 1e-12);
     assert_relative_eq!(
@@ -341,6 +341,28 @@ fn public_constructors_validate() {
     assert_eq!(
         Arbiter::new(nan_threshold).unwrap_err().field(),
         "interlock_threshold_c"
+    );
+    let tiny = WireParams {
+        surface_area_m2: 5e-324,
+        ..WireParams::<f64>::thesis_table1()
+    };
+    assert_eq!(
+        smartjoint_core::ThermalModel::try_new(&tiny, 0.05)
+            .unwrap_err()
+            .field(),
+        "surface_area_m2"
+    );
+    assert_eq!(
+        smartjoint_core::ThermalModel::try_new(&WireParams::thesis_table1(), 0.0)
+            .unwrap_err()
+            .field(),
+        "sample_period_s"
+    );
+    assert_eq!(
+        LinearizedPlant::try_new(&tiny, GainForm::Exact)
+            .unwrap_err()
+            .field(),
+        "surface_area_m2"
     );
     // Finite B and τ whose product overflows: no model with a non-finite Γ.
     let a = nalgebra::SMatrix::<f64, 1, 1>::zeros();

@@ -322,7 +322,7 @@ proptest! {
         period in 0.001f64..0.5,
     ) {
         let wire = WireParams { convection_w_m2_c: convection, resistance_ohm: resistance, ..WireParams::<f64>::thesis_table1() };
-        let model = ThermalModel::new(&wire, period);
+        let model = ThermalModel::try_new(&wire, period).expect("valid");
         let mut t = t0;
         for _ in 0..n {
             t = model.next_c(t, current);
