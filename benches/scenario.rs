@@ -10,7 +10,7 @@ fn scenarios(c: &mut Criterion) {
     let sc = scenario::by_name("sine-0.04")
         .expect("builds")
         .expect("exists");
-    let p = ControllerParams::for_wire(&sc.plant.wire);
+    let p = ControllerParams::for_wire(&sc.controller_model);
     let mut group = c.benchmark_group("scenario");
     group
         .sample_size(10)

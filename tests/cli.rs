@@ -181,3 +181,51 @@ fn robustness_shards_merge_from_the_command_line() {
     assert_eq!(v["stats"]["dismc"]["runs"], 2);
     assert!(out.join("robustness.svg").exists());
 }
+
+/// `simulate --plant-params` changes the plant only: the printed entry names
+/// the wire the controller was built from, the nominal one.
+#[test]
+fn the_controller_keeps_its_nominal_model_when_the_plant_file_changes() {
+    let out = scratch("model");
+    let plant = String::from_utf8(
+        bin()
+            .args(["params", "plant"])
+            .output()
+            .expect("runs")
+            .stdout,
+    )
+    .expect("utf-8");
+    let file = out.join("plant.toml");
+    let edited: Vec<String> = plant
+        .lines()
+        .map(|l| {
+            if l.starts_with("convection_w_m2_c =") {
+                "convection_w_m2_c = 300.0".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(&file, edited.join("\n")).expect("write");
+    let o = bin()
+        .args(["simulate", "obstacle", "--plant-params"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let entry: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(entry["controller_model"]["convection_w_m2_c"], 250.0);
+    assert_eq!(entry["controller_model"]["resistance_ohm"], 0.9);
+    // Naming a model file for the controller is the one way to change it.
+    let o = bin()
+        .args(["simulate", "obstacle", "--controller-model"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let entry: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(entry["controller_model"]["convection_w_m2_c"], 300.0);
+}

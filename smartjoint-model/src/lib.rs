@@ -10,7 +10,7 @@
 //! use smartjoint_model::{metrics::metrics, scenario};
 //!
 //! let sc = scenario::by_name("obstacle")?.expect("a thesis scenario");
-//! let run = scenario::run(&sc, ControllerParams::for_wire(&sc.plant.wire), 1)?;
+//! let run = scenario::run(&sc, ControllerParams::for_wire(&sc.controller_model), 1)?;
 //! let m = metrics(&run);
 //! assert_eq!(m.faults, ["stall"]); // the hard stop at 20° is detected
 //! assert!(m.max_temperature_c <= 90.0);

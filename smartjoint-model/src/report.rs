@@ -240,6 +240,9 @@ pub struct ScenarioSummary {
     pub thesis_value_rad: Option<f64>,
     /// The thesis' figure.
     pub thesis_figure: Option<String>,
+    /// The wire parameters the controller was built from (its nominal model;
+    /// the field names of a plant file's `[wire]` table).
+    pub controller_model: smartjoint_core::WireParams<f64>,
 }
 
 impl ScenarioSummary {
@@ -263,6 +266,7 @@ impl ScenarioSummary {
             }),
             thesis_value_rad: scenario.thesis_value_rad,
             thesis_figure: scenario.thesis_figure.map(str::to_string),
+            controller_model: scenario.controller_model,
         }
     }
 }

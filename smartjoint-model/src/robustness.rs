@@ -156,7 +156,7 @@ pub fn run(
         });
     }
     // The controller keeps the nominal wire whatever the draw.
-    let nominal_controller = ControllerParams::for_wire(&scenario.plant.wire);
+    let nominal_controller = ControllerParams::for_wire(&scenario.controller_model);
     let mut draws: Vec<DrawResult> = indices
         .into_par_iter()
         .flat_map_iter(|i| {

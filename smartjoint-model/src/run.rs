@@ -4,7 +4,9 @@
 use crate::error::ModelError;
 use crate::rig::{PlantParams, Rig};
 use crate::sensors::{EmtChain, Encoder};
-use smartjoint_core::{ControllerParams, JointConfig, JointController, Mode, Profile, Setpoint};
+use smartjoint_core::{
+    ControllerParams, JointConfig, JointController, Mode, Profile, Setpoint, WireParams,
+};
 
 /// Which position sensor closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,6 +81,8 @@ pub struct LoopSpec {
     pub plants: Vec<PlantParams>,
     /// One reference per joint.
     pub references: Vec<JointReference>,
+    /// The wire the controllers are designed on (their nominal model, never the plants').
+    pub controller_model: WireParams<f64>,
     /// Controller parameters (every joint gets the same; each keeps its own state).
     pub controller: ControllerParams<f64>,
     /// Feedback sensor.
@@ -87,6 +91,17 @@ pub struct LoopSpec {
     pub duration_s: f64,
     /// Seed of the sensor noise.
     pub seed: u64,
+}
+
+impl LoopSpec {
+    /// The controllers' configuration: built from `controller_model` and
+    /// `controller` alone, whatever the plants are.
+    pub fn controller_config(&self) -> Result<JointConfig<f64>, ModelError> {
+        Ok(JointConfig::try_new(
+            self.controller_model,
+            self.controller,
+        )?)
+    }
 }
 
 /// Runs the closed loop and records every sample.
@@ -104,11 +119,7 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
         .iter()
         .map(|p| Rig::new(*p))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut controllers = spec
-        .plants
-        .iter()
-        .map(|p| JointConfig::try_new(p.wire, spec.controller).map(JointController::new))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut controllers = vec![JointController::new(spec.controller_config()?); joints];
     let sensors = spec.plants[0].sensors;
     let encoder = Encoder::new(sensors.encoder_resolution_rad);
     let mut emt = EmtChain::new(&sensors, joints, spec.seed)?;

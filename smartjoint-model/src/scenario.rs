@@ -4,7 +4,7 @@
 use crate::error::ModelError;
 use crate::rig::PlantParams;
 use crate::run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
-use smartjoint_core::{ControllerParams, PidGains, Profile};
+use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
 
 /// The controllers compared on every scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -73,8 +73,12 @@ pub struct Scenario {
     pub name: String,
     /// What it reproduces.
     pub description: &'static str,
-    /// The plant of every joint.
+    /// The simulated plant of every joint (what the rig runs; the controller never sees it).
     pub plant: PlantParams,
+    /// The wire the controller is designed on: its own nominal model (thesis
+    /// Table 1 for every scenario). Changing `plant` (a parameter file, a
+    /// robustness draw) leaves it alone.
+    pub controller_model: WireParams<f64>,
     /// Number of joints in series.
     pub joints: usize,
     /// Feedback sensor.
@@ -147,6 +151,7 @@ pub fn all() -> Result<Vec<Scenario>, ModelError> {
         name: name.to_string(),
         description,
         plant: joint,
+        controller_model: joint.wire,
         joints: 1,
         sensor: SensorKind::Encoder,
         interlock,
@@ -317,7 +322,7 @@ pub fn run(
     controller: ControllerParams<f64>,
     seed: u64,
 ) -> Result<ScenarioRun, ModelError> {
-    let threshold = ControllerParams::for_wire(&scenario.plant.wire).interlock_threshold_c;
+    let threshold = ControllerParams::for_wire(&scenario.controller_model).interlock_threshold_c;
     let controller = ControllerParams {
         interlock_threshold_c: if scenario.interlock {
             controller.interlock_threshold_c.or(threshold)
@@ -337,6 +342,7 @@ pub fn run(
         let trace: Trace = run_loop(&LoopSpec {
             plants: vec![scenario.plant; scenario.joints],
             references: seg.references.clone(),
+            controller_model: scenario.controller_model,
             controller,
             sensor: scenario.sensor,
             duration_s: seg.duration_s,

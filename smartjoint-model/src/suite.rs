@@ -133,7 +133,7 @@ pub fn run_suite(
         .map(|job| {
             let out = match job {
                 Job::Main(s, k) => {
-                    let params = k.params(ControllerParams::for_wire(&s.plant.wire));
+                    let params = k.params(ControllerParams::for_wire(&s.controller_model));
                     let run = scenario::run(s, params, seed)?;
                     let stem = format!("{}-{}", s.name, k.name());
                     write_csv(&dir_ref.path(&format!("{stem}.csv")), &run)?;
@@ -146,7 +146,7 @@ pub fn run_suite(
                     (*s, Err(*k), metrics(&run))
                 }
                 Job::Ablation(s, a) => {
-                    let params = a.apply(ControllerParams::for_wire(&s.plant.wire));
+                    let params = a.apply(ControllerParams::for_wire(&s.controller_model));
                     let run = scenario::run(s, params, seed)?;
                     (*s, Ok(*a), metrics(&run))
                 }

@@ -96,3 +96,49 @@ fn draws_spread_the_parameters_and_stay_valid() {
     )
     .is_err());
 }
+
+/// The controller of a robustness draw is designed on its nominal model: its
+/// temperature estimate follows the nominal wire's thermal constants exactly,
+/// not the drawn plant's (which the estimate would follow if it knew the plant).
+#[test]
+fn the_controller_never_sees_the_drawn_plant() {
+    use smartjoint_core::ThermalModel;
+    let nominal_sc = scenario::by_name("sine-0.04")
+        .expect("builds")
+        .expect("exists");
+    let mut sc = nominal_sc.clone();
+    sc.plant = draw(&nominal_sc.plant, 0.3, 1, 3);
+    assert_ne!(sc.plant.wire, nominal_sc.plant.wire, "a different plant");
+    assert_eq!(sc.controller_model, nominal_sc.controller_model);
+    sc.segments[0].duration_s = 30.0;
+    let params = smartjoint_core::ControllerParams::for_wire(&sc.controller_model);
+    let run = scenario::run(&sc, params, 1).expect("runs");
+    let tau = params.sample_period_s;
+    let nominal = ThermalModel::try_new(&sc.controller_model, tau).expect("valid");
+    let drawn = ThermalModel::try_new(&sc.plant.wire, tau).expect("valid");
+    let (mut worst_nominal, mut worst_drawn) = (0.0f64, 0.0f64);
+    for w in run.samples.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        for (model, worst) in [(&nominal, &mut worst_nominal), (&drawn, &mut worst_drawn)] {
+            let e = (model.next_c(a.est_b_c, a.current_b_a) - b.est_b_c).abs()
+                + (model.next_c(a.est_r_c, a.current_r_a) - b.est_r_c).abs();
+            *worst = worst.max(e);
+        }
+    }
+    println!("estimate replay error: nominal model {worst_nominal:.2e} °C, drawn plant {worst_drawn:.2e} °C");
+    assert!(worst_nominal < 1e-9, "{worst_nominal}");
+    assert!(
+        worst_drawn > 1e-3,
+        "the drawn plant's constants differ: {worst_drawn}"
+    );
+    // Γ is the nominal one too.
+    let spec_gamma = smartjoint_core::JointConfig::try_new(sc.controller_model, params)
+        .expect("valid")
+        .dismc()
+        .plant()
+        .gamma
+        .x;
+    let drawn_gamma = smartjoint_core::JointConfig::try_new(sc.plant.wire, params)
+        .map(|c| c.dismc().plant().gamma.x);
+    println!("Γ nominal {spec_gamma:.4}, drawn plant {drawn_gamma:?}");
+}

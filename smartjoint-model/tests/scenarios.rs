@@ -20,7 +20,7 @@ fn run(
     }
     let r = scenario::run(
         &sc,
-        kind.params(ControllerParams::for_wire(&sc.plant.wire)),
+        kind.params(ControllerParams::for_wire(&sc.controller_model)),
         1,
     )
     .expect("runs");
@@ -115,7 +115,7 @@ fn runs_are_reproducible_for_a_seed_and_differ_across_seeds() {
     let sc = scenario::by_name("two-joints")
         .expect("builds")
         .expect("exists");
-    let p = ControllerParams::for_wire(&sc.plant.wire);
+    let p = ControllerParams::for_wire(&sc.controller_model);
     let a = scenario::run(&sc, p, 7).expect("runs");
     let b = scenario::run(&sc, p, 7).expect("runs");
     let c = scenario::run(&sc, p, 8).expect("runs");

@@ -10,7 +10,6 @@ use smartjoint::hw::rt::{self, DeadlinePolicy, Ending, Failure, LoopConfig, Loop
 use smartjoint::hw::virtual_rig::{self, VirtualRig};
 use smartjoint::model::run::JointReference;
 use smartjoint::model::scenario::{self, Scenario};
-use smartjoint::model::PlantParams;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -112,14 +111,14 @@ fn bench_scenario(name: &str) -> Result<(Scenario, JointReference, f64), CliErro
     }
 }
 
-/// The controller on its nominal model (thesis Table 1), interlock as the scenario says.
+/// The controller on its nominal model, interlock as the scenario says.
 fn bench_controller(sc: &Scenario) -> Result<JointController<f64>, CliError> {
-    let nominal = PlantParams::thesis_joint().wire;
-    let mut p = ControllerParams::for_wire(&nominal);
+    let mut p = ControllerParams::for_wire(&sc.controller_model);
     if !sc.interlock {
         p.interlock_threshold_c = None;
     }
-    let cfg = JointConfig::try_new(nominal, p).map_err(|e| CliError::Failed(e.to_string()))?;
+    let cfg = JointConfig::try_new(sc.controller_model, p)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     Ok(JointController::new(cfg))
 }
 

@@ -5,7 +5,7 @@ use crate::output::{json, say};
 use indicatif::ProgressBar;
 use smartjoint::core::ControllerParams;
 use smartjoint::model::scenario::{self, ControllerKind};
-use smartjoint::model::{config, files, metrics, report, PlantParams};
+use smartjoint::model::{config, files, metrics, report};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -26,6 +26,10 @@ pub struct Args {
     /// Controller parameter file (TOML; `smartjoint params controller` prints one).
     #[arg(long)]
     controller_params: Option<PathBuf>,
+    /// The controller's own model: the `[wire]` table of this plant file
+    /// (default: the nominal thesis Table 1 wire, whatever --plant-params says).
+    #[arg(long)]
+    controller_model: Option<PathBuf>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -86,13 +90,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(i) = args.interlock {
         sc.interlock = matches!(i, OnOff::On);
     }
-    // The controller keeps its nominal model (thesis Table 1) whatever the plant file says.
-    let nominal = PlantParams::thesis_joint().wire;
+    // The controller keeps its own model whatever the plant file says.
+    if let Some(path) = &args.controller_model {
+        sc.controller_model = config::read(&path.to_string_lossy(), config::parse_plant)?.wire;
+    }
+    let model = sc.controller_model;
     let base = match &args.controller_params {
         Some(path) => config::read(&path.to_string_lossy(), |p, t| {
-            config::parse_controller(p, t, &nominal)
+            config::parse_controller(p, t, &model)
         })?,
-        None => ControllerParams::for_wire(&nominal),
+        None => ControllerParams::for_wire(&model),
     };
     let kind = args.controller.kind();
     let stem = format!("{}-{}", sc.name, kind.name());
