@@ -18,6 +18,7 @@ use crate::thermal::ThermalModel;
 use nalgebra::RealField;
 
 /// One of the two antagonistic wires.
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Wire {
     /// SMA_B, trained bent: heating it increases the angle.

@@ -13,6 +13,8 @@ use nalgebra::{RealField, SMatrix, SVector};
 
 /// What the sliding state does while the applied input differs from the request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum AntiWindup {
     /// The thesis' law: η keeps integrating the unapplied input, so a long
     /// saturation or interlock wait winds it up.
@@ -99,7 +101,9 @@ pub struct DismcStep<T, const N: usize, const M: usize> {
 }
 
 /// Why a step produced no input (the controller state is left unchanged).
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum StepError {
     /// A state or reference entry is NaN or ±∞.
     NonFiniteInput,

@@ -6,7 +6,9 @@ use core::fmt;
 ///
 /// Each variant carries the name of the field at fault (as written in the
 /// struct that holds it), so a configuration file loader can point at it.
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ConfigError {
     /// The field is NaN or ±∞.
     NonFinite(&'static str),

@@ -9,11 +9,12 @@ use crate::arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
 use crate::discretize::zoh;
 use crate::dismc::{Dismc, DismcConfig};
 use crate::error::{check, ConfigError};
-use crate::params::{ControlLaw, ControllerParams, WireParams};
 use crate::pid::{Pid, PidConfig};
 use crate::plant::LinearizedPlant;
 use crate::reference::Setpoint;
 use crate::thermal::ThermalModel;
+use crate::tuning::{ControlLaw, ControllerParams};
+use crate::wire::WireParams;
 use nalgebra::{RealField, SMatrix, Vector1};
 
 /// Validated configuration of one joint with every derived constant.
@@ -119,7 +120,9 @@ impl<T: RealField + Copy> JointConfig<T> {
 }
 
 /// Why the controller latched off.
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum FaultReason {
     /// The measured angle was NaN or ±∞.
     NonFiniteMeasurement,
@@ -138,7 +141,9 @@ pub enum FaultReason {
 }
 
 /// What the joint is doing this sample.
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Mode {
     /// Both wires off: the request is in the deadband or below the switch threshold.
     Idle,
@@ -201,6 +206,7 @@ impl core::fmt::Display for Mode {
 }
 
 /// Everything one sample produced. Currents are what to drive; the rest is telemetry.
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointOutput<T> {
     /// Current for SMA_B, A (0 ≤ I ≤ I_max).

@@ -59,12 +59,13 @@ pub mod dismc;
 pub mod error;
 pub mod joint;
 pub mod observer;
-pub mod params;
 pub mod pid;
 pub mod plant;
 pub mod reference;
 pub mod sliding;
 pub mod thermal;
+pub mod tuning;
+pub mod wire;
 
 pub use arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
 pub use discretize::{zoh, Discrete};
@@ -72,14 +73,63 @@ pub use dismc::{AntiWindup, Dismc, DismcConfig, DismcStep, StepError};
 pub use error::ConfigError;
 pub use joint::{FaultReason, JointArray, JointConfig, JointController, JointOutput, Mode};
 pub use observer::DisturbanceObserver;
-pub use params::{ControlLaw, ControllerParams, WireParams};
 pub use pid::{Pid, PidConfig, PidGains};
 pub use plant::{simplified_angle_rad, GainForm, LinearizedPlant};
 pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};
 pub use sliding::IntegralSurface;
 pub use thermal::ThermalModel;
+pub use tuning::{ControlLaw, ControllerParams};
+pub use wire::WireParams;
 
 pub use nalgebra;
+
+/// A limit that may be switched off, in parameter files: a number, or the
+/// word `"off"` for `None`. The field stays required (a missing limit is an
+/// error, never a silent "off").
+#[cfg(feature = "serde")]
+pub(crate) mod off_or_value {
+    use core::fmt;
+    use core::marker::PhantomData;
+    use nalgebra::RealField;
+    use serde::de::{self, Visitor};
+    use serde::{Deserializer, Serialize, Serializer};
+
+    pub fn serialize<T: Serialize, S: Serializer>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => v.serialize(s),
+            None => s.serialize_str("off"),
+        }
+    }
+
+    pub fn deserialize<'de, T: RealField + Copy, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<T>, D::Error> {
+        struct OffOrNumber<T>(PhantomData<T>);
+        impl<T: RealField + Copy> Visitor<'_> for OffOrNumber<T> {
+            type Value = Option<T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or \"off\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(Some(crate::c(v)))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                Ok(Some(crate::c(v as f64)))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                Ok(Some(crate::c(v as f64)))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                if v == "off" {
+                    Ok(None)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+        }
+        d.deserialize_any(OffOrNumber(PhantomData))
+    }
+}
 
 /// `f64` constant to the scalar type.
 #[inline]

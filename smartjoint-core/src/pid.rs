@@ -6,13 +6,16 @@
 //! the controller's model (T(r) inverts Eq. 11). Conditional integration
 //! against windup: the integral does not grow while a hard limit cuts the request.
 
+use crate::c;
 use crate::error::{check, ConfigError};
-use crate::params::WireParams;
 use crate::plant::LinearizedPlant;
+use crate::wire::WireParams;
 use nalgebra::RealField;
 
 /// PID gains (signed input u in A², error in rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PidGains<T> {
     /// Proportional gain, A²/rad.
     pub kp_a2_per_rad: T,
@@ -153,5 +156,19 @@ impl<T: RealField + Copy> Pid<T> {
     /// The integral Σ e τ, rad·s.
     pub fn integral(&self) -> T {
         self.integral
+    }
+}
+
+impl<T: RealField + Copy> PidGains<T> {
+    /// Baseline gains for the thesis preset: K_p Γ = 0.3 per sample on the
+    /// nominal model (K_p = 1.9 A²/rad), integral time 2 s, a light
+    /// derivative, feed-forward on.
+    pub fn baseline() -> Self {
+        Self {
+            kp_a2_per_rad: c(1.9),
+            ki_a2_per_rad_s: c(0.95),
+            kd_a2_s_per_rad: c(0.05),
+            feed_forward: true,
+        }
     }
 }

@@ -6,11 +6,13 @@
 //! into dθ/dt = B u + d with B = K R / (m c_p) and u = I² (Eq. 15).
 
 use crate::error::{check, ConfigError};
-use crate::params::WireParams;
+use crate::wire::WireParams;
 use nalgebra::RealField;
 
 /// Which slope K the linearization uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum GainForm {
     /// The derivative dθ/dT at T_o: K = k a_A sin(a_A (T_o − A_s)).
     Exact,

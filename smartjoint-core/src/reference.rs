@@ -29,6 +29,7 @@ fn time<T: RealField + Copy>(v: T, field: &'static str) -> Result<T, ConfigError
 }
 
 /// The reference now and one sample ahead, rad.
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Setpoint<T> {
     /// r_k, rad.

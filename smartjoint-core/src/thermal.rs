@@ -6,7 +6,7 @@
 //! τ_th = m c_p / (h A_c).
 
 use crate::error::{check, ConfigError};
-use crate::params::WireParams;
+use crate::wire::WireParams;
 use nalgebra::RealField;
 
 /// Precomputed constants of the exact one-sample thermal update.

@@ -1,5 +1,6 @@
 //! Parameter files (TOML): the plant and the controller, separately, so the
-//! controller keeps its nominal model when the plant changes. Every field is
+//! controller keeps its nominal model when the plant changes. A controller
+//! file is [`ControllerParams`] itself (the core's serde form). Every field is
 //! required and unknown fields are rejected; errors name the field and line.
 
 use crate::error::ModelError;
@@ -8,7 +9,7 @@ use crate::material::Material;
 use crate::rig::{DamageParams, PlantParams};
 use crate::sensors::SensorParams;
 use serde::{Deserialize, Serialize};
-use smartjoint_core::{AntiWindup, ControlLaw, ControllerParams, GainForm, PidGains, WireParams};
+use smartjoint_core::{ControllerParams, WireParams};
 use std::fmt;
 
 /// A parameter file that could not be used.
@@ -64,171 +65,6 @@ impl From<PlantParams> for PlantFile {
     }
 }
 
-/// `[pid]` of a controller file.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PidTable {
-    /// K_p, A²/rad.
-    pub kp_a2_per_rad: f64,
-    /// K_i, A²/(rad·s).
-    pub ki_a2_per_rad_s: f64,
-    /// K_d, A²·s/rad.
-    pub kd_a2_s_per_rad: f64,
-    /// Model feed-forward on.
-    pub feed_forward: bool,
-}
-
-/// A controller parameter file (the fields of [`ControllerParams`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerFile {
-    /// "dismc" or "pid".
-    pub law: String,
-    /// τ, s.
-    pub sample_period_s: f64,
-    /// G.
-    pub integral_gain: f64,
-    /// "exact" or "thesis-eq12".
-    pub gain_form: String,
-    /// DOB on.
-    pub dob_enabled: bool,
-    /// β.
-    pub dob_filter: f64,
-    /// "back-calculation" or "none".
-    pub anti_windup: String,
-    /// I_max, A.
-    pub max_current_a: f64,
-    /// T_max cap on.
-    pub temperature_cap: bool,
-    /// T_max, °C.
-    pub max_temperature_c: f64,
-    /// Interlock threshold, °C (scenarios say whether the interlock is on).
-    pub interlock_threshold_c: f64,
-    /// Deadband, A².
-    pub deadband_a2: f64,
-    /// Switch threshold, A².
-    pub switch_threshold_a2: f64,
-    /// Stall detection on.
-    pub stall_detection: bool,
-    /// Stall time, s.
-    pub stall_time_s: f64,
-    /// Stall band, rad.
-    pub stall_angle_rad: f64,
-    /// Missing samples before a sensor-timeout fault.
-    pub max_missing_samples: u32,
-    /// |θ| limit, rad.
-    pub angle_limit_rad: f64,
-    /// PID gains (used when `law = "pid"`).
-    pub pid: PidTable,
-}
-
-impl ControllerFile {
-    /// The file form of controller parameters.
-    pub fn from_params(p: &ControllerParams<f64>) -> Self {
-        let pid = match p.law {
-            ControlLaw::Pid(g) => g,
-            ControlLaw::Dismc => PidGains::baseline(),
-        };
-        Self {
-            law: String::from(if matches!(p.law, ControlLaw::Pid(_)) {
-                "pid"
-            } else {
-                "dismc"
-            }),
-            sample_period_s: p.sample_period_s,
-            integral_gain: p.integral_gain,
-            gain_form: String::from(match p.gain_form {
-                GainForm::Exact => "exact",
-                GainForm::ThesisEq12 => "thesis-eq12",
-            }),
-            dob_enabled: p.dob_enabled,
-            dob_filter: p.dob_filter,
-            anti_windup: String::from(match p.anti_windup {
-                AntiWindup::BackCalculation => "back-calculation",
-                AntiWindup::None => "none",
-            }),
-            max_current_a: p.max_current_a,
-            temperature_cap: p.max_temperature_c.is_some(),
-            max_temperature_c: p.max_temperature_c.unwrap_or(90.0),
-            interlock_threshold_c: p.interlock_threshold_c.unwrap_or(26.0),
-            deadband_a2: p.deadband_a2,
-            switch_threshold_a2: p.switch_threshold_a2,
-            stall_detection: p.stall_detection,
-            stall_time_s: p.stall_time_s,
-            stall_angle_rad: p.stall_angle_rad,
-            max_missing_samples: p.max_missing_samples,
-            angle_limit_rad: p.angle_limit_rad,
-            pid: PidTable {
-                kp_a2_per_rad: pid.kp_a2_per_rad,
-                ki_a2_per_rad_s: pid.ki_a2_per_rad_s,
-                kd_a2_s_per_rad: pid.kd_a2_s_per_rad,
-                feed_forward: pid.feed_forward,
-            },
-        }
-    }
-
-    /// The controller parameters; an unknown keyword names its field.
-    pub fn to_params(&self) -> Result<ControllerParams<f64>, (&'static str, String)> {
-        let pid = PidGains {
-            kp_a2_per_rad: self.pid.kp_a2_per_rad,
-            ki_a2_per_rad_s: self.pid.ki_a2_per_rad_s,
-            kd_a2_s_per_rad: self.pid.kd_a2_s_per_rad,
-            feed_forward: self.pid.feed_forward,
-        };
-        let law = match self.law.as_str() {
-            "dismc" => ControlLaw::Dismc,
-            "pid" => ControlLaw::Pid(pid),
-            other => {
-                return Err((
-                    "law",
-                    format!("`law` must be \"dismc\" or \"pid\", not \"{other}\""),
-                ))
-            }
-        };
-        let gain_form = match self.gain_form.as_str() {
-            "exact" => GainForm::Exact,
-            "thesis-eq12" => GainForm::ThesisEq12,
-            other => {
-                return Err((
-                    "gain_form",
-                    format!("`gain_form` must be \"exact\" or \"thesis-eq12\", not \"{other}\""),
-                ))
-            }
-        };
-        let anti_windup = match self.anti_windup.as_str() {
-            "back-calculation" => AntiWindup::BackCalculation,
-            "none" => AntiWindup::None,
-            other => {
-                return Err((
-                    "anti_windup",
-                    format!(
-                        "`anti_windup` must be \"back-calculation\" or \"none\", not \"{other}\""
-                    ),
-                ))
-            }
-        };
-        Ok(ControllerParams {
-            law,
-            sample_period_s: self.sample_period_s,
-            integral_gain: self.integral_gain,
-            gain_form,
-            dob_enabled: self.dob_enabled,
-            dob_filter: self.dob_filter,
-            anti_windup,
-            max_current_a: self.max_current_a,
-            max_temperature_c: self.temperature_cap.then_some(self.max_temperature_c),
-            interlock_threshold_c: Some(self.interlock_threshold_c),
-            deadband_a2: self.deadband_a2,
-            switch_threshold_a2: self.switch_threshold_a2,
-            stall_detection: self.stall_detection,
-            stall_time_s: self.stall_time_s,
-            stall_angle_rad: self.stall_angle_rad,
-            max_missing_samples: self.max_missing_samples,
-            angle_limit_rad: self.angle_limit_rad,
-        })
-    }
-}
-
 /// 1-based line where `field = …` is written in `text`, if it is.
 fn line_of(text: &str, field: &str) -> Option<usize> {
     text.lines()
@@ -241,13 +77,24 @@ fn line_of(text: &str, field: &str) -> Option<usize> {
 }
 
 fn parse_error(path: &str, text: &str, e: toml::de::Error) -> FileError {
-    let line = e
-        .span()
-        .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+    let line = e.span().map(|s| {
+        text.get(..s.start.min(text.len()))
+            .map_or(1, |before| before.lines().count().max(1))
+    });
+    // A value error ("unknown variant `fuzzy`") gains the key written on its line.
+    let key = line
+        .and_then(|l| text.lines().nth(l - 1))
+        .and_then(|l| l.split_once('='))
+        .map(|(k, _)| k.trim())
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    let message = match key {
+        Some(k) if !e.message().contains(k) => format!("`{k}`: {}", e.message()),
+        _ => e.message().to_string(),
+    };
     FileError {
         path: path.to_string(),
         line,
-        message: e.message().to_string(),
+        message,
     }
 }
 
@@ -316,28 +163,17 @@ fn trial(params: &PlantParams) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// Parses and validates a controller file's text against the wire it drives.
+/// Parses and validates a controller file's text (the fields of
+/// [`ControllerParams`], limits as a number or `"off"`) against the wire it
+/// is designed on, derived constants included.
 pub fn parse_controller(
     path: &str,
     text: &str,
     wire: &WireParams<f64>,
 ) -> Result<ControllerParams<f64>, FileError> {
-    let file: ControllerFile = toml::from_str(text).map_err(|e| parse_error(path, text, e))?;
-    let params = file
-        .to_params()
-        .map_err(|(f, m)| field_error(path, text, f, m))?;
-    // The whole configuration, derived constants included, as the run builds it.
+    let params: ControllerParams<f64> =
+        toml::from_str(text).map_err(|e| parse_error(path, text, e))?;
     smartjoint_core::JointConfig::try_new(*wire, params)
-        .map_err(|e| field_error(path, text, e.field(), e.to_string()))?;
-    // The [pid] table is checked even when the DISMC runs: a bad file is bad.
-    let gains = PidGains {
-        kp_a2_per_rad: file.pid.kp_a2_per_rad,
-        ki_a2_per_rad_s: file.pid.ki_a2_per_rad_s,
-        kd_a2_s_per_rad: file.pid.kd_a2_s_per_rad,
-        feed_forward: file.pid.feed_forward,
-    };
-    gains
-        .validate()
         .map_err(|e| field_error(path, text, e.field(), e.to_string()))?;
     Ok(params)
 }
@@ -362,5 +198,5 @@ pub fn plant_toml(params: &PlantParams) -> String {
 
 /// The text of a controller file for `params`.
 pub fn controller_toml(params: &ControllerParams<f64>) -> String {
-    toml::to_string(&ControllerFile::from_params(params)).unwrap_or_default()
+    toml::to_string(params).unwrap_or_default()
 }

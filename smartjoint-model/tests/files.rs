@@ -90,9 +90,40 @@ fn bad_controller_files_name_the_field_and_line() {
     let e = parse_controller("c.toml", &edit(CONTROLLER, "law", "\"fuzzy\""), &wire).unwrap_err();
     assert!(e.message.contains("law"), "{e}");
     assert_eq!(e.line, Some(line_of(CONTROLLER, "law")));
-    let e =
-        parse_controller("c.toml", &edit(CONTROLLER, "kp_a2_per_rad", "-3.0"), &wire).unwrap_err();
+    // The PID law's gains are a table of the law.
+    let pid = smartjoint_model::config::controller_toml(
+        &smartjoint_core::ControllerParams::for_wire(&wire)
+            .pid(smartjoint_core::PidGains::baseline()),
+    );
+    assert!(pid.contains("[law.pid]"), "{pid}");
+    parse_controller("c.toml", &pid, &wire).expect("the PID file reads back");
+    let e = parse_controller("c.toml", &edit(&pid, "kp_a2_per_rad", "-3.0"), &wire).unwrap_err();
     assert!(e.message.contains("kp_a2_per_rad"), "{e}");
+    assert_eq!(e.line, Some(line_of(&pid, "kp_a2_per_rad")));
+    // A limit is a number or "off", and never missing.
+    let off = edit(CONTROLLER, "max_temperature_c", "\"off\"");
+    let p = parse_controller("c.toml", &off, &wire).expect("off is allowed");
+    assert_eq!(p.max_temperature_c, None);
+    let e = parse_controller(
+        "c.toml",
+        &edit(CONTROLLER, "max_temperature_c", "\"of\""),
+        &wire,
+    )
+    .unwrap_err();
+    assert!(
+        e.message.contains("max_temperature_c") && e.message.contains("\"off\""),
+        "{e}"
+    );
+    let without: String = CONTROLLER
+        .lines()
+        .filter(|l| !l.starts_with("max_temperature_c"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let e = parse_controller("c.toml", &without, &wire).unwrap_err();
+    assert!(
+        e.message.contains("missing field `max_temperature_c`"),
+        "{e}"
+    );
 }
 
 /// `thesis` owns its output directory: the files its last run listed go,
