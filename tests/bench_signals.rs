@@ -16,6 +16,11 @@ fn bin() -> Command {
 /// The bench loop keeps real time: one test at a time keeps the machine quiet enough.
 static SERIAL: Mutex<()> = Mutex::new(());
 
+/// For the tests of stop requests: a deadline of 20 periods (1 s), so a busy
+/// machine cannot turn the stop under test into a deadline fault. The
+/// deadline tests keep the default policy (one period).
+const GENEROUS: &[&str] = &["--max-late-periods", "20", "--max-overruns", "1000"];
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("smartjoint-bench-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -126,14 +131,15 @@ struct Bench {
     out: PathBuf,
 }
 
-/// Starts both emulators and `smartjoint run` against them.
-fn start_bench(name: &str, tracker_args: &[&str]) -> (Bench, Child) {
+/// Starts both emulators and `smartjoint run` against them; `run_args` go to `run`.
+fn start_bench(name: &str, tracker_args: &[&str], run_args: &[&str]) -> (Bench, Child) {
     let psu = Emulator::start(&["psu"]);
     // Options of `emulate` come before the device.
     let tracker = Emulator::start(&[tracker_args, &["aurora", "--sensors", "2"]].concat());
     let out = scratch(name);
     let run = bin()
         .args(["run", "--psu", &psu.path, "--tracker", &tracker.path])
+        .args(run_args)
         .args(["--scenario", "sine-0.04", "--out"])
         .arg(&out)
         .stdout(Stdio::piped())
@@ -230,7 +236,7 @@ fn check_safe_end(b: &Bench, o: &Output) -> (usize, String) {
 fn every_stop_signal_switches_both_outputs_off_confirmed() {
     let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for (sig, number) in [("INT", 2), ("TERM", 15), ("HUP", 1), ("QUIT", 3)] {
-        let (b, run) = start_bench(&format!("sig{sig}"), &[]);
+        let (b, run) = start_bench(&format!("sig{sig}"), &[], GENEROUS);
         b.psu.wait_for("a heater on", heater_on);
         std::thread::sleep(Duration::from_millis(300));
         signal(&run, sig);
@@ -255,7 +261,7 @@ fn every_stop_signal_switches_both_outputs_off_confirmed() {
 #[test]
 fn a_terminal_stop_switches_off_first_and_ends_the_run_when_continued() {
     let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let (b, run) = start_bench("tstp", &[]);
+    let (b, run) = start_bench("tstp", &[], GENEROUS);
     b.psu.wait_for("a heater on", heater_on);
     std::thread::sleep(Duration::from_millis(300));
     signal(&run, "TSTP");
@@ -302,7 +308,7 @@ fn a_terminal_stop_switches_off_first_and_ends_the_run_when_continued() {
 #[test]
 fn a_process_stopped_behind_its_back_faults_on_the_deadline_when_continued() {
     let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let (b, run) = start_bench("stop", &[]);
+    let (b, run) = start_bench("stop", &[], &[]);
     b.psu.wait_for("a heater on", heater_on);
     std::thread::sleep(Duration::from_millis(300));
     signal(&run, "STOP");
@@ -327,7 +333,7 @@ fn a_process_stopped_behind_its_back_faults_on_the_deadline_when_continued() {
 #[test]
 fn a_stalled_tracker_is_a_deadline_fault() {
     let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let (b, run) = start_bench("stall", &["--reply-delay-ms", "350"]);
+    let (b, run) = start_bench("stall", &["--reply-delay-ms", "350"], &[]);
     let o = wait_exit(run);
     assert_eq!(
         o.status.code(),

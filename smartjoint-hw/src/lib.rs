@@ -1,20 +1,24 @@
 //! # smartjoint-hw — the bench
 //!
-//! - Sans-IO protocols: the Aim-TTi CPX200DP supply ([`cpx`]) and the NDI Aurora
-//!   tracker ([`aurora`]: CRC-16/ARC, both command forms, PHSR, TX, BX); joint
-//!   angles from 5-DOF sensor axes ([`emt`]).
-//! - The devices as state machines ([`cpx_device`], [`aurora_device`]) served on real
-//!   pseudo-terminals ([`pty`]) with fault injection; `smartjoint emulate psu|aurora`.
-//! - Drivers over any `Read + Write` with a deadline on every read ([`driver`]).
-//! - The real-time loop with safe shutdown ([`rt`]) and the virtual rig that drives the
-//!   emulators with the model's physics ([`virtual_rig`]); `smartjoint rig --virtual`
-//!   and `smartjoint run --psu PORT --tracker PORT`.
+//! Each part is a feature, so a user who wants one driver gets that driver:
+//!
+//! | feature | what it adds | dependencies |
+//! |---|---|---|
+//! | `aurora` | the NDI Aurora protocol (sans-IO: CRC-16/ARC, both command forms, typed commands, PHSR, TX, BX), its driver, 5-DOF geometry ([`aurora`]) | `crc`, `thiserror` |
+//! | `cpx` | the Aim-TTi CPX200DP protocol (sans-IO) and its driver ([`cpx`]) | `thiserror` |
+//! | `emulators` | both devices as state machines (`aurora::device`, `cpx::device`) served on real pseudo-terminals with fault injection (`pty`) | + `serialport` |
+//! | `bench` | the real-time loop with a deadline policy and safe shutdown (`bench`) | + `smartjoint-core` |
+//!
+//! All four are on by default. The drivers work over any `Read + Write` with
+//! a deadline on every read ([`transport`]). The virtual rig (these emulators
+//! driven by the simulated joint) lives in the `smartjoint` facade, where both
+//! this crate and `smartjoint-model` are enabled.
 //!
 //! ```
 //! use smartjoint_hw::{aurora, cpx};
 //!
 //! // What goes on the wire, without a port in sight.
-//! assert_eq!(aurora::encode_command("TX", "0801", true), b"TX:0801C19B\r");
+//! assert_eq!(aurora::Command::Tx(0x0801).encode(true), b"TX:0801C19B\r");
 //! assert_eq!(aurora::parse_text_reply(b"OKAYA896\r"), Ok("OKAY".to_string()));
 //! let cmd = cpx::Command::CurrentOutput(cpx::Output::One);
 //! assert_eq!(cmd.encode(), "I1O?\n");
@@ -22,14 +26,16 @@
 //! ```
 #![warn(missing_docs)]
 
+#[cfg(feature = "aurora")]
 pub mod aurora;
-pub mod aurora_device;
+#[cfg(feature = "bench")]
+pub mod bench;
+#[cfg(feature = "cpx")]
 pub mod cpx;
-pub mod cpx_device;
-pub mod driver;
-pub mod emt;
+#[cfg(feature = "emulators")]
 pub mod pty;
-pub mod rt;
-pub mod virtual_rig;
+#[cfg(any(feature = "aurora", feature = "cpx"))]
+pub mod transport;
 
+#[cfg(feature = "bench")]
 pub use smartjoint_core as core;

@@ -2,8 +2,8 @@
 //! like a serial port. The emulator holds the master end and keeps its own
 //! slave fd open (reading a master whose slave nobody holds fails with EIO).
 
-use crate::aurora_device::AuroraDevice;
-use crate::cpx_device::CpxDevice;
+use crate::aurora::device::AuroraDevice;
+use crate::cpx::device::CpxDevice;
 use serialport::{SerialPort, TTYPort};
 use std::io::{self, Read, Write};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -40,12 +40,12 @@ impl LineDevice for CpxDevice {
     }
     fn reply_overlong(&mut self) -> Vec<u8> {
         // As for any malformed command: no reply, ESR bit 5 (command error).
-        self.esr |= crate::cpx_device::ESR_COMMAND_ERROR;
+        self.esr |= crate::cpx::device::ESR_COMMAND_ERROR;
         Vec::new()
     }
     fn status(&self) -> Option<String> {
         let [one, two] = &self.outputs;
-        let amps = |o: &crate::cpx_device::OutputChannel| o.measured().1;
+        let amps = |o: &crate::cpx::device::OutputChannel| o.measured().1;
         Some(format!(
             "OP1 {} OP2 {} I1O {:.3} A I2O {:.3} A",
             u8::from(one.on),
@@ -64,7 +64,7 @@ impl LineDevice for AuroraDevice {
     fn reply_overlong(&mut self) -> Vec<u8> {
         crate::aurora::frame_reply(&format!(
             "ERROR{:02X}",
-            crate::aurora_device::code::TOO_LONG
+            crate::aurora::device::code::TOO_LONG
         ))
     }
 }

@@ -2,8 +2,8 @@
 //! (protocols/tti-psu.md).
 
 use proptest::prelude::*;
+use smartjoint_hw::cpx::device::{lsr, CpxDevice, ESR_COMMAND_ERROR};
 use smartjoint_hw::cpx::*;
-use smartjoint_hw::cpx_device::{lsr, CpxDevice, ESR_COMMAND_ERROR};
 
 #[test]
 fn commands_encode_as_the_manual_writes_them() {

@@ -1,7 +1,7 @@
 //! Joint angles from 5-DOF sensor axes (protocols/ndi-aurora.md §9).
 
 use proptest::prelude::*;
-use smartjoint_hw::emt::*;
+use smartjoint_hw::aurora::geometry::*;
 
 #[test]
 fn thirty_degrees_from_the_notes_example() {

@@ -1,12 +1,14 @@
 //! Drivers against the emulators over real pseudo-terminals.
 
+use smartjoint_hw::aurora::device::AuroraDevice;
+use smartjoint_hw::aurora::geometry::{axis, bend_angle, rotate};
+use smartjoint_hw::aurora::AuroraTracker;
 use smartjoint_hw::aurora::Transform;
-use smartjoint_hw::aurora_device::AuroraDevice;
+use smartjoint_hw::cpx::device::CpxDevice;
+use smartjoint_hw::cpx::CpxSupply;
 use smartjoint_hw::cpx::Output;
-use smartjoint_hw::cpx_device::CpxDevice;
-use smartjoint_hw::driver::{AuroraTracker, CpxSupply, DriverError};
-use smartjoint_hw::emt::{axis, bend_angle, rotate};
 use smartjoint_hw::pty::{lock, Emulator};
+use smartjoint_hw::transport::DriverError;
 use std::time::Duration;
 
 const TIMEOUT: Duration = Duration::from_millis(500);
@@ -141,9 +143,12 @@ fn three_sensors_measure_two_joints_in_series() {
         d.sensors[2].axis = rotate(d.sensors[1].axis, [1.0, 0.0, 0.0], j2);
     }
     let t = AuroraTracker::connect(open(emu.path()), true, TIMEOUT).expect("connects");
-    let mut chain =
-        smartjoint_hw::rt::EmtChainReader::new(t, vec![0x0A, 0x0B, 0x0C], vec![[1.0, 0.0, 0.0]; 2])
-            .expect("3 sensors, 2 joints");
+    let mut chain = smartjoint_hw::bench::EmtChainReader::new(
+        t,
+        vec![0x0A, 0x0B, 0x0C],
+        vec![[1.0, 0.0, 0.0]; 2],
+    )
+    .expect("3 sensors, 2 joints");
     let angles = chain.read_angles().expect("frame");
     assert!((angles[0].expect("seen") - j1).abs() < 1e-5);
     assert!((angles[1].expect("seen") - j2).abs() < 1e-5);

@@ -6,12 +6,12 @@
 //! properties: at least 150,000 cases per CI run.
 
 use proptest::prelude::*;
+use smartjoint_hw::aurora::device::AuroraDevice;
 use smartjoint_hw::aurora::{
     crc16, parse_bx, parse_command, parse_phsr, parse_text_reply, parse_tx, BX_START,
 };
-use smartjoint_hw::aurora_device::AuroraDevice;
+use smartjoint_hw::cpx::device::CpxDevice;
 use smartjoint_hw::cpx::{self, Command, Output};
-use smartjoint_hw::cpx_device::CpxDevice;
 
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")

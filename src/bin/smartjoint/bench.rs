@@ -4,12 +4,13 @@
 use crate::error::CliError;
 use crate::output::{json, warn};
 use crate::signals;
-use smartjoint::core::{ControllerParams, JointConfig, JointController};
-use smartjoint::hw::driver::{AuroraTracker, CpxSupply};
-use smartjoint::hw::rt::{self, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport};
-use smartjoint::hw::virtual_rig::{self, VirtualRig};
+use smartjoint::core::{ControllerParams, JointConfig, JointController, Setpoint};
+use smartjoint::hw::aurora::AuroraTracker;
+use smartjoint::hw::bench::{self, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport};
+use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::model::run::JointReference;
 use smartjoint::model::scenario::{self, Scenario};
+use smartjoint::virtual_rig::{self, VirtualRig};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -81,13 +82,25 @@ struct DeadlineArgs {
     /// Consecutive overruns that are a fault (1 to 1000).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     max_overruns: u32,
+    /// A period starting later than this many periods is a fault (above 0, up to 100).
+    #[arg(long, default_value_t = 1.0, value_parser = parse_late_periods)]
+    max_late_periods: f64,
+}
+
+fn parse_late_periods(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v > 0.0 && v <= 100.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range: allowed above 0, up to 100"))
+    }
 }
 
 impl DeadlineArgs {
     fn policy(&self) -> DeadlinePolicy {
         DeadlinePolicy {
             max_consecutive_overruns: self.max_overruns,
-            ..DeadlinePolicy::default()
+            max_lateness_periods: self.max_late_periods,
         }
     }
 }
@@ -148,6 +161,17 @@ fn connect(psu: &str, tracker: &str) -> Result<(CpxSupply<Port>, AuroraTracker<P
     let tracker = AuroraTracker::connect(open_port(tracker)?, true, DEVICE_TIMEOUT)
         .map_err(|e| CliError::Failed(format!("tracker on {tracker} refused: {e}")))?;
     Ok((supply, tracker))
+}
+
+/// (r_k, r_{k+1}) of every bench period.
+fn setpoints(reference: &JointReference) -> impl Iterator<Item = Setpoint<f64>> + '_ {
+    (0u32..).map(move |k| {
+        let t = f64::from(k) * PERIOD_S;
+        Setpoint {
+            now_rad: reference.at(t),
+            next_rad: reference.at(t + PERIOD_S),
+        }
+    })
 }
 
 fn ending_text(ending: &Ending) -> String {
@@ -240,14 +264,14 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
     let mut world = VirtualRig::new(sc.plant, "AURORA Rev 015").map_err(CliError::Failed)?;
     let (mut psu, tracker) = connect(world.psu.path(), world.tracker.path())?;
-    let mut sensor = rt::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
+    let mut sensor = bench::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
     let mut controller = bench_controller(&sc)?;
     let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
     let mut sq = 0.0;
     let mut n = 0usize;
-    let report = rt::run(
+    let report = bench::run(
         &mut controller,
-        &reference,
+        &mut setpoints(&reference),
         &mut psu,
         &mut sensor,
         config,
@@ -293,12 +317,12 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         )));
     };
     // The joint axis: the tracker's x until a calibration step exists.
-    let mut sensor = rt::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
+    let mut sensor = bench::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
     let mut controller = bench_controller(&sc)?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
-    let report = rt::run(
+    let report = bench::run(
         &mut controller,
-        &reference,
+        &mut setpoints(&reference),
         &mut psu,
         &mut sensor,
         config,

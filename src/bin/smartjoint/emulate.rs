@@ -2,9 +2,9 @@
 
 use crate::error::CliError;
 use crate::output::say;
-use smartjoint::hw::aurora_device::{AuroraDevice, MAX_SENSORS};
-use smartjoint::hw::cpx_device::CpxDevice;
-use smartjoint::hw::emt;
+use smartjoint::hw::aurora::device::{AuroraDevice, MAX_SENSORS};
+use smartjoint::hw::aurora::geometry as emt;
+use smartjoint::hw::cpx::device::CpxDevice;
 use smartjoint::hw::pty::{Emulator, LineDevice, Logged};
 use std::time::Duration;
 

@@ -1,14 +1,14 @@
 //! The NDI Aurora as a device (sans-IO): command lines in, framed replies out,
-//! with what ndicapi and scikit-surgerynditracker need (protocols/ndi-aurora.md §7–8):
+//! with what ndicapi and scikit-surgerynditracker need:
 //! INIT, COMM, VER (with a `Freeze Tag:` line), GETINFO (→ ERROR01), PHSR filtered by
 //! option, idempotent PINIT, PENA, TSTART/TSTOP, TX and BX (option 0x0001), BEEP.
 //! Sensor axes come from outside (the virtual rig's physics); faults can be injected.
 
-use crate::aurora::{
+use super::geometry::{quaternion_for_axis, Vec3};
+use super::{
     encode_bx, encode_phsr, encode_tx, frame_reply, parse_command, AuroraError, Frame, PortHandle,
     Transform,
 };
-use crate::emt::{quaternion_for_axis, Vec3};
 
 /// Error codes the device answers with.
 pub mod code {

@@ -1,4 +1,4 @@
-//! Joint angles from 5-DOF EMT sensors (protocols/ndi-aurora.md §9).
+//! Joint angles from 5-DOF EMT sensors.
 //!
 //! A 5-DOF coil measures its axis d = R(q)·ẑ; roll about it is arbitrary. The
 //! bend between a base and a tip sensor is θ = atan2((d_b × d_t)·a, d_b·d_t)

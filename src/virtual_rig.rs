@@ -2,10 +2,10 @@
 //! The supply's output currents heat the simulated wires; the simulated
 //! angle turns the tracker's tip sensor (base fixed, joint axis = x).
 
-use crate::aurora_device::AuroraDevice;
-use crate::cpx_device::CpxDevice;
-use crate::emt::{rotate, Vec3};
-use crate::pty::{lock, Emulator};
+use smartjoint_hw::aurora::device::AuroraDevice;
+use smartjoint_hw::aurora::geometry::{rotate, Vec3};
+use smartjoint_hw::cpx::device::CpxDevice;
+use smartjoint_hw::pty::{lock, Emulator};
 use smartjoint_model::{ModelError, PlantParams, Rig};
 
 /// The joint axis the virtual tracker uses.

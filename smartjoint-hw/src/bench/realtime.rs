@@ -6,129 +6,12 @@
 //! unwinds) both outputs are switched off and confirmed off by readback; if
 //! the readback fails, the report says so loudly.
 
-use crate::aurora::Transform;
-use crate::cpx::Output;
-use crate::driver::{AuroraTracker, CpxSupply, DriverError};
-use crate::emt::{axis, bend_angle, Vec3};
+use super::guard::SafeOff;
+use super::io::{AngleSensor, CurrentSource};
 use smartjoint_core::{FaultReason, JointController, Mode, Setpoint};
-use smartjoint_model::run::JointReference;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-
-/// Something that drives the two wires' currents.
-pub trait CurrentSource {
-    /// Drives SMA_B and SMA_R (A) and returns the currents measured at the outputs (A).
-    fn drive(&mut self, current_b_a: f64, current_r_a: f64) -> Result<(f64, f64), DriverError>;
-    /// Both outputs off, confirmed by readback.
-    fn all_off(&mut self) -> Result<(), DriverError>;
-}
-
-impl<P: Read + Write> CurrentSource for CpxSupply<P> {
-    fn drive(&mut self, current_b_a: f64, current_r_a: f64) -> Result<(f64, f64), DriverError> {
-        self.set_current(Output::One, current_b_a)?;
-        self.set_current(Output::Two, current_r_a)?;
-        Ok((self.measured(Output::One)?.1, self.measured(Output::Two)?.1))
-    }
-    fn all_off(&mut self) -> Result<(), DriverError> {
-        CpxSupply::all_off(self)
-    }
-}
-
-/// Something that measures the joint angle.
-pub trait AngleSensor {
-    /// The angle, rad (`None`: no measurement this sample, e.g. a sensor MISSING).
-    fn read_angle(&mut self) -> Result<Option<f64>, DriverError>;
-}
-
-/// The joint angle from two 5-DOF sensors on the tracker: base and tip, about
-/// a calibrated joint axis (protocols/ndi-aurora.md §9).
-pub struct EmtJoint<P> {
-    tracker: AuroraTracker<P>,
-    base: u8,
-    tip: u8,
-    joint_axis: Vec3,
-}
-
-impl<P: Read + Write> EmtJoint<P> {
-    /// Base and tip handles and the joint axis in tracker coordinates.
-    pub fn new(tracker: AuroraTracker<P>, base: u8, tip: u8, joint_axis: Vec3) -> Self {
-        Self {
-            tracker,
-            base,
-            tip,
-            joint_axis,
-        }
-    }
-}
-
-impl<P: Read + Write> AngleSensor for EmtJoint<P> {
-    fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
-        let f = self.tracker.frame()?;
-        let axis_of = |t: Transform| match t {
-            Transform::Valid { q, .. } => axis(q),
-            _ => None,
-        };
-        Ok(
-            match (axis_of(f.get(self.base)), axis_of(f.get(self.tip))) {
-                (Some(b), Some(t)) => Some(bend_angle(b, t, self.joint_axis)),
-                _ => None,
-            },
-        )
-    }
-}
-
-/// Joint angles of several joints in series from a chain of sensors: base,
-/// tip of joint 1, tip of joint 2, … (thesis §4.7: three sensors, two joints).
-/// Joint i is the bend of sensor i + 1 relative to sensor i about its axis.
-pub struct EmtChainReader<P> {
-    tracker: AuroraTracker<P>,
-    chain: Vec<u8>,
-    joint_axes: Vec<Vec3>,
-}
-
-impl<P: Read + Write> EmtChainReader<P> {
-    /// `chain` lists the handles from the base outwards; one axis per joint.
-    pub fn new(
-        tracker: AuroraTracker<P>,
-        chain: Vec<u8>,
-        joint_axes: Vec<Vec3>,
-    ) -> Result<Self, DriverError> {
-        if chain.len() != joint_axes.len() + 1 {
-            return Err(DriverError::WrongDevice(format!(
-                "{} sensors cannot measure {} joints",
-                chain.len(),
-                joint_axes.len()
-            )));
-        }
-        Ok(Self {
-            tracker,
-            chain,
-            joint_axes,
-        })
-    }
-
-    /// Every joint's angle, rad (`None` where either of its sensors is not seen).
-    pub fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
-        let f = self.tracker.frame()?;
-        let axes: Vec<Option<Vec3>> = self
-            .chain
-            .iter()
-            .map(|h| match f.get(*h) {
-                Transform::Valid { q, .. } => axis(q),
-                _ => None,
-            })
-            .collect();
-        Ok(axes
-            .windows(2)
-            .zip(&self.joint_axes)
-            .map(|(pair, a)| match (pair[0], pair[1]) {
-                (Some(b), Some(t)) => Some(bend_angle(b, t, *a)),
-                _ => None,
-            })
-            .collect())
-    }
-}
 
 /// When lateness is a fault (the joint's heaters must not run on a loop that
 /// has lost its clock: a stopped process, a stalled device, an overloaded machine).
@@ -276,37 +159,6 @@ pub struct LoopReport {
     /// The error of the final switch-off, if any.
     pub shutdown_error: Option<String>,
 }
-
-/// Switches the source off when dropped, including while a panic unwinds.
-struct SafeOff<'a, S: CurrentSource> {
-    source: &'a mut S,
-    confirmed: Option<Result<(), String>>,
-}
-
-impl<S: CurrentSource> SafeOff<'_, S> {
-    fn shut_down(&mut self) -> Result<(), String> {
-        if self.confirmed.is_none() {
-            self.confirmed = Some(self.source.all_off().map_err(|e| e.to_string()));
-        }
-        self.confirmed.clone().unwrap_or(Ok(()))
-    }
-}
-
-impl<S: CurrentSource> Drop for SafeOff<'_, S> {
-    fn drop(&mut self) {
-        // Only a panic unwinding past `run` gets here without a shutdown; the
-        // normal path reports its own result once, in the `LoopReport`.
-        if self.confirmed.is_none() {
-            if let Err(e) = self.shut_down() {
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "DANGER: could not confirm both outputs off: {e}"
-                );
-            }
-        }
-    }
-}
-
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return 0.0;
@@ -318,7 +170,9 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// The log's header; one row per sample follows.
 pub const LOG_HEADER: &str = "time_s,wall_s,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode";
 
-/// Runs one joint. `after_period(t)` is called after each period's currents
+/// Runs one joint for `config.duration_s`, or until `setpoints` (r_k, r_{k+1}
+/// each period, e.g. a core [`smartjoint_core::ReferenceGenerator`]) runs out.
+/// `after_period(t)` is called after each period's currents
 /// are set (the virtual rig advances its physics there; no-op on hardware).
 /// The CSV log gets one row per sample, flushed as it is written: a log that
 /// cannot be written ends the run. `stop` is polled every period: any
@@ -328,7 +182,7 @@ pub const LOG_HEADER: &str = "time_s,wall_s,reference_rad,measured_rad,current_b
 #[allow(clippy::too_many_arguments)]
 pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
     controller: &mut JointController<f64>,
-    reference: &JointReference,
+    setpoints: &mut impl Iterator<Item = Setpoint<f64>>,
     source: &mut S,
     sensor: &mut A,
     config: LoopConfig,
@@ -349,7 +203,7 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
             starts.reserve(steps);
             run_periods(
                 controller,
-                reference,
+                setpoints,
                 guard.source,
                 sensor,
                 config,
@@ -393,7 +247,7 @@ fn log_row<W: Write>(log: &mut W, row: std::fmt::Arguments<'_>) -> Result<(), Fa
 #[allow(clippy::too_many_arguments)]
 fn run_periods<S: CurrentSource, A: AngleSensor, W: Write>(
     controller: &mut JointController<f64>,
-    reference: &JointReference,
+    setpoints: &mut impl Iterator<Item = Setpoint<f64>>,
     source: &mut S,
     sensor: &mut A,
     config: LoopConfig,
@@ -434,13 +288,12 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write>(
         }
         starts.push(start);
         let t = k as f64 * config.period_s;
+        let Some(sp) = setpoints.next() else {
+            return Ending::Completed;
+        };
         let measured = match sensor.read_angle() {
             Ok(m) => m,
             Err(e) => return Ending::Failed(Failure::Tracker(e.to_string())),
-        };
-        let sp = Setpoint {
-            now_rad: reference.at(t),
-            next_rad: reference.at(t + config.period_s),
         };
         let out = controller.step(sp, measured);
         let applied = match source.drive(out.current_b_a, out.current_r_a) {

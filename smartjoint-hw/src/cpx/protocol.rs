@@ -1,8 +1,4 @@
-//! Aim-TTi CPX200DP remote protocol, sans-IO: commands to bytes, reply lines to values.
-//!
-//! Framing (manual, protocols/tti-psu.md §1): commands end in LF, replies in CR LF; case and
-//! bytes 0x00–0x20 outside a header are ignored; a malformed command gets **no reply** (the
-//! unit sets ESR bit 5), so a client waiting for one times out.
+//! The protocol, sans-IO: commands to bytes, reply lines to values.
 
 use std::fmt;
 

@@ -1,13 +1,13 @@
 //! Every injected fault on the virtual rig ends with both outputs off
 //! (as the supply emulator itself reports), a clear error, and a complete log.
 
-use smartjoint_core::Profile;
+use smartjoint::virtual_rig::{VirtualRig, JOINT_AXIS};
 use smartjoint_core::{ControllerParams, JointConfig, JointController};
-use smartjoint_hw::driver::{AuroraTracker, CpxSupply};
+use smartjoint_core::{Profile, ReferenceGenerator};
+use smartjoint_hw::aurora::AuroraTracker;
+use smartjoint_hw::bench::{self, EmtJoint, Ending, LoopConfig, LoopReport};
+use smartjoint_hw::cpx::CpxSupply;
 use smartjoint_hw::pty::lock;
-use smartjoint_hw::rt::{self, EmtJoint, Ending, LoopConfig};
-use smartjoint_hw::virtual_rig::{VirtualRig, JOINT_AXIS};
-use smartjoint_model::run::JointReference;
 use smartjoint_model::PlantParams;
 use std::sync::atomic::AtomicUsize;
 use std::time::Duration;
@@ -20,7 +20,7 @@ fn open(path: &str) -> serialport::TTYPort {
 }
 
 struct Outcome {
-    report: rt::LoopReport,
+    report: LoopReport,
     log_rows: usize,
     psu_on: [bool; 2],
     world: VirtualRig,
@@ -39,17 +39,19 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
     let cfg =
         JointConfig::try_new(plant.wire, ControllerParams::for_wire(&plant.wire)).expect("valid");
     let mut controller = JointController::new(cfg);
-    let reference = JointReference {
-        profile: Profile::step(0.0, 20f64.to_radians(), 0.5).expect("valid"),
-        delay_s: 0.0,
-    };
+    // The core's own reference generator feeds the loop.
+    let mut reference = ReferenceGenerator::new(
+        Profile::step(0.0, 20f64.to_radians(), 0.5).expect("valid"),
+        0.05,
+    )
+    .expect("valid");
     let mut log = Vec::new();
     let stop = AtomicUsize::new(0);
     let mut k = 0;
     let mut inject = Some(inject);
-    let report = rt::run(
+    let report = bench::run(
         &mut controller,
-        &reference,
+        &mut reference,
         &mut psu,
         &mut sensor,
         LoopConfig {

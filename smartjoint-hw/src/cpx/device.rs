@@ -1,7 +1,7 @@
 //! The CPX200DP as a device (sans-IO): command lines in, reply lines out,
 //! with the CV/CC physics of each output into a resistive load
-//! (protocols/tti-psu.md §2–§7). The emulator serves it on a pseudo-terminal;
-//! the virtual rig reads its output currents.
+//! (the facts listed in [`crate::cpx`]). The emulator serves it on a
+//! pseudo-terminal; the virtual rig reads its output currents.
 
 /// Limits of one CPX200DP output.
 pub const MAX_VOLTS: f64 = 60.0;

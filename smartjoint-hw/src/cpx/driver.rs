@@ -1,0 +1,114 @@
+//! The CPX200DP driver: both outputs in constant-current mode over any transport.
+
+use super::{parse_reply, Command, Identity, Output, Reply};
+use crate::transport::{read_until, DriverError};
+use std::io::{Read, Write};
+use std::time::{Duration, Instant};
+
+/// The Aim-TTi CPX200DP as the joint's current source: output 1 drives SMA_B,
+/// output 2 SMA_R, both in constant-current mode (voltage at a compliance value,
+/// current limit = the requested current).
+pub struct CpxSupply<P> {
+    port: P,
+    timeout: Duration,
+}
+
+impl<P: Read + Write> CpxSupply<P> {
+    /// Identifies the supply (refusing anything but a CPX200DP-family unit),
+    /// switches both outputs off and sets both voltages to `compliance_volts`.
+    pub fn connect(port: P, compliance_volts: f64, timeout: Duration) -> Result<Self, DriverError> {
+        let mut s = Self { port, timeout };
+        let id = s.identify()?;
+        if !id.is_supported() {
+            return Err(DriverError::WrongDevice(id.to_string()));
+        }
+        s.all_off()?;
+        for output in [Output::One, Output::Two] {
+            s.send(&Command::SetVoltage {
+                output,
+                volts: compliance_volts,
+                verify: false,
+            })?;
+            s.send(&Command::SetCurrent { output, amps: 0.0 })?;
+        }
+        Ok(s)
+    }
+
+    fn send(&mut self, c: &Command) -> Result<(), DriverError> {
+        self.port.write_all(c.encode().as_bytes())?;
+        self.port.flush()?;
+        Ok(())
+    }
+
+    fn query(&mut self, c: &Command) -> Result<Reply, DriverError> {
+        self.send(c)?;
+        let line = read_until(&mut self.port, b'\n', self.timeout)?;
+        Ok(parse_reply(c, &String::from_utf8_lossy(&line))?)
+    }
+
+    /// `*IDN?`.
+    pub fn identify(&mut self) -> Result<Identity, DriverError> {
+        match self.query(&Command::Identify)? {
+            Reply::Identity(i) => Ok(i),
+            other => Err(DriverError::WrongDevice(format!("{other:?}"))),
+        }
+    }
+
+    /// Drives `amps` through `output` (0 switches it off).
+    pub fn set_current(&mut self, output: Output, amps: f64) -> Result<(), DriverError> {
+        if !(amps.is_finite() && amps > 0.0) {
+            return self.send(&Command::SetOutput { output, on: false });
+        }
+        self.send(&Command::SetCurrent { output, amps })?;
+        self.send(&Command::SetOutput { output, on: true })
+    }
+
+    /// Measured (volts, amps) of `output`.
+    pub fn measured(&mut self, output: Output) -> Result<(f64, f64), DriverError> {
+        let v = match self.query(&Command::VoltageOutput(output))? {
+            Reply::Measured(v) => v,
+            other => return Err(DriverError::WrongDevice(format!("{other:?}"))),
+        };
+        let a = match self.query(&Command::CurrentOutput(output))? {
+            Reply::Measured(a) => a,
+            other => return Err(DriverError::WrongDevice(format!("{other:?}"))),
+        };
+        Ok((v, a))
+    }
+
+    /// Whether `output` is on, as the supply reports it.
+    pub fn is_on(&mut self, output: Output) -> Result<bool, DriverError> {
+        match self.query(&Command::OutputState(output))? {
+            Reply::OutputOn(on) => Ok(on),
+            other => Err(DriverError::WrongDevice(format!("{other:?}"))),
+        }
+    }
+
+    /// Switches both outputs off and confirms both read back off. Used on
+    /// the way out, often after a fault: it waits up to 5× the timeout for each
+    /// answer and skips stale replies to earlier queries still in the line.
+    pub fn all_off(&mut self) -> Result<(), DriverError> {
+        self.send(&Command::SetAllOutputs(false))?;
+        for output in [Output::One, Output::Two] {
+            let query = Command::OutputState(output);
+            self.send(&query)?;
+            let deadline = Instant::now() + self.timeout * 5;
+            let on = loop {
+                let left = deadline.saturating_duration_since(Instant::now());
+                if left.is_zero() {
+                    return Err(DriverError::Timeout(self.timeout * 5));
+                }
+                let line = read_until(&mut self.port, b'\n', left)?;
+                if let Ok(Reply::OutputOn(on)) =
+                    parse_reply(&query, &String::from_utf8_lossy(&line))
+                {
+                    break on;
+                }
+            };
+            if on {
+                return Err(DriverError::StillOn(output.number()));
+            }
+        }
+        Ok(())
+    }
+}

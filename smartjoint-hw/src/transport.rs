@@ -1,0 +1,94 @@
+//! Transport for the drivers: any `Read + Write` (a serial port, an
+//! emulator's pty), a deadline on every read, and the drivers' one error type.
+
+use std::io::{self, Read};
+use std::time::{Duration, Instant};
+
+/// Why a driver call failed.
+#[derive(Debug, thiserror::Error)]
+pub enum DriverError {
+    /// No complete reply before the deadline.
+    #[error("timed out after {0:?} waiting for a reply")]
+    Timeout(Duration),
+    /// The transport failed (device gone, port closed).
+    #[error("transport: {0}")]
+    Io(#[from] io::Error),
+    /// The supply's reply did not parse.
+    #[cfg(feature = "cpx")]
+    #[error(transparent)]
+    Supply(#[from] crate::cpx::ParseError),
+    /// The tracker's reply did not parse or was an error.
+    #[cfg(feature = "aurora")]
+    #[error(transparent)]
+    Tracker(#[from] crate::aurora::AuroraError),
+    /// The device is not the one expected.
+    #[error("unsupported device: {0}")]
+    WrongDevice(String),
+    /// An output did not read back as off after switching off.
+    #[error("output {0} still reads on after switching off")]
+    StillOn(u8),
+}
+
+/// One read into `buf` before `deadline`: the byte count, 0 when the port's
+/// own timeout passed with nothing, or the error that ends the attempt.
+pub(crate) fn read_some<P: Read>(
+    port: &mut P,
+    buf: &mut [u8],
+    deadline: Instant,
+    timeout: Duration,
+) -> Result<usize, DriverError> {
+    if Instant::now() > deadline {
+        return Err(DriverError::Timeout(timeout));
+    }
+    match port.read(buf) {
+        Ok(0) => {
+            std::thread::sleep(Duration::from_millis(1));
+            Ok(0)
+        }
+        Ok(n) => Ok(n),
+        Err(e)
+            if matches!(
+                e.kind(),
+                io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted
+            ) =>
+        {
+            Ok(0)
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// Reads until `terminator` (included) or the deadline.
+pub(crate) fn read_until<P: Read>(
+    port: &mut P,
+    terminator: u8,
+    timeout: Duration,
+) -> Result<Vec<u8>, DriverError> {
+    let deadline = Instant::now() + timeout;
+    let mut out = Vec::new();
+    let mut byte = [0u8; 1];
+    loop {
+        if read_some(port, &mut byte, deadline, timeout)? == 1 {
+            out.push(byte[0]);
+            if byte[0] == terminator {
+                return Ok(out);
+            }
+        }
+    }
+}
+
+/// Reads exactly `n` bytes or fails at the deadline.
+#[cfg(feature = "aurora")]
+pub(crate) fn read_exact_by<P: Read>(
+    port: &mut P,
+    n: usize,
+    deadline: Instant,
+    timeout: Duration,
+) -> Result<Vec<u8>, DriverError> {
+    let mut out = vec![0u8; n];
+    let mut got = 0;
+    while got < n {
+        got += read_some(port, &mut out[got..], deadline, timeout)?;
+    }
+    Ok(out)
+}
