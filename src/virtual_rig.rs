@@ -8,6 +8,13 @@ use smartjoint_hw::cpx::device::CpxDevice;
 use smartjoint_hw::pty::{lock, Emulator};
 use smartjoint_model::{ModelError, PlantParams, Rig};
 
+/// The tracker's `Freeze Tag:` (a revision whose clients ask for BX frames).
+pub const FREEZE_TAG: &str = "AURORA Rev 015";
+/// The base sensor's port handle.
+pub const BASE_HANDLE: u8 = 0x0A;
+/// The tip sensor's port handle.
+pub const TIP_HANDLE: u8 = 0x0B;
+
 /// The joint axis the virtual tracker uses.
 pub const JOINT_AXIS: Vec3 = [1.0, 0.0, 0.0];
 /// The base sensor's axis.

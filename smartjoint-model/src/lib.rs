@@ -4,6 +4,15 @@
 //! than the controller's linearized model on purpose, since that mismatch is
 //! what the thesis' disturbance observer is for.
 //!
+//! The physics (wires, joint, rig, sensors, the open-loop calibration
+//! experiments) is always built. The experiment harness — the closed-loop
+//! runner, the thesis scenarios, metrics, report and plots, `smartjoint
+//! thesis`, the robustness study, parameter files — is the default feature
+//! `experiments` (rayon, plotters, toml, serde_json). It stays in this crate
+//! because the scenarios and the calibrated preset are one body of evidence:
+//! the preset's constants are fitted by the experiments beside them. A user
+//! who wants the plant alone takes `default-features = false`.
+//!
 //! ## Example
 //! ```
 //! use smartjoint_core::ControllerParams;
@@ -88,26 +97,40 @@
 
 #![warn(missing_docs)]
 
+// The physics: always built.
 pub mod calibration;
-pub mod config;
 pub mod error;
-pub mod files;
 pub mod joint;
 pub mod material;
-pub mod metrics;
-pub mod report;
 pub mod rig;
-pub mod robustness;
-pub mod run;
-pub mod scenario;
 pub mod sensors;
-pub mod suite;
 pub mod wire;
+
+// The experiment harness (feature `experiments`, on by default).
+#[cfg(feature = "experiments")]
+pub mod config;
+#[cfg(feature = "experiments")]
+pub mod files;
+#[cfg(feature = "experiments")]
+pub mod metrics;
+#[cfg(feature = "experiments")]
+pub mod report;
+#[cfg(feature = "experiments")]
+pub mod robustness;
+#[cfg(feature = "experiments")]
+pub mod run;
+#[cfg(feature = "experiments")]
+pub mod scenario;
+#[cfg(feature = "experiments")]
+pub mod suite;
+#[cfg(feature = "experiments")]
+mod suite_report;
 
 pub use error::ModelError;
 pub use joint::{Joint, JointParams, JointState};
 pub use material::Material;
 pub use rig::{DamageParams, PlantParams, Rig};
+#[cfg(feature = "experiments")]
 pub use run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
 pub use sensors::{EmtChain, Encoder, SensorParams};
 pub use wire::{Wire, WireState};

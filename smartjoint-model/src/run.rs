@@ -32,6 +32,21 @@ impl JointReference {
     pub fn at(&self, t_s: f64) -> f64 {
         self.profile.value_at((t_s - self.delay_s).max(0.0))
     }
+
+    /// The setpoint of sample k (r_k, r_{k+1}) at period `period_s`.
+    pub fn setpoint(&self, k: u32, period_s: f64) -> Setpoint<f64> {
+        let t = f64::from(k) * period_s;
+        Setpoint {
+            now_rad: self.at(t),
+            next_rad: self.at(t + period_s),
+        }
+    }
+
+    /// Every sample's setpoint from t = 0, for a loop that takes an iterator
+    /// (the bench loop).
+    pub fn setpoints(&self, period_s: f64) -> impl Iterator<Item = Setpoint<f64>> + '_ {
+        (0u32..).map(move |k| self.setpoint(k, period_s))
+    }
 }
 
 /// One controller sample of one joint.
@@ -127,7 +142,11 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
     let mut samples = Vec::with_capacity(steps * joints);
     let mut truth = vec![0.0; joints];
     for k in 0..steps {
-        let t = k as f64 * tau;
+        let k_u32 = u32::try_from(k).map_err(|_| ModelError::Parameter {
+            field: "duration_s",
+            reason: "more than 2^32 samples",
+        })?;
+        let t = f64::from(k_u32) * tau;
         for (slot, rig) in truth.iter_mut().zip(&rigs) {
             *slot = rig.angle_rad();
         }
@@ -141,10 +160,7 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
             .zip(&spec.references)
             .enumerate()
         {
-            let setpoint = Setpoint {
-                now_rad: reference.at(t),
-                next_rad: reference.at(t + tau),
-            };
+            let setpoint = reference.setpoint(k_u32, tau);
             let (est_b_c, est_r_c) = ctl.temperatures_c();
             let out = ctl.step(setpoint, measured[j]);
             let (temp_b_c, temp_r_c) = rig.temperatures_c();

@@ -95,6 +95,32 @@ pub struct Scenario {
     pub thesis_metric: ThesisMetric,
 }
 
+impl Scenario {
+    /// `params` with the scenario's interlock: off, or on at the given
+    /// threshold (the default one when `params` has none).
+    pub fn with_interlock(&self, params: ControllerParams<f64>) -> ControllerParams<f64> {
+        let default = ControllerParams::for_wire(&self.controller_model).interlock_threshold_c;
+        ControllerParams {
+            interlock_threshold_c: if self.interlock {
+                params.interlock_threshold_c.or(default)
+            } else {
+                None
+            },
+            ..params
+        }
+    }
+
+    /// The controller the bench runs for this scenario: the default tuning on
+    /// the controller's own model, with the scenario's interlock.
+    pub fn bench_controller(&self) -> Result<smartjoint_core::JointConfig<f64>, ModelError> {
+        let params = self.with_interlock(ControllerParams::for_wire(&self.controller_model));
+        Ok(smartjoint_core::JointConfig::try_new(
+            self.controller_model,
+            params,
+        )?)
+    }
+}
+
 /// The metric the thesis quotes for a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ThesisMetric {
@@ -322,15 +348,7 @@ pub fn run(
     controller: ControllerParams<f64>,
     seed: u64,
 ) -> Result<ScenarioRun, ModelError> {
-    let threshold = ControllerParams::for_wire(&scenario.controller_model).interlock_threshold_c;
-    let controller = ControllerParams {
-        interlock_threshold_c: if scenario.interlock {
-            controller.interlock_threshold_c.or(threshold)
-        } else {
-            None
-        },
-        ..controller
-    };
+    let controller = scenario.with_interlock(controller);
     let mut out = ScenarioRun {
         samples: Vec::new(),
         joints: scenario.joints,

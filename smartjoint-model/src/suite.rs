@@ -3,18 +3,13 @@
 //! its output directory (see [`crate::files`]): stale files of its previous run
 //! are removed first and `summary.json` is written last.
 
-use crate::calibration;
 use crate::error::ModelError;
 use crate::files::{self, OwnedDir};
 use crate::metrics::{metrics, Metrics};
 use crate::report::{write_csv, write_svg, ScenarioSummary, Summary};
-use crate::rig::PlantParams;
-use crate::scenario::{
-    self, ControllerKind, Scenario, ThesisMetric, SINE_FREQUENCIES_HZ, THESIS_TWO_JOINTS_SECOND_RAD,
-};
+use crate::scenario::{self, ControllerKind, Scenario};
 use rayon::prelude::*;
 use smartjoint_core::{AntiWindup, ControllerParams};
-use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -167,7 +162,7 @@ pub fn run_suite(
             Ok(a) => ablation.push((s.name.clone(), a, m)),
         }
     }
-    let report_md = report(&scenarios, &summary, &ablation)?;
+    let report_md = crate::suite_report::markdown(&scenarios, &summary, &ablation)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| ModelError::Io(e.to_string()))?;
     for name in files
         .iter()
@@ -183,176 +178,4 @@ pub fn run_suite(
         ablation,
         report_md,
     })
-}
-
-fn find<'a>(summary: &'a Summary, name: &str, controller: &str) -> Option<&'a ScenarioSummary> {
-    summary
-        .scenarios
-        .iter()
-        .find(|s| s.name == name && s.controller == controller)
-}
-
-fn fmt_rad(v: Option<f64>) -> String {
-    v.map_or("—".into(), |v| format!("{v:.4}"))
-}
-
-/// The thesis-comparable figure of an entry.
-fn headline(s: &Scenario, e: &ScenarioSummary) -> Option<f64> {
-    match s.thesis_metric {
-        ThesisMetric::SteadyState => e.steady_state_error_rad,
-        _ => Some(e.rms_error_rad),
-    }
-}
-
-fn report(
-    scenarios: &[Scenario],
-    summary: &Summary,
-    ablation: &[(String, Ablation, Metrics)],
-) -> Result<String, ModelError> {
-    let mut md = String::new();
-    let w = |md: &mut String, s: String| {
-        md.push_str(&s);
-        md.push('\n');
-    };
-    w(
-        &mut md,
-        "# smartjoint thesis — results on the simulated rig\n".into(),
-    );
-    w(&mut md, "Written by `smartjoint thesis`. The thesis' numbers are hardware results; ours come from the simulated rig \
-(Liang-Rogers/Brinson wires, calibrated once to the thesis' open-loop figures, never to a closed-loop result). \
-Angles in rad; RMS of reference − true angle unless the thesis quotes a steady-state error (mean |e| over the last 5 s of each level).\n".into());
-    w(&mut md, "## Every scenario\n".into());
-    w(&mut md, "| scenario | thesis | thesis value | metric | dismc | dismc-no-dob | dismc-thesis | pid | max T dismc (°C) | faults dismc |".into());
-    w(&mut md, "|---|---|---|---|---|---|---|---|---|---|".into());
-    for s in scenarios {
-        let cell =
-            |k: ControllerKind| find(summary, &s.name, k.name()).and_then(|e| headline(s, e));
-        let d = find(summary, &s.name, "dismc");
-        let metric = match s.thesis_metric {
-            ThesisMetric::SteadyState => "steady-state",
-            _ => "RMS",
-        };
-        w(
-            &mut md,
-            format!(
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                s.name,
-                s.thesis_figure.unwrap_or("—"),
-                fmt_rad(s.thesis_value_rad),
-                metric,
-                fmt_rad(cell(ControllerKind::Dismc)),
-                fmt_rad(cell(ControllerKind::DismcNoDob)),
-                fmt_rad(cell(ControllerKind::DismcThesis)),
-                fmt_rad(cell(ControllerKind::Pid)),
-                d.map_or("—".into(), |e| format!("{:.1}", e.max_temperature_c)),
-                d.map_or("—".into(), |e| if e.faults.is_empty() {
-                    "none".into()
-                } else {
-                    e.faults.join(", ")
-                }),
-            ),
-        );
-    }
-    if let Some(e) = find(summary, "two-joints", "dismc") {
-        if let Some(j) = &e.joints {
-            let per: Vec<String> = j
-                .iter()
-                .map(|j| format!("{:.4}", j.rms_error_rad))
-                .collect();
-            w(&mut md, format!("\ntwo-joints per joint (dismc): {} rad; thesis Fig. 27: 0.0851 and {THESIS_TWO_JOINTS_SECOND_RAD} rad.", per.join(" and ")));
-        }
-    }
-    w(
-        &mut md,
-        "\n## Sine sweep (thesis Fig. 19–20, no interlock)\n".into(),
-    );
-    w(
-        &mut md,
-        "| F (Hz) | dismc | dismc-thesis | pid | dismc / best baseline |".into(),
-    );
-    w(&mut md, "|---|---|---|---|---|".into());
-    let mut tracked = None;
-    for f in SINE_FREQUENCIES_HZ {
-        let name = format!("sine-{f}");
-        let get = |c: &str| find(summary, &name, c).map(|e| e.rms_error_rad);
-        let (d, t, p) = (get("dismc"), get("dismc-thesis"), get("pid"));
-        let ratio = match (d, t, p) {
-            (Some(d), Some(t), Some(p)) if d > 0.0 => format!("{:.2}", t.min(p) / d),
-            _ => "—".into(),
-        };
-        if d.is_some_and(|d| d <= 0.0112) {
-            tracked = Some(f);
-        }
-        w(
-            &mut md,
-            format!(
-                "| {f} | {} | {} | {} | {ratio} |",
-                fmt_rad(d),
-                fmt_rad(t),
-                fmt_rad(p)
-            ),
-        );
-    }
-    w(
-        &mut md,
-        format!(
-            "\nHighest frequency tracked with RMS ≤ 0.0112 rad (the thesis' best): {}.",
-            tracked.map_or("none".into(), |f| format!("{f} Hz"))
-        ),
-    );
-    w(
-        &mut md,
-        "\n## Ablation: DISMC without each safeguard in turn\n".into(),
-    );
-    let mut header = "| variant |".to_string();
-    let mut rule = "|---|".to_string();
-    for s in ABLATION_SCENARIOS {
-        let _ = write!(header, " {s} RMS | max T (°C) | faults |");
-        rule.push_str("---|---|---|");
-    }
-    w(&mut md, header);
-    w(&mut md, rule);
-    for a in Ablation::ALL {
-        let mut row = format!("| {} |", a.label());
-        for s in ABLATION_SCENARIOS {
-            match ablation.iter().find(|(n, x, _)| n == s && *x == a) {
-                Some((_, _, m)) => {
-                    let faults = if m.faults.is_empty() {
-                        "none".into()
-                    } else {
-                        m.faults.join(", ")
-                    };
-                    let _ = write!(
-                        row,
-                        " {:.4} | {:.1} | {} |",
-                        m.rms_error_rad, m.max_temperature_c, faults
-                    );
-                }
-                None => row.push_str(" — | — | — |"),
-            }
-        }
-        w(&mut md, row);
-    }
-    w(
-        &mut md,
-        "\n## Where the rig's physics sets the bound\n".into(),
-    );
-    let p = PlantParams::thesis_joint();
-    let tau_th = p.wire.thermal_time_constant_s();
-    let cool =
-        tau_th * ((p.wire.austenite_finish_c - p.wire.ambient_c) / (26.0 - p.wire.ambient_c)).ln();
-    let q = p.sensors.encoder_resolution_rad;
-    let cycle = calibration::joint_cycle(p, 1.0)?;
-    w(&mut md, format!(
-        "- Thermal time constant m c_p/(h A_c) = {tau_th:.2} s; cooling from A_f to the 26 °C interlock threshold takes {cool:.1} s, \
-so with the interlock the joint cannot reverse faster than that.\n\
-- Encoder quantization floor: resolution {q:.4} rad, RMS of a uniform quantization error {:.4} rad.\n\
-- Reset floor: SMA_R heated fully against a cold SMA_B straightens the joint only to {:.4} rad ({:.1}°) — the cold \
-SMA_B must be re-oriented (≥ σ_s^cr) and a straight-trained SMA_R pulls less the straighter the joint is; references \
-below that angle cannot be reached.",
-        q / 12f64.sqrt(),
-        cycle.reset_rad,
-        cycle.reset_rad.to_degrees(),
-    ));
-    Ok(md)
 }

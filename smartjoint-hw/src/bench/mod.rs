@@ -5,5 +5,30 @@ mod guard;
 pub mod io;
 pub mod realtime;
 
+use std::time::Duration;
+
+/// The bench's device settings (the thesis bench: a CPX200DP in constant
+/// current, an Aurora, both on RS-232).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeviceSettings {
+    /// The supply's voltage limit in constant-current mode, V (above the
+    /// I·R of a 0.9 Ω wire at any current the controller asks for).
+    pub compliance_volts: f64,
+    /// Every device read's deadline.
+    pub timeout: Duration,
+    /// The serial rate both devices start at, baud.
+    pub baud: u32,
+}
+
+impl Default for DeviceSettings {
+    fn default() -> Self {
+        Self {
+            compliance_volts: 12.0,
+            timeout: Duration::from_millis(500),
+            baud: 9600,
+        }
+    }
+}
+
 pub use io::{AngleSensor, CurrentSource, EmtChainReader, EmtJoint};
 pub use realtime::{run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, LOG_HEADER};

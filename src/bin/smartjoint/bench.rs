@@ -4,9 +4,11 @@
 use crate::error::CliError;
 use crate::output::{json, warn};
 use crate::signals;
-use smartjoint::core::{ControllerParams, JointConfig, JointController, Setpoint};
+use smartjoint::core::JointController;
 use smartjoint::hw::aurora::AuroraTracker;
-use smartjoint::hw::bench::{self, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport};
+use smartjoint::hw::bench::{
+    self, DeadlinePolicy, DeviceSettings, Ending, Failure, LoopConfig, LoopReport,
+};
 use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::model::run::JointReference;
 use smartjoint::model::scenario::{self, Scenario};
@@ -15,15 +17,6 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-
-/// The controller period on the bench, s (thesis: 50 ms).
-const PERIOD_S: f64 = 0.05;
-/// The supply's compliance voltage in constant-current mode, V.
-const COMPLIANCE_V: f64 = 12.0;
-/// Every device read's deadline.
-const DEVICE_TIMEOUT: Duration = Duration::from_millis(500);
-/// The serial line rate both devices start at, baud.
-const BAUD: u32 = 9600;
 
 /// The full stack (drivers, real-time loop, controller) over emulated devices driven by the rig's physics.
 #[derive(clap::Args)]
@@ -124,15 +117,9 @@ fn bench_scenario(name: &str) -> Result<(Scenario, JointReference, f64), CliErro
     }
 }
 
-/// The controller on its nominal model, interlock as the scenario says.
-fn bench_controller(sc: &Scenario) -> Result<JointController<f64>, CliError> {
-    let mut p = ControllerParams::for_wire(&sc.controller_model);
-    if !sc.interlock {
-        p.interlock_threshold_c = None;
-    }
-    let cfg = JointConfig::try_new(sc.controller_model, p)
-        .map_err(|e| CliError::Failed(e.to_string()))?;
-    Ok(JointController::new(cfg))
+fn bench_controller(sc: &Scenario) -> Result<(JointController<f64>, f64), CliError> {
+    let cfg = sc.bench_controller()?;
+    Ok((JointController::new(cfg), cfg.params().sample_period_s))
 }
 
 /// The bench loop's CSV log in `out`.
@@ -146,7 +133,7 @@ fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliE
 }
 
 fn open_port(path: &str) -> Result<Port, CliError> {
-    serialport::new(path, BAUD)
+    serialport::new(path, DeviceSettings::default().baud)
         .timeout(Duration::from_millis(20))
         .open_native()
         .map_err(|e| CliError::Failed(format!("{path}: {e}")))
@@ -156,22 +143,12 @@ type Port = serialport::TTYPort;
 
 /// Both devices, each of which must identify itself before anything is switched on.
 fn connect(psu: &str, tracker: &str) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
-    let supply = CpxSupply::connect(open_port(psu)?, COMPLIANCE_V, DEVICE_TIMEOUT)
+    let d = DeviceSettings::default();
+    let supply = CpxSupply::connect(open_port(psu)?, d.compliance_volts, d.timeout)
         .map_err(|e| CliError::Failed(format!("supply on {psu} refused: {e}")))?;
-    let tracker = AuroraTracker::connect(open_port(tracker)?, true, DEVICE_TIMEOUT)
+    let tracker = AuroraTracker::connect(open_port(tracker)?, true, d.timeout)
         .map_err(|e| CliError::Failed(format!("tracker on {tracker} refused: {e}")))?;
     Ok((supply, tracker))
-}
-
-/// (r_k, r_{k+1}) of every bench period.
-fn setpoints(reference: &JointReference) -> impl Iterator<Item = Setpoint<f64>> + '_ {
-    (0u32..).map(move |k| {
-        let t = f64::from(k) * PERIOD_S;
-        Setpoint {
-            now_rad: reference.at(t),
-            next_rad: reference.at(t + PERIOD_S),
-        }
-    })
 }
 
 fn ending_text(ending: &Ending) -> String {
@@ -249,8 +226,9 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     }
     let stop = signals::stop_flag()?;
     let (sc, reference, duration_s) = bench_scenario(&args.scenario)?;
+    let (mut controller, period_s) = bench_controller(&sc)?;
     let config = LoopConfig {
-        period_s: PERIOD_S,
+        period_s,
         speed: args.speed,
         duration_s,
         deadline: match args.deadline_policy {
@@ -262,16 +240,20 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     config
         .validate()
         .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
-    let mut world = VirtualRig::new(sc.plant, "AURORA Rev 015").map_err(CliError::Failed)?;
+    let mut world = VirtualRig::new(sc.plant, virtual_rig::FREEZE_TAG).map_err(CliError::Failed)?;
     let (mut psu, tracker) = connect(world.psu.path(), world.tracker.path())?;
-    let mut sensor = bench::EmtJoint::new(tracker, 0x0A, 0x0B, virtual_rig::JOINT_AXIS);
-    let mut controller = bench_controller(&sc)?;
+    let mut sensor = bench::EmtJoint::new(
+        tracker,
+        virtual_rig::BASE_HANDLE,
+        virtual_rig::TIP_HANDLE,
+        virtual_rig::JOINT_AXIS,
+    );
     let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
     let mut sq = 0.0;
     let mut n = 0usize;
     let report = bench::run(
         &mut controller,
-        &mut setpoints(&reference),
+        &mut reference.setpoints(period_s),
         &mut psu,
         &mut sensor,
         config,
@@ -279,10 +261,10 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         &stop,
         |t| {
             // The error of the true angle at the start of the sample just run.
-            let e = reference.at(t - PERIOD_S) - world.rig.angle_rad();
+            let e = reference.at(t - period_s) - world.rig.angle_rad();
             sq += e * e;
             n += 1;
-            world.advance(PERIOD_S).map_err(|e| e.to_string())
+            world.advance(period_s).map_err(|e| e.to_string())
         },
     );
     drop(log);
@@ -302,8 +284,9 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
     let (sc, reference, duration_s) = bench_scenario(&args.scenario)?;
+    let (mut controller, period_s) = bench_controller(&sc)?;
     let config = LoopConfig {
-        period_s: PERIOD_S,
+        period_s,
         speed: 1.0,
         duration_s,
         deadline: Some(args.deadline.policy()),
@@ -318,11 +301,10 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     };
     // The joint axis: the tracker's x until a calibration step exists.
     let mut sensor = bench::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
-    let mut controller = bench_controller(&sc)?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
     let report = bench::run(
         &mut controller,
-        &mut setpoints(&reference),
+        &mut reference.setpoints(period_s),
         &mut psu,
         &mut sensor,
         config,

@@ -1,62 +1,56 @@
-//! The command's errors and exit codes (listed in README.md).
+//! The command's one error type and its exit codes (listed in README.md).
 
-use std::fmt;
+use smartjoint::core::ConfigError;
+use smartjoint::model::config::FileError;
+use smartjoint::model::ModelError;
 use std::process::ExitCode;
 
-/// Why a command ended without success; each kind has its own exit code.
-#[derive(Debug)]
+/// Why a command ended without success; each kind has its exit code.
+#[derive(Debug, thiserror::Error)]
 pub enum CliError {
-    /// A bad argument, parameter file or scenario name: exit 2.
+    /// The rig, a scenario or an output file failed (exit 2, 5 or 1: see [`CliError::exit_code`]).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A parameter file is unusable (exit 2).
+    #[error(transparent)]
+    File(#[from] FileError),
+    /// A controller configuration is invalid (exit 2).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A bad argument or scenario name (exit 2).
+    #[error("{0}")]
     Usage(String),
-    /// A simulation, study or emulator failed: exit 1.
+    /// A simulation, study or emulator failed (exit 1).
+    #[error("{0}")]
     Failed(String),
-    /// A bench run ended on a fault; both outputs were confirmed off: exit 3.
+    /// A bench run ended on a fault; both outputs were confirmed off (exit 3).
+    #[error("{0}")]
     Bench(String),
-    /// Both outputs could NOT be confirmed off: exit 4.
+    /// Both outputs could NOT be confirmed off (exit 4).
+    #[error("DANGER: {0}")]
     Danger(String),
-    /// A result, log or stdout could not be written: exit 5.
+    /// A result, log or stdout could not be written (exit 5).
+    #[error("{0}")]
     Output(String),
-    /// Stopped by a signal (its number); outputs confirmed off: exit 128 + N.
+    /// Stopped by a signal (its number); outputs confirmed off (exit 128 + N).
+    #[error("stopped by {}", crate::signals::name(*.0))]
     Interrupted(i32),
 }
 
 impl CliError {
-    /// The process exit code.
+    /// The process exit code: 1 failed, 2 bad input, 3 bench fault, 4 danger,
+    /// 5 output not written, 128 + N signal N.
     pub fn exit_code(&self) -> ExitCode {
         ExitCode::from(match self {
-            Self::Failed(_) => 1,
-            Self::Usage(_) => 2,
+            Self::Model(ModelError::Io(_)) | Self::Output(_) => 5,
+            Self::Model(ModelError::Parameter { .. } | ModelError::Core(_))
+            | Self::File(_)
+            | Self::Config(_)
+            | Self::Usage(_) => 2,
+            Self::Model(_) | Self::Failed(_) => 1,
             Self::Bench(_) => 3,
             Self::Danger(_) => 4,
-            Self::Output(_) => 5,
             Self::Interrupted(n) => u8::try_from(128 + n).unwrap_or(128),
         })
-    }
-}
-
-impl fmt::Display for CliError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Usage(m) | Self::Failed(m) | Self::Bench(m) | Self::Output(m) => f.write_str(m),
-            Self::Danger(m) => write!(f, "DANGER: {m}"),
-            Self::Interrupted(n) => write!(f, "stopped by {}", crate::signals::name(*n)),
-        }
-    }
-}
-
-impl From<smartjoint::model::ModelError> for CliError {
-    fn from(e: smartjoint::model::ModelError) -> Self {
-        match e {
-            smartjoint::model::ModelError::Io(m) => Self::Output(m),
-            smartjoint::model::ModelError::Parameter { .. }
-            | smartjoint::model::ModelError::Core(_) => Self::Usage(e.to_string()),
-            other => Self::Failed(other.to_string()),
-        }
-    }
-}
-
-impl From<smartjoint::model::config::FileError> for CliError {
-    fn from(e: smartjoint::model::config::FileError) -> Self {
-        Self::Usage(e.to_string())
     }
 }
