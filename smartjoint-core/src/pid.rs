@@ -1,5 +1,6 @@
 //! A PID with model feed-forward: the baseline the DISMC is compared with,
-//! on the same arbiter, estimator and faults (SPEC §4.1).
+//! on the same arbiter, estimator and faults: the baseline the thesis
+//! experiments compare the DISMC with.
 //!
 //! u = u_hold(r_{k+1}) + (r_{k+1} − r_k)/Γ + K_p e + K_i Σ e τ + K_d (e_k − e_{k−1})/τ,
 //! with u_hold(r) = h A_c (T(r) − T_a)/R the input that holds the angle r on

@@ -38,7 +38,8 @@ pub struct ControllerParams<T> {
     /// tolerates a model that over-estimates the gain (the thesis' Eq. 12
     /// form is 0.105 of the truth, so it needs G ≲ 0.1).
     pub integral_gain: T,
-    /// Which linearization gain the model uses (SPEC §3.1).
+    /// Which linearization gain the model uses: the exact slope of θ(T) at T_o, or
+    /// the thesis' printed Eq. 12 form (without the factor a_A; ≈ 9.5× larger).
     pub gain_form: GainForm,
     /// Disturbance observer on (thesis Eq. 23) or off (thesis Fig. 10, "without DOB").
     pub dob_enabled: bool,

@@ -9,8 +9,8 @@ use nalgebra::RealField;
 
 /// Physical properties of one nitinol wire, SI units (temperatures in °C).
 ///
-/// The controller's model uses these for the linearized plant (SPEC §3.1)
-/// and for the Joule-heating temperature estimator (SPEC §3.6).
+/// The controller's model uses these for the linearized plant ([`crate::plant`])
+/// and for the Joule-heating temperature estimator ([`crate::thermal`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -49,7 +49,7 @@ pub struct WireParams<T> {
 }
 
 impl<T: RealField + Copy> WireParams<T> {
-    /// Thesis Table 1 (bending wire SMA_B), with the resolutions of SPEC §2:
+    /// Thesis Table 1 (bending wire SMA_B), with three misprints resolved:
     /// A_c from the geometry (π d L = 4.02e-5 m², not the printed 4e-3 m²),
     /// c_p = 0.2 cal/(g·°C) = 837.2 J/(kg·°C), C_A = 1/0.15 °C/MPa = 6.7 MPa/°C,
     /// A_s = 35 °C, A_f = 65 °C.

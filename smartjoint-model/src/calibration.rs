@@ -1,4 +1,4 @@
-//! The open-loop experiments the rig is calibrated against (SPEC §4), run
+//! The open-loop experiments the rig is calibrated against (thesis Fig. 7, 11, 14), run
 //! on a preset. Their figures are quoted in the crate docs and checked by
 //! tests; the preset is frozen once they match.
 

@@ -1,5 +1,5 @@
-//! Full-model material parameters the thesis does not give (SPEC §2 defaults,
-//! after Liang-Rogers / Brinson), on top of the core's [`WireParams`].
+//! Full-model material parameters the thesis does not give (defaults from the
+//! Liang-Rogers and Brinson literature), on top of the core's [`WireParams`].
 
 use crate::error::{check, ModelError};
 use serde::{Deserialize, Serialize};
@@ -43,7 +43,7 @@ pub struct Material {
 }
 
 impl Material {
-    /// SPEC §2 defaults: E_A = 67 GPa, E_M = 26.3 GPa, M_s = 30 °C, M_f = 20 °C,
+    /// Literature defaults: E_A = 67 GPa, E_M = 26.3 GPa, M_s = 30 °C, M_f = 20 °C,
     /// C_M = 8 MPa/°C, Brinson's reorientation band 100–170 MPa; resistance
     /// 0.8 Ω (M) to 1.0 Ω (A): the Flexinol resistivity ratio 80:100 around the
     /// thesis' 0.9 Ω average (thesis Fig. 4).

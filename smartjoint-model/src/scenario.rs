@@ -1,4 +1,4 @@
-//! The thesis experiments as named scenarios (SPEC §4.1) and the controllers
+//! The thesis experiments as named scenarios and the controllers
 //! they are run with.
 
 use crate::error::ModelError;
@@ -170,7 +170,7 @@ fn sine_segment(freq_hz: f64) -> Result<Segment, ModelError> {
 /// The sine frequencies of thesis Fig. 19–20, Hz.
 pub const SINE_FREQUENCIES_HZ: [f64; 7] = [0.028, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08];
 
-/// Every scenario of SPEC §4.1 plus the obstacle, in report order.
+/// Every thesis experiment (Fig. 10–27) plus the obstacle, in report order.
 pub fn all() -> Result<Vec<Scenario>, ModelError> {
     let joint = PlantParams::thesis_joint();
     let base = |name: &str, description, segments, interlock| Scenario {
