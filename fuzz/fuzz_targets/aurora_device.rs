@@ -3,7 +3,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use smartjoint_hw::aurora::parse_command;
-use smartjoint_hw::aurora_device::AuroraDevice;
+use smartjoint_hw::aurora::device::AuroraDevice;
 
 fuzz_target!(|data: &[u8]| {
     let _ = parse_command(data);

@@ -3,7 +3,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use smartjoint_hw::cpx::{parse_reply, Command, Output};
-use smartjoint_hw::cpx_device::CpxDevice;
+use smartjoint_hw::cpx::device::CpxDevice;
 
 fuzz_target!(|data: &[u8]| {
     let mut psu = CpxDevice::new();
