@@ -211,9 +211,10 @@ fn check_safe_end(b: &Bench, o: &Output) -> (usize, String) {
     let stderr = String::from_utf8_lossy(&o.stderr).to_string();
     let r = report(o);
     assert_eq!(r["outputs_confirmed_off"], true, "{stderr}");
-    assert!(both_off(&b.psu.state()), "emulator state {}", b.psu.state());
     assert_eq!(b.psu.query("OP1?"), "0");
     assert_eq!(b.psu.query("OP2?"), "0");
+    // The emulator's own state, from its log (which reaches us through a pipe).
+    b.psu.wait_for("both outputs off", both_off);
     let rows = log_rows(&b.out);
     assert_eq!(
         rows as u64,
@@ -270,16 +271,27 @@ fn a_terminal_stop_switches_off_first_and_ends_the_run_when_continued() {
         assert!(start.elapsed() < Duration::from_secs(10), "never stopped");
         std::thread::sleep(Duration::from_millis(5));
     }
-    // Stopped: the supply was switched off and read back before the stop.
+    // Stopped: the supply was switched off and read back before the stop. (The
+    // emulator's log reaches us through a pipe: give its last lines a moment.)
+    let readback_last = |log: &[String]| {
+        let tail: Vec<&String> = log.iter().rev().take(3).collect();
+        tail.iter().any(|l| l.starts_with("rx OP2?"))
+            && tail.iter().any(|l| l.starts_with("rx OP1?"))
+    };
+    let start = Instant::now();
+    while !readback_last(&b.psu.log.lock().expect("log")) {
+        let log = b.psu.log.lock().expect("log").clone();
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "the readback came last: {:?}",
+            log.iter().rev().take(3).collect::<Vec<_>>()
+        );
+        drop(log);
+        std::thread::sleep(Duration::from_millis(10));
+    }
     let state = b.psu.state();
     assert!(both_off(&state), "off before the stop: {state}");
     let received = b.psu.log.lock().expect("log").clone();
-    let tail: Vec<&String> = received.iter().rev().take(3).collect();
-    assert!(
-        tail.iter().any(|l| l.starts_with("rx OP2?"))
-            && tail.iter().any(|l| l.starts_with("rx OP1?")),
-        "the readback came last: {tail:?}"
-    );
     // Longer than many periods: nothing runs, nothing switches on.
     std::thread::sleep(Duration::from_millis(600));
     assert_eq!(
