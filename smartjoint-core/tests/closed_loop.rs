@@ -1,5 +1,5 @@
 //! Closed loop on the nominal discrete plant x_{k+1} = Φ x_k + Γ u_k + d_k
-//! (the controller's own model plus a chosen disturbance), SPEC §3.3–3.5.
+//! (the controller's own model plus a chosen disturbance).
 
 use nalgebra::{SMatrix, SVector, Vector1};
 use smartjoint_core::{
@@ -173,7 +173,7 @@ fn staircase(period: f64) -> Vec<Setpoint<f64>> {
         .collect()
 }
 
-/// SPEC §3.1: the thesis' Eq. 12 drops a_A, so its model gain is ≈ 9.5× too
+/// The thesis' Eq. 12 drops a_A, so its model gain is ≈ 9.5× too
 /// large (true/model = 0.105). With the observer absorbing the mismatch the
 /// joint still converges, provided G is small: the linear DOB + surface loop
 /// is stable for true/model gain ratios in about (0.9 G, 1.3), so G = 0.05
@@ -226,7 +226,7 @@ fn thesis_gain_error_still_converges_with_dob() {
     );
 }
 
-/// SPEC §3.5: after a 20 s interlock wait the first commands stay bounded and
+/// Anti-windup: after a 20 s interlock wait the first commands stay bounded and
 /// the overshoot is far below the naive (thesis) law's on the same run.
 #[test]
 fn back_calculation_prevents_windup_during_a_long_interlock_wait() {
@@ -409,7 +409,7 @@ fn f32_and_f64_runs_agree() {
     assert!(worst < 1e-3, "{worst}");
 }
 
-/// SPEC §3.4: the optional low-pass on d̂ trades a slower estimate for less
+/// The optional low-pass on d̂ trades a slower estimate for less
 /// amplified sensor noise (d̂ differences two noisy samples).
 #[test]
 fn dob_low_pass_trades_noise_for_speed() {

@@ -1,4 +1,4 @@
-//! Presets, the resolutions of SPEC §2, and validation errors that name the field.
+//! Presets, the resolved misprints of thesis Table 1, and validation errors that name the field.
 
 use approx::assert_relative_eq;
 use smartjoint_core::{

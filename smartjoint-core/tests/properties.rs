@@ -1,4 +1,4 @@
-//! Property tests of the invariants of SPEC §3.8, at least 1,000 cases each
+//! Property tests of the controller's safety invariants, at least 1,000 cases each
 //! (more with PROPTEST_CASES=N). Inputs include NaN, ±∞, huge values and
 //! missing samples.
 

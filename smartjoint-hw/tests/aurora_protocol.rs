@@ -1,5 +1,5 @@
 //! The Aurora protocol against the test vectors and byte-for-byte examples
-//! of protocols/ndi-aurora.md (§3, §5, §6).
+//! of NDI's protocol (captured from ndicapi and its tests).
 
 use proptest::prelude::*;
 use smartjoint_hw::aurora::*;

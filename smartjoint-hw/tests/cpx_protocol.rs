@@ -1,5 +1,5 @@
 //! CPX200DP commands, replies and the emulated device's physics
-//! (protocols/tti-psu.md).
+//! (the facts in the `cpx` module docs).
 
 use proptest::prelude::*;
 use smartjoint_hw::cpx::device::{lsr, CpxDevice, ESR_COMMAND_ERROR};

@@ -1,4 +1,4 @@
-//! Joint angles from 5-DOF sensor axes (protocols/ndi-aurora.md §9).
+//! Joint angles from 5-DOF sensor axes .
 
 use proptest::prelude::*;
 use smartjoint_hw::aurora::geometry::*;

@@ -1,4 +1,4 @@
-//! The phenomena the rig must show (SPEC §4), on the frozen preset.
+//! The phenomena the rig must show on the frozen preset.
 
 use smartjoint_core::WireParams;
 use smartjoint_model::calibration::{joint_cycle, single_wire_heating};
