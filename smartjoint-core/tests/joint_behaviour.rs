@@ -1,4 +1,4 @@
-//! The joint controller's modes and faults stepped by hand.
+//! The joint controller's modes and faults, stepped by hand.
 
 use smartjoint_core::{
     ControllerParams, FaultReason, JointArray, JointConfig, JointController, Mode, PidGains,

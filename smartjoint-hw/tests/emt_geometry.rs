@@ -1,4 +1,4 @@
-//! Joint angles from 5-DOF sensor axes .
+//! Joint angles from 5-DOF sensor axes.
 
 use proptest::prelude::*;
 use smartjoint_hw::aurora::geometry::*;
