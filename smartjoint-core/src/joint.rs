@@ -35,7 +35,7 @@ impl<T: RealField + Copy> JointConfig<T> {
     pub fn try_new(wire: WireParams<T>, params: ControllerParams<T>) -> Result<Self, ConfigError> {
         wire.validate()?;
         params.validate(&wire)?;
-        let plant = LinearizedPlant::try_new(&wire, params.gain_form)?;
+        let plant = LinearizedPlant::from_valid_wire(&wire, params.gain_form)?;
         // Thesis §3.3: A = 0, B = K R/(m c_p), C = 1.
         let discrete = zoh(
             &SMatrix::<T, 1, 1>::zeros(),
@@ -61,7 +61,7 @@ impl<T: RealField + Copy> JointConfig<T> {
         )?;
         // In 1..=1e6 by the check above, so the cast is exact.
         let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
-        let thermal = ThermalModel::try_new(&wire, params.sample_period_s)?;
+        let thermal = ThermalModel::from_valid_wire(&wire, params.sample_period_s)?;
         let pid = match params.law {
             ControlLaw::Dismc => None,
             ControlLaw::Pid(gains) => {

@@ -44,6 +44,14 @@ impl<T: RealField + Copy> LinearizedPlant<T> {
     /// the input gain B must come out a finite, normal number.
     pub fn try_new(wire: &WireParams<T>, form: GainForm) -> Result<Self, ConfigError> {
         wire.validate()?;
+        Self::from_valid_wire(wire, form)
+    }
+
+    /// [`Self::try_new`] for a wire already validated (the derived check only).
+    pub(crate) fn from_valid_wire(
+        wire: &WireParams<T>,
+        form: GainForm,
+    ) -> Result<Self, ConfigError> {
         let plant = Self::new(wire, form);
         check::normal(
             plant.input_gain_rad_s_a2,

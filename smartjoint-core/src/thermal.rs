@@ -26,6 +26,14 @@ impl<T: RealField + Copy> ThermalModel<T> {
     /// decay lie in (0, 1) (not rounded to 1 by a period negligible against τ_th).
     pub fn try_new(wire: &WireParams<T>, sample_period_s: T) -> Result<Self, ConfigError> {
         wire.validate()?;
+        Self::from_valid_wire(wire, sample_period_s)
+    }
+
+    /// [`Self::try_new`] for a wire already validated (period and derived checks only).
+    pub(crate) fn from_valid_wire(
+        wire: &WireParams<T>,
+        sample_period_s: T,
+    ) -> Result<Self, ConfigError> {
         check::within(
             sample_period_s,
             crate::c(1e-5),
