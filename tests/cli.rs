@@ -229,3 +229,107 @@ fn the_controller_keeps_its_nominal_model_when_the_plant_file_changes() {
     let entry: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(entry["controller_model"]["convection_w_m2_c"], 300.0);
 }
+
+/// A Slurm job array or a Kubernetes Indexed Job names the shard when
+/// `--shard` is absent; either way the merged study equals the one-machine study.
+#[test]
+fn job_arrays_name_the_shard_and_merge_to_the_one_machine_study() {
+    let out = scratch("arrays");
+    let study = |dir: &str, env: &[(&str, &str)], extra: &[&str]| {
+        let mut cmd = bin();
+        cmd.args([
+            "robustness",
+            "--runs",
+            "3",
+            "--spread",
+            "0.1",
+            "--scenario",
+            "obstacle",
+        ])
+        .args(["--threads", "1"])
+        .args(extra)
+        .arg("--out")
+        .arg(out.join(dir));
+        for v in [
+            "SLURM_ARRAY_TASK_ID",
+            "SLURM_ARRAY_TASK_MIN",
+            "SLURM_ARRAY_TASK_MAX",
+            "SLURM_ARRAY_TASK_COUNT",
+            "JOB_COMPLETION_INDEX",
+        ] {
+            cmd.env_remove(v);
+        }
+        cmd.envs(env.iter().copied());
+        let o = cmd.output().expect("runs");
+        assert!(
+            o.status.success(),
+            "{env:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    study("one", &[], &[]);
+    // Slurm: `--array=1-3` (ids 1..3), counted from _MIN to _MAX.
+    for id in ["1", "2", "3"] {
+        study(
+            "slurm",
+            &[
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_MAX", "3"),
+            ],
+            &[],
+        );
+    }
+    // Kubernetes: indices 0..2 of `completions: 3`.
+    for index in ["0", "1", "2"] {
+        study(
+            "k8s",
+            &[("JOB_COMPLETION_INDEX", index)],
+            &["--shard-count", "3"],
+        );
+    }
+    let read = |p: PathBuf| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())),
+        )
+        .expect("JSON")
+    };
+    let one = read(out.join("one/robustness.json"));
+    for dir in ["slurm", "k8s"] {
+        let mut merge = bin();
+        merge.args(["robustness", "merge"]);
+        for i in 1..=3 {
+            merge.arg(
+                out.join(dir)
+                    .join(format!("robustness-shard-{i}-of-3.json")),
+            );
+        }
+        let o = merge
+            .arg("--out")
+            .arg(out.join(dir))
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let merged = read(out.join(dir).join("robustness.json"));
+        assert_eq!(
+            merged, one,
+            "{dir}: the merged study is the one-machine study"
+        );
+    }
+    // A Kubernetes index without the count, or a non-number, is refused by name.
+    let o = bin()
+        .args(["robustness", "--runs", "3", "--scenario", "obstacle"])
+        .env("JOB_COMPLETION_INDEX", "0")
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shard-count"));
+    let o = bin()
+        .args(["robustness", "--runs", "3", "--scenario", "obstacle"])
+        .env("SLURM_ARRAY_TASK_ID", "x")
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID=x"));
+}

@@ -32,9 +32,15 @@ pub struct Args {
     /// Worker threads, 1 to 256 (default: all cores).
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS as u64))]
     threads: Option<usize>,
-    /// Run only shard i of n (1 ≤ i ≤ n ≤ runs), e.g. 2/4.
+    /// Run only shard i of n (1 ≤ i ≤ n ≤ runs), e.g. 2/4. Without it, a Slurm job
+    /// array (SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT
+    /// or _MAX) or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX with --shard-count)
+    /// names the shard.
     #[arg(long)]
     shard: Option<String>,
+    /// The number of shards of a Kubernetes Indexed Job (its `completions`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS))]
+    shard_count: Option<u64>,
     /// Output directory (robustness.json, robustness.svg).
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -81,6 +87,52 @@ fn parse_shard(s: &str, runs: u64) -> Result<(u64, u64), CliError> {
     }
 }
 
+/// The shard `i/n` a job array gives this task, if it runs in one: Slurm
+/// (`SLURM_ARRAY_TASK_ID` from `SLURM_ARRAY_TASK_MIN`, counted by
+/// `SLURM_ARRAY_TASK_COUNT` or up to `SLURM_ARRAY_TASK_MAX`), or a Kubernetes
+/// Indexed Job (`JOB_COMPLETION_INDEX` from 0, counted by `--shard-count`).
+fn job_array_shard(
+    env: &dyn Fn(&str) -> Option<String>,
+    shard_count: Option<u64>,
+) -> Result<Option<String>, CliError> {
+    let number = |name: &str| -> Result<Option<u64>, CliError> {
+        env(name)
+            .map(|v| {
+                v.trim()
+                    .parse::<u64>()
+                    .map_err(|_| CliError::Usage(format!("{name}={v}: expected a whole number")))
+            })
+            .transpose()
+    };
+    if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
+        let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        let count = match (number("SLURM_ARRAY_TASK_COUNT")?, number("SLURM_ARRAY_TASK_MAX")?) {
+            (Some(c), _) => c,
+            (None, Some(max)) if max >= min => max - min + 1,
+            _ => {
+                return Err(CliError::Usage(
+                    "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor a SLURM_ARRAY_TASK_MAX ≥ _MIN".into(),
+                ))
+            }
+        };
+        let index = id.checked_sub(min).ok_or_else(|| {
+            CliError::Usage(format!(
+                "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
+            ))
+        })?;
+        return Ok(Some(format!("{}/{count}", index + 1)));
+    }
+    if let Some(index) = number("JOB_COMPLETION_INDEX")? {
+        let count = shard_count.ok_or_else(|| {
+            CliError::Usage(
+                "JOB_COMPLETION_INDEX is set: give the job's completions as --shard-count".into(),
+            )
+        })?;
+        return Ok(Some(format!("{}/{count}", index + 1)));
+    }
+    Ok(None)
+}
+
 pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(Merge::Merge { files, out }) = args.merge {
         return merge(&files, &out);
@@ -91,7 +143,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.scenario
         ))
     })?;
-    let (range, stem) = match &args.shard {
+    let shard = match &args.shard {
+        Some(s) => Some(s.clone()),
+        None => job_array_shard(&|name| std::env::var(name).ok(), args.shard_count)?,
+    };
+    let (range, stem) = match &shard {
         None => (0..args.runs, "robustness".to_string()),
         Some(s) => {
             let (i, n) = parse_shard(s, args.runs)?;
