@@ -315,6 +315,12 @@ fn job_arrays_name_the_shard_and_merge_to_the_one_machine_study() {
             merged, one,
             "{dir}: the merged study is the one-machine study"
         );
+        // To the byte: floats survive the merge's parse and print exactly.
+        assert_eq!(
+            std::fs::read(out.join(dir).join("robustness.json")).expect("merged"),
+            std::fs::read(out.join("one/robustness.json")).expect("one machine"),
+            "{dir}: byte-identical"
+        );
     }
     // A Kubernetes index without the count, or a non-number, is refused by name.
     let o = bin()
