@@ -13,7 +13,15 @@ start=$(date +%s)
 (cd "$work" && sbatch --parsable --array=1-4 --cpus-per-task=1 "$OLDPWD/deploy/slurm/robustness.sbatch") >"$work/job"
 echo "submitted array job $(cat "$work/job") (4 tasks) and, from its first task, the merge"
 for _ in $(seq 1 600); do
-  if [ -s "$OUT/robustness.json" ] && [ -z "$(squeue -h 2>/dev/null)" ]; then break; fi
+  queue=$(squeue -h -o '%i %r' 2>/dev/null || true)
+  if [ -s "$OUT/robustness.json" ] && [ -z "$queue" ]; then break; fi
+  if [ -z "$queue" ] || grep -q DependencyNeverSatisfied <<<"$queue"; then
+    # Everything ended without a merged study, or a shard failed so the merge never runs.
+    sleep 2
+    [ -s "$OUT/robustness.json" ] && break
+    echo "FAILED: a shard failed; the task logs:"; tail -n 5 "$work"/*.out; scancel --state=PENDING || true
+    exit 1
+  fi
   sleep 1
 done
 test -s "$OUT/robustness.json" || { echo "FAILED: no merged study"; cat "$work"/*.out 2>/dev/null | tail -n 30; exit 1; }

@@ -35,7 +35,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
 /// run). Paths in `files` that exist but are not files are refused too.
 pub fn prepare_dir(dir: &Path, files: &[&str]) -> Result<(), ModelError> {
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
-    let probe = dir.join(".smartjoint-write-test");
+    // One probe name per process and call: shards of a study share a directory.
+    static PROBES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = PROBES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let probe = dir.join(format!(".smartjoint-write-test-{}-{n}", std::process::id()));
     std::fs::write(&probe, b"probe")
         .and_then(|()| std::fs::remove_file(&probe))
         .map_err(|e| io_error(dir, &e))?;

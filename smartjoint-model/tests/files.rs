@@ -186,3 +186,25 @@ fn an_owned_directory_removes_its_stale_files_and_marks_completion_last() {
     assert!(err.to_string().contains("blocked"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Shards of one study write into one directory at the same time: checking the
+/// directory must not trip over another writer's check.
+#[test]
+fn concurrent_writers_can_prepare_one_directory() {
+    let dir = std::env::temp_dir().join(format!("smartjoint-shared-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let workers: Vec<_> = (0..8)
+        .map(|_| {
+            let dir = dir.clone();
+            std::thread::spawn(move || {
+                for _ in 0..200 {
+                    smartjoint_model::files::prepare_dir(&dir, &["a.json"]).expect("prepared");
+                }
+            })
+        })
+        .collect();
+    for w in workers {
+        w.join().expect("no writer failed");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
