@@ -211,8 +211,8 @@ fn check_safe_end(b: &Bench, o: &Output) -> (usize, String) {
     let stderr = String::from_utf8_lossy(&o.stderr).to_string();
     let r = report(o);
     assert_eq!(r["outputs_confirmed_off"], true, "{stderr}");
-    assert_eq!(b.psu.query("OP1?"), "0");
-    assert_eq!(b.psu.query("OP2?"), "0");
+    let (op1, op2) = (b.psu.query("OP1?"), b.psu.query("OP2?"));
+    assert_eq!((op1.as_str(), op2.as_str()), ("0", "0"), "the supply says");
     // The emulator's own state, from its log (which reaches us through a pipe).
     b.psu.wait_for("both outputs off", both_off);
     let rows = log_rows(&b.out);
@@ -224,11 +224,9 @@ fn check_safe_end(b: &Bench, o: &Output) -> (usize, String) {
     assert!(!stderr.contains("DANGER"), "{stderr}");
     // The fault table of the closing note: what the user sees, the outputs, the log.
     println!(
-        "exit {:?} | {} | supply OP1? {} OP2? {} | {rows} log rows = samples",
+        "exit {:?} | {} | supply OP1? {op1} OP2? {op2} | {rows} log rows = samples",
         o.status.code(),
         stderr.trim().replace('\n', " / "),
-        b.psu.query("OP1?"),
-        b.psu.query("OP2?")
     );
     (rows, stderr)
 }

@@ -141,4 +141,12 @@ fn the_controller_never_sees_the_drawn_plant() {
     let drawn_gamma = smartjoint_core::JointConfig::try_new(sc.plant.wire, params)
         .map(|c| c.dismc().plant().gamma.x);
     println!("Γ nominal {spec_gamma:.4}, drawn plant {drawn_gamma:?}");
+    let nominal_gamma = smartjoint_core::JointConfig::try_new(nominal_sc.controller_model, params)
+        .expect("valid")
+        .dismc()
+        .plant()
+        .gamma
+        .x;
+    assert_eq!(spec_gamma, nominal_gamma);
+    assert_ne!(drawn_gamma.expect("the drawn wire is valid"), nominal_gamma);
 }

@@ -200,7 +200,8 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
     let ending = match config.validate() {
         Err(e) => Ending::Failed(Failure::Config(e)),
         Ok(steps) => {
-            starts.reserve(steps);
+            // Enough for an ordinary run; a days-long one grows as it goes.
+            starts.reserve(steps.min(100_000));
             run_periods(
                 controller,
                 setpoints,
