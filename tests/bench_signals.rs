@@ -331,7 +331,12 @@ fn a_process_stopped_behind_its_back_faults_on_the_deadline_when_continued() {
     let o = wait_exit(run);
     assert_eq!(o.status.code(), Some(3), "a bench fault");
     let (rows, stderr) = check_safe_end(&b, &o);
-    assert!(stderr.contains("deadline missed"), "{stderr}");
+    // Frozen between periods, the next period is late; frozen inside a device
+    // exchange, that read's deadline has passed. Either ends the run at once.
+    assert!(
+        stderr.contains("deadline missed") || stderr.contains("timed out"),
+        "{stderr}"
+    );
     assert!(
         rows <= before + 1,
         "no catch-up burst: {before} rows, then {rows}"
