@@ -1,5 +1,6 @@
 //! One 1 ms internal step of the simulated plant: a Liang-Rogers wire (stress
-//! solve + heat) and the whole joint (both wires and the moment balance).
+//! solve + heat) and the whole joint (both wires and the moment balance); one
+//! transforming balance with the rig's solver and with the nested reference.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use smartjoint::model::{PlantParams, Rig};
@@ -28,6 +29,27 @@ fn plant(c: &mut Criterion) {
         b.iter(|| {
             rig.step(black_box(0.7), 0.0, 1e-3).expect("runs");
             rig.angle_rad()
+        })
+    });
+    // One transforming balance (SMA_B heating mid-bend), from the same
+    // committed state each time: the fast solver against the nested reference.
+    let mut rig = Rig::new(p).expect("valid");
+    rig.step(1.0, 0.0, 2.5).expect("runs");
+    let joint = *rig.joint();
+    let prev = *rig.state();
+    let (t_b, t_r) = (prev.wire_b.temp_c + 0.05, prev.wire_r.temp_c);
+    assert!(
+        joint.balance(&prev, t_b, t_r).expect("balances").wire_b.xi < prev.wire_b.xi,
+        "the benchmarked step must transform"
+    );
+    group.bench_function("balance_transforming", |b| {
+        b.iter(|| joint.balance(black_box(&prev), black_box(t_b), t_r).expect("balances"))
+    });
+    group.bench_function("balance_nested_transforming", |b| {
+        b.iter(|| {
+            joint
+                .balance_nested(black_box(&prev), black_box(t_b), t_r)
+                .expect("balances")
         })
     });
     group.finish();

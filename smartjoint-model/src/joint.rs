@@ -56,6 +56,16 @@ impl JointParams {
     }
 }
 
+/// One trial of [`Joint::balance`]: SMA_B's stress, the residual, the angle and both wires.
+#[derive(Debug, Clone, Copy)]
+struct Trial {
+    sigma_b: f64,
+    g: f64,
+    theta: f64,
+    b: WireState,
+    r: WireState,
+}
+
 /// Search range of the balance, rad: a joint bent past these is broken.
 pub const ANGLE_RANGE_RAD: (f64, f64) = (-1.5, 3.0);
 
@@ -114,6 +124,239 @@ impl Joint {
         }
     }
 
+    /// Solves the moment balance for the wires at `temp_b`, `temp_r` (°C),
+    /// from the committed state `prev`; a hard stop clamps the angle when the
+    /// net moment pushes past it.
+    ///
+    /// One unknown, SMA_B's stress σ_B, and no nested solve: for a trial σ_B
+    /// SMA_B's kinetics give its strain and so θ, the balance then fixes σ_R,
+    /// and SMA_R's kinetics give its strain; the residual is SMA_R's strain
+    /// mismatch ε_R(σ_R) − θ d/(2 l_c), increasing in σ_B. An elastic
+    /// predictor (ξ and ε_tr held, the balance linear) is tried first; a step
+    /// that transforms is bracketed from it and finished by Illinois false
+    /// position. Stresses converge to 1e-4 Pa (θ to ≈ 1e-13 rad), tighter
+    /// than [`Joint::balance_nested`], which it replaces.
+    pub fn balance(
+        &self,
+        prev: &JointState,
+        temp_b: f64,
+        temp_r: f64,
+    ) -> Result<JointState, ModelError> {
+        if !(temp_b.is_finite() && temp_r.is_finite()) {
+            return Err(ModelError::NonFinite("wire strain or temperature"));
+        }
+        let (min, max) = ANGLE_RANGE_RAD;
+        let stop = self.params.hard_stop_rad.filter(|&s| s < max);
+        let upper = stop.map_or(max, |s| s.min(max));
+        let at_stop = |b: WireState, r: WireState| JointState {
+            theta_rad: upper,
+            wire_b: b,
+            wire_r: r,
+            last_step_rad: (upper - prev.theta_rad).abs(),
+        };
+        // Resting on the stop: the usual case is that it still pushes.
+        if stop.is_some() && prev.theta_rad >= upper {
+            let (f, b, r) = self.net_moment(prev, upper, temp_b, temp_r)?;
+            if f > 0.0 {
+                return Ok(at_stop(b, r));
+            }
+        }
+        let t = self.solve_stress_b(prev, temp_b, temp_r)?;
+        if t.theta > upper && stop.is_some() {
+            let (_, b, r) = self.net_moment(prev, upper, temp_b, temp_r)?;
+            return Ok(at_stop(b, r));
+        }
+        if !(min..=max).contains(&t.theta) {
+            let low_nm = self
+                .net_moment(prev, min, temp_b, temp_r)
+                .map_or(f64::NAN, |m| m.0);
+            let high_nm = self
+                .net_moment(prev, max, temp_b, temp_r)
+                .map_or(f64::NAN, |m| m.0);
+            return Err(ModelError::NoEquilibrium {
+                min_rad: min,
+                max_rad: max,
+                low_nm,
+                high_nm,
+            });
+        }
+        Ok(JointState {
+            theta_rad: t.theta,
+            wire_b: t.b,
+            wire_r: t.r,
+            last_step_rad: (t.theta - prev.theta_rad).abs(),
+        })
+    }
+
+    /// Both wires' states and the residual for a trial SMA_B stress (Pa).
+    fn trial(&self, prev: &JointState, sigma_b: f64, temp_b: f64, temp_r: f64) -> Trial {
+        let (w, p) = (&self.wire, &self.params);
+        let k = self.strain_per_rad;
+        let b = w.kinetics(&prev.wire_b, sigma_b, temp_b);
+        let theta = p.trained_bend_rad - (b.eps_tr + sigma_b / w.modulus_pa(b.xi)) / k;
+        // The balance S σ_B − S σ_R − K_b θ − M = 0 gives σ_R.
+        let sigma_r = sigma_b
+            - (p.backbone_stiffness_nm_rad * theta + p.external_moment_nm)
+                / self.section_modulus_m3;
+        if p.resetting_wire {
+            let r = w.kinetics(&prev.wire_r, sigma_r, temp_r);
+            let g = r.eps_tr + sigma_r / w.modulus_pa(r.xi) - theta * k;
+            Trial {
+                sigma_b,
+                g,
+                theta,
+                b,
+                r,
+            }
+        } else {
+            // No SMA_R: the residual is the net moment over S, in Pa.
+            let r = WireState {
+                temp_c: temp_r,
+                ..prev.wire_r
+            };
+            Trial {
+                sigma_b,
+                g: sigma_r,
+                theta,
+                b,
+                r,
+            }
+        }
+    }
+
+    /// dg/dσ_B with both wires' ξ and ε_tr held as in `prev` (the elastic slope).
+    fn elastic_slope(&self, prev: &JointState) -> f64 {
+        let w = &self.wire;
+        let e_b = w.modulus_pa(prev.wire_b.xi);
+        // dσ_R/dσ_B = 1 + K_b/(S E_B k): the spring sees the angle SMA_B's strain sets.
+        let dsr = 1.0
+            + self.params.backbone_stiffness_nm_rad
+                / (self.section_modulus_m3 * e_b * self.strain_per_rad);
+        if self.params.resetting_wire {
+            dsr / w.modulus_pa(prev.wire_r.xi) + 1.0 / e_b
+        } else {
+            dsr
+        }
+    }
+
+    /// The root of the residual in σ_B: elastic predictor, then bracket and Illinois.
+    fn solve_stress_b(
+        &self,
+        prev: &JointState,
+        temp_b: f64,
+        temp_r: f64,
+    ) -> Result<Trial, ModelError> {
+        let slope = self.elastic_slope(prev);
+        // Elastic predictor: the residual is linear while ξ and ε_tr are held,
+        // so one Newton step from the last stress lands on its root.
+        let s0 = prev.wire_b.stress_pa;
+        let g0 = self.frozen_g(prev, s0);
+        let guess = s0 - g0 / slope;
+        let tol = |s: f64| 1e-4 + 4.0 * f64::EPSILON * s.abs();
+        let g_tol = |s: f64| slope * tol(s);
+        let first = self.trial(prev, guess, temp_b, temp_r);
+        if !first.g.is_finite() {
+            return Err(ModelError::NonFinite("moment balance residual"));
+        }
+        if first.g.abs() <= g_tol(guess) {
+            return Ok(first);
+        }
+        // Bracket: a Newton step on the elastic slope (the transformation only
+        // steepens the residual, so this usually overshoots the root), then
+        // steps doubling until the sign changes.
+        let mut step = -first.g / slope;
+        let (mut lo, mut hi);
+        let mut a = first;
+        let mut expansions = 0;
+        loop {
+            let next = self.trial(prev, a.sigma_b + step, temp_b, temp_r);
+            if !next.g.is_finite() {
+                return Err(ModelError::NonFinite("moment balance residual"));
+            }
+            if next.g.abs() <= g_tol(next.sigma_b) {
+                return Ok(next);
+            }
+            if (next.g > 0.0) != (a.g > 0.0) {
+                (lo, hi) = if next.g < 0.0 { (next, a) } else { (a, next) };
+                break;
+            }
+            a = next;
+            step *= 2.0;
+            expansions += 1;
+            if expansions > 60 {
+                return Err(ModelError::NotConverged {
+                    solver: "moment balance bracket",
+                    iterations: 60,
+                });
+            }
+        }
+        // Illinois on [lo, hi] (g(lo) < 0 < g(hi)); bisection whenever false
+        // position fails to halve the bracket over two steps (kinks of the kinetics).
+        let mut side = 0i8;
+        let (mut g_lo, mut g_hi) = (lo.g, hi.g);
+        let mut width = hi.sigma_b - lo.sigma_b;
+        for i in 0..200 {
+            if hi.sigma_b - lo.sigma_b <= tol(hi.sigma_b) {
+                break;
+            }
+            let falsi = (lo.sigma_b * g_hi - hi.sigma_b * g_lo) / (g_hi - g_lo);
+            let bisect = i % 2 == 1 && hi.sigma_b - lo.sigma_b > 0.5 * width;
+            if i % 2 == 1 {
+                width = hi.sigma_b - lo.sigma_b;
+            }
+            let mid = if !bisect && falsi > lo.sigma_b && falsi < hi.sigma_b {
+                falsi
+            } else {
+                0.5 * (lo.sigma_b + hi.sigma_b)
+            };
+            let t = self.trial(prev, mid, temp_b, temp_r);
+            if !t.g.is_finite() {
+                return Err(ModelError::NonFinite("moment balance residual"));
+            }
+            if t.g.abs() <= g_tol(mid) {
+                return Ok(t);
+            }
+            if t.g < 0.0 {
+                g_lo = t.g;
+                lo = t;
+                if side == -1 {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                g_hi = t.g;
+                hi = t;
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if hi.sigma_b - lo.sigma_b > tol(hi.sigma_b) {
+            return Err(ModelError::NotConverged {
+                solver: "moment balance",
+                iterations: 200,
+            });
+        }
+        Ok(if lo.g.abs() <= hi.g.abs() { lo } else { hi })
+    }
+
+    /// The residual at σ_B with both wires' ξ and ε_tr held as in `prev`.
+    fn frozen_g(&self, prev: &JointState, sigma_b: f64) -> f64 {
+        let (w, p) = (&self.wire, &self.params);
+        let k = self.strain_per_rad;
+        let (b, r) = (&prev.wire_b, &prev.wire_r);
+        let theta = p.trained_bend_rad - (b.eps_tr + sigma_b / w.modulus_pa(b.xi)) / k;
+        let sigma_r = sigma_b
+            - (p.backbone_stiffness_nm_rad * theta + p.external_moment_nm)
+                / self.section_modulus_m3;
+        if p.resetting_wire {
+            r.eps_tr + sigma_r / w.modulus_pa(r.xi) - theta * k
+        } else {
+            sigma_r
+        }
+    }
+
     /// Net moment at θ given both wires' temperatures, from the committed state.
     fn net_moment(
         &self,
@@ -142,10 +385,11 @@ impl Joint {
         Ok((moment, b, r))
     }
 
-    /// Solves the moment balance for the wires at `temp_b`, `temp_r` (°C).
-    /// Bounded bracketing solver warm-started at the previous angle; a hard
-    /// stop clamps the angle when the net moment pushes past it.
-    pub fn balance(
+    /// The reference solver of the moment balance: a bracketing search on θ
+    /// with each wire's stress solved at every trial angle (nested, about 15×
+    /// the work of [`Joint::balance`]). Kept for the tests, which compare the
+    /// two; the rig uses [`Joint::balance`].
+    pub fn balance_nested(
         &self,
         prev: &JointState,
         temp_b: f64,

@@ -83,7 +83,14 @@ impl Wire {
             self.material.reorientation_finish_pa,
         );
         let x = ((stress_abs - s) / (f - s)).clamp(0.0, 1.0);
-        0.5 * (1.0 - (PI * x).cos())
+        // Outside the band the ramp is exactly 0 or 1: no `cos` (bit-identical).
+        if x == 0.0 {
+            0.0
+        } else if x == 1.0 {
+            1.0
+        } else {
+            0.5 * (1.0 - (PI * x).cos())
+        }
     }
 
     /// The kinetic update from `prev` to (σ, T): the transformation is driven
@@ -98,8 +105,10 @@ impl Wire {
         let mut next = *prev;
         next.temp_c = temp_c;
         next.stress_pa = stress_pa;
+        // Each branch and the orientation ramp are evaluated once, and only
+        // when used (they hold every `cos` of a step).
+        let orientation = self.orientation(s);
         let reverse_target = self.reverse_curve(prev.xi_m, t_eff_a);
-        let forward_target = self.forward_curve(prev.xi_a, t_eff_m);
         if reverse_target < prev.xi {
             // M → A: oriented and twinned martensite recover in proportion.
             next.xi = reverse_target.max(0.0);
@@ -110,16 +119,19 @@ impl Wire {
             };
             // Memory: the A→M branch through the present point (background §2.1).
             next.xi_a = self.forward_memory(next.xi, t_eff_m);
-        } else if forward_target > prev.xi {
-            // A → M: the new martensite is oriented in proportion to the stress.
-            next.xi = forward_target.min(1.0);
-            let formed = next.xi - prev.xi;
-            next.eps_tr += prev.eps_l * formed * self.orientation(s) * stress_pa.signum();
-            next.xi_m = self.reverse_memory(next.xi, t_eff_a);
+        } else {
+            let forward_target = self.forward_curve(prev.xi_a, t_eff_m);
+            if forward_target > prev.xi {
+                // A → M: the new martensite is oriented in proportion to the stress.
+                next.xi = forward_target.min(1.0);
+                let formed = next.xi - prev.xi;
+                next.eps_tr += prev.eps_l * formed * orientation * stress_pa.signum();
+                next.xi_m = self.reverse_memory(next.xi, t_eff_a);
+            }
         }
         // Reorientation of martensite above σ_s^cr (Brinson): twinned variants
         // take up strain in the direction of the stress; never undone by unloading.
-        let target = prev.eps_l * next.xi * self.orientation(s);
+        let target = prev.eps_l * next.xi * orientation;
         if stress_pa > 0.0 && next.eps_tr < target {
             next.eps_tr = target;
         } else if stress_pa < 0.0 && next.eps_tr > -target {
