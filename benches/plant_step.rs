@@ -43,7 +43,11 @@ fn plant(c: &mut Criterion) {
         "the benchmarked step must transform"
     );
     group.bench_function("balance_transforming", |b| {
-        b.iter(|| joint.balance(black_box(&prev), black_box(t_b), t_r).expect("balances"))
+        b.iter(|| {
+            joint
+                .balance(black_box(&prev), black_box(t_b), t_r)
+                .expect("balances")
+        })
     });
     group.bench_function("balance_nested_transforming", |b| {
         b.iter(|| {

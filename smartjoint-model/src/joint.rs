@@ -78,8 +78,13 @@ pub struct JointState {
     pub wire_b: WireState,
     /// SMA_R (unused when the rig has no resetting wire).
     pub wire_r: WireState,
-    /// |Δθ| of the last balance, rad (warm start of the next one).
+    /// |Δθ| of the last balance, rad (warm start of [`Joint::balance_nested`]).
     pub last_step_rad: f64,
+    /// Slope of [`Joint::balance`]'s residual (SMA_R's strain mismatch per
+    /// pascal of σ_B, 1/Pa; without SMA_R the net moment over S per pascal)
+    /// where its last transforming step ended: the
+    /// warm start of the next (0: none yet).
+    pub balance_slope: f64,
 }
 
 /// The joint mechanics: one wire model for both wires, and the joint's parameters.
@@ -121,6 +126,7 @@ impl Joint {
                 .cold_state(self.params.trained_bend_rad * self.strain_per_rad),
             wire_r: self.wire.cold_state(0.0),
             last_step_rad: 0.0,
+            balance_slope: 0.0,
         }
     }
 
@@ -153,6 +159,7 @@ impl Joint {
             wire_b: b,
             wire_r: r,
             last_step_rad: (upper - prev.theta_rad).abs(),
+            balance_slope: prev.balance_slope,
         };
         // Resting on the stop: the usual case is that it still pushes.
         if stop.is_some() && prev.theta_rad >= upper {
@@ -161,7 +168,7 @@ impl Joint {
                 return Ok(at_stop(b, r));
             }
         }
-        let t = self.solve_stress_b(prev, temp_b, temp_r)?;
+        let (t, slope) = self.solve_stress_b(prev, temp_b, temp_r)?;
         if t.theta > upper && stop.is_some() {
             let (_, b, r) = self.net_moment(prev, upper, temp_b, temp_r)?;
             return Ok(at_stop(b, r));
@@ -185,6 +192,7 @@ impl Joint {
             wire_b: t.b,
             wire_r: t.r,
             last_step_rad: (t.theta - prev.theta_rad).abs(),
+            balance_slope: slope,
         })
     }
 
@@ -239,98 +247,114 @@ impl Joint {
         }
     }
 
-    /// The root of the residual in σ_B: elastic predictor, then bracket and Illinois.
+    /// The root of the residual in σ_B, and the residual's slope there.
+    ///
+    /// Elastic predictor; then, on a transforming step, Newton on the slope
+    /// the previous transforming step ended with (the transformation moves
+    /// slowly, so its slope does too), secant steps until the root is
+    /// bracketed, and Anderson–Björck false position inside the bracket,
+    /// bisecting whenever that fails to halve it.
     fn solve_stress_b(
         &self,
         prev: &JointState,
         temp_b: f64,
         temp_r: f64,
-    ) -> Result<Trial, ModelError> {
-        let slope = self.elastic_slope(prev);
+    ) -> Result<(Trial, f64), ModelError> {
+        let elastic = self.elastic_slope(prev);
+        let tol = |s: f64| 1e-4 + 4.0 * f64::EPSILON * s.abs();
+        let done = |t: &Trial| t.g.abs() <= elastic * tol(t.sigma_b);
+        let eval = |sigma: f64| {
+            let t = self.trial(prev, sigma, temp_b, temp_r);
+            if t.g.is_finite() {
+                Ok(t)
+            } else {
+                Err(ModelError::NonFinite("moment balance residual"))
+            }
+        };
         // Elastic predictor: the residual is linear while ξ and ε_tr are held,
         // so one Newton step from the last stress lands on its root.
         let s0 = prev.wire_b.stress_pa;
-        let g0 = self.frozen_g(prev, s0);
-        let guess = s0 - g0 / slope;
-        let tol = |s: f64| 1e-4 + 4.0 * f64::EPSILON * s.abs();
-        let g_tol = |s: f64| slope * tol(s);
-        let first = self.trial(prev, guess, temp_b, temp_r);
-        if !first.g.is_finite() {
-            return Err(ModelError::NonFinite("moment balance residual"));
+        let first = eval(s0 - self.frozen_g(prev, s0) / elastic)?;
+        if done(&first) {
+            return Ok((first, prev.balance_slope));
         }
-        if first.g.abs() <= g_tol(guess) {
-            return Ok(first);
-        }
-        // Bracket: a Newton step on the elastic slope (the transformation only
-        // steepens the residual, so this usually overshoots the root), then
-        // steps doubling until the sign changes.
-        let mut step = -first.g / slope;
-        let (mut lo, mut hi);
+        // The transformation only steepens the residual: a carried slope below
+        // the elastic one is stale.
+        let carried = prev.balance_slope;
+        let mut slope = if carried.is_finite() && carried >= elastic {
+            carried
+        } else {
+            elastic
+        };
         let mut a = first;
-        let mut expansions = 0;
+        let (mut lo, mut hi);
+        let mut steps = 0;
         loop {
-            let next = self.trial(prev, a.sigma_b + step, temp_b, temp_r);
-            if !next.g.is_finite() {
-                return Err(ModelError::NonFinite("moment balance residual"));
-            }
-            if next.g.abs() <= g_tol(next.sigma_b) {
-                return Ok(next);
+            let next = eval(a.sigma_b - a.g / slope)?;
+            if done(&next) {
+                return Ok((next, slope));
             }
             if (next.g > 0.0) != (a.g > 0.0) {
                 (lo, hi) = if next.g < 0.0 { (next, a) } else { (a, next) };
                 break;
             }
+            // Same side: the secant slope if it is a slope (at most halving
+            // the step), else double the step.
+            let secant = (next.g - a.g) / (next.sigma_b - a.sigma_b);
+            slope = if secant.is_finite() && secant > 0.0 {
+                secant.min(2.0 * slope).max(0.25 * slope)
+            } else {
+                0.5 * slope
+            };
             a = next;
-            step *= 2.0;
-            expansions += 1;
-            if expansions > 60 {
+            steps += 1;
+            if steps > 60 {
                 return Err(ModelError::NotConverged {
                     solver: "moment balance bracket",
                     iterations: 60,
                 });
             }
         }
-        // Illinois on [lo, hi] (g(lo) < 0 < g(hi)); bisection whenever false
-        // position fails to halve the bracket over two steps (kinks of the kinetics).
-        let mut side = 0i8;
         let (mut g_lo, mut g_hi) = (lo.g, hi.g);
+        let mut last_side = 0i8;
         let mut width = hi.sigma_b - lo.sigma_b;
         for i in 0..200 {
             if hi.sigma_b - lo.sigma_b <= tol(hi.sigma_b) {
                 break;
             }
             let falsi = (lo.sigma_b * g_hi - hi.sigma_b * g_lo) / (g_hi - g_lo);
-            let bisect = i % 2 == 1 && hi.sigma_b - lo.sigma_b > 0.5 * width;
+            let halved = hi.sigma_b - lo.sigma_b <= 0.5 * width;
             if i % 2 == 1 {
                 width = hi.sigma_b - lo.sigma_b;
             }
-            let mid = if !bisect && falsi > lo.sigma_b && falsi < hi.sigma_b {
+            let mid = if (i % 2 == 0 || halved) && falsi > lo.sigma_b && falsi < hi.sigma_b {
                 falsi
             } else {
                 0.5 * (lo.sigma_b + hi.sigma_b)
             };
-            let t = self.trial(prev, mid, temp_b, temp_r);
-            if !t.g.is_finite() {
-                return Err(ModelError::NonFinite("moment balance residual"));
+            let t = eval(mid)?;
+            if done(&t) {
+                let slope = (g_hi - g_lo) / (hi.sigma_b - lo.sigma_b);
+                return Ok((t, if slope.is_finite() { slope } else { 0.0 }));
             }
-            if t.g.abs() <= g_tol(mid) {
-                return Ok(t);
-            }
-            if t.g < 0.0 {
+            // Anderson–Björck: scale the stale end by 1 − g_new/g_old (0.5 if that is not positive).
+            let side = if t.g < 0.0 { -1 } else { 1 };
+            if side == -1 {
+                if last_side == -1 {
+                    let m = 1.0 - t.g / g_lo;
+                    g_hi *= if m > 0.0 { m } else { 0.5 };
+                }
                 g_lo = t.g;
                 lo = t;
-                if side == -1 {
-                    g_hi *= 0.5;
-                }
-                side = -1;
             } else {
+                if last_side == 1 {
+                    let m = 1.0 - t.g / g_hi;
+                    g_lo *= if m > 0.0 { m } else { 0.5 };
+                }
                 g_hi = t.g;
                 hi = t;
-                if side == 1 {
-                    g_lo *= 0.5;
-                }
-                side = 1;
             }
+            last_side = side;
         }
         if hi.sigma_b - lo.sigma_b > tol(hi.sigma_b) {
             return Err(ModelError::NotConverged {
@@ -338,7 +362,9 @@ impl Joint {
                 iterations: 200,
             });
         }
-        Ok(if lo.g.abs() <= hi.g.abs() { lo } else { hi })
+        let slope = (hi.g - lo.g) / (hi.sigma_b - lo.sigma_b);
+        let slope = if slope.is_finite() { slope } else { 0.0 };
+        Ok((if lo.g.abs() <= hi.g.abs() { lo } else { hi }, slope))
     }
 
     /// The residual at σ_B with both wires' ξ and ε_tr held as in `prev`.
@@ -406,6 +432,7 @@ impl Joint {
                 wire_b: b0,
                 wire_r: r0,
                 last_step_rad: 0.0,
+                balance_slope: prev.balance_slope,
             });
         }
         // Expand from the previous angle in the direction the moment points,
@@ -433,6 +460,7 @@ impl Joint {
                         wire_b: b,
                         wire_r: r,
                         last_step_rad: moved,
+                        balance_slope: prev.balance_slope,
                     });
                 }
                 return Err(ModelError::NoEquilibrium {
@@ -499,6 +527,7 @@ impl Joint {
             wire_b: b,
             wire_r: r,
             last_step_rad: moved,
+            balance_slope: prev.balance_slope,
         })
     }
 }
