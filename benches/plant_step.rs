@@ -31,6 +31,20 @@ fn plant(c: &mut Criterion) {
             rig.angle_rad()
         })
     });
+    // A whole Fig. 11-like cycle (SMA_B at 1 A for 5 s, idle 5 s, SMA_R at
+    // 1 A for 5 s, idle 5 s): 20,000 steps, half of them transforming, so
+    // the time per element is a fair mean joint step.
+    group.throughput(criterion::Throughput::Elements(20_000));
+    group.bench_function("joint_cycle_20s", |b| {
+        b.iter(|| {
+            let mut rig = Rig::new(p).expect("valid");
+            for (i_b, i_r) in [(1.0, 0.0), (0.0, 0.0), (0.0, 1.0), (0.0, 0.0)] {
+                rig.step(black_box(i_b), i_r, 5.0).expect("runs");
+            }
+            rig.angle_rad()
+        })
+    });
+    group.throughput(criterion::Throughput::Elements(1));
     // One transforming balance (SMA_B heating mid-bend), from the same
     // committed state each time: the fast solver against the nested reference.
     let mut rig = Rig::new(p).expect("valid");

@@ -51,7 +51,8 @@
 //! - Constitutive law (Eq. 5, Ω = −ε_L E(ξ) on the oriented part):
 //!   σ = E(ξ)(ε − ε_tr), E(ξ) = E_A + ξ(E_M − E_A). Thermal expansion gives no
 //!   bending strain and is left out. σ and the kinetics are solved together
-//!   each step by a bounded bracketing solver.
+//!   each step (see the joint below; [`Wire::solve`] does it for one wire at a
+//!   given strain).
 //! - Optional damage (Fig. 18, Eq. 24): above A_f + |σ|/C_A + a margin while
 //!   |σ| exceeds a critical stress, ε_L decays permanently.
 //!
@@ -62,10 +63,16 @@
 //! Quasi-static moment balance with the backbone spring K_b and an optional
 //! external moment M_ext:
 //! F(θ) = S σ_B(θ) − S σ_R(θ) − K_b θ − M_ext = 0, F decreasing in θ, solved
-//! each internal step (1 ms) by a bracketing solver warm-started at the last
-//! angle; it returns [`ModelError::NoEquilibrium`] or
-//! [`ModelError::NotConverged`] instead of looping or panicking. A hard stop
-//! clamps θ when F still pushes past it. Left out: inertia and damping (the
+//! each internal step (1 ms) with SMA_B's stress as the one unknown: a trial
+//! σ_B gives SMA_B's strain and so θ, the balance then gives σ_R, and the
+//! residual is SMA_R's strain mismatch (no solve nested in another). An
+//! elastic predictor settles the steps that do not transform (about half);
+//! the others take Newton on a carried slope, a secant bracket and
+//! Anderson–Björck false position (≈ 5 trials, two kinetics calls each),
+//! stresses to 1e-4 Pa. [`Joint::balance_nested`] keeps the obvious nested
+//! solver as the reference the tests compare with. Both return
+//! [`ModelError::NoEquilibrium`] or [`ModelError::NotConverged`] instead of
+//! looping or panicking. A hard stop clamps θ when F still pushes past it. Left out: inertia and damping (the
 //! thermal time constant is seconds, the mechanics milliseconds), friction,
 //! gravity on the links of the two-joint tool (the joints are independent).
 //!
