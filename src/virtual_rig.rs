@@ -56,11 +56,12 @@ impl VirtualRig {
     /// Pushes the wires' resistance to the supply and the angle to the tracker.
     fn publish(&mut self) {
         let s = *self.rig.state();
-        let wire = self.rig.joint().wire;
         {
+            // The supply's voltage readback is then I·R(ξ) of the wire it drives.
+            let (r_b, r_r) = self.rig.resistances_ohm();
             let mut d = lock(self.psu.device());
-            d.set_load(1, wire.resistance_ohm(s.wire_b.xi));
-            d.set_load(2, wire.resistance_ohm(s.wire_r.xi));
+            d.set_load(1, r_b);
+            d.set_load(2, r_r);
         }
         let mut t = lock(self.tracker.device());
         if let [base, tip, ..] = t.sensors.as_mut_slice() {

@@ -222,6 +222,17 @@ impl Rig {
     pub fn temperatures_c(&self) -> (f64, f64) {
         (self.state.wire_b.temp_c, self.state.wire_r.temp_c)
     }
+    /// Both wires' electrical resistance now (SMA_B, SMA_R), Ω: R(ξ), linear
+    /// from the martensite to the austenite value (0.8–1.0 Ω for the preset,
+    /// thesis Fig. 4). What a resistance measurement on the bench would see; the
+    /// virtual supply reports I·R(ξ) as its voltage readback.
+    pub fn resistances_ohm(&self) -> (f64, f64) {
+        let w = &self.joint.wire;
+        (
+            w.resistance_ohm(self.state.wire_b.xi),
+            w.resistance_ohm(self.state.wire_r.xi),
+        )
+    }
     /// The full mechanical and thermal state.
     pub fn state(&self) -> &JointState {
         &self.state
