@@ -16,6 +16,10 @@ pub enum Kinetics {
     Tanaka,
 }
 
+/// Latent heat of transformation of Flexinol NiTi, J/kg (Dynalloy, *Technical
+/// Characteristics of Flexinol*, F1140: 5.78 cal/g).
+pub const FLEXINOL_LATENT_HEAT_J_KG: f64 = 24.2e3;
+
 /// Liang-Rogers / Brinson constants of one nitinol wire. SI units, °C.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -40,13 +44,18 @@ pub struct Material {
     pub resistance_martensite_ohm: f64,
     /// Resistance in austenite, Ω.
     pub resistance_austenite_ohm: f64,
+    /// Latent heat of the transformation ΔH, J/kg: absorbed by M→A, released
+    /// by A→M (Dynalloy, *Technical Characteristics of Flexinol*: 5.78 cal/g
+    /// = 24.2 J/g). ΔH/c_p ≈ 29 °C for NiTi: across A_s–A_f about as much
+    /// heat as the sensible heat. 0 leaves it out (classic Liang-Rogers).
+    pub latent_heat_j_kg: f64,
 }
 
 impl Material {
     /// Literature defaults: E_A = 67 GPa, E_M = 26.3 GPa, M_s = 30 °C, M_f = 20 °C,
     /// C_M = 8 MPa/°C, Brinson's reorientation band 100–170 MPa; resistance
     /// 0.8 Ω (M) to 1.0 Ω (A): the Flexinol resistivity ratio 80:100 around the
-    /// thesis' 0.9 Ω average (thesis Fig. 4).
+    /// thesis' 0.9 Ω average (thesis Fig. 4); latent heat 24.2 J/g (Flexinol).
     pub fn spec_default() -> Self {
         Self {
             kinetics: Kinetics::Cosine,
@@ -59,6 +68,7 @@ impl Material {
             reorientation_finish_pa: 170e6,
             resistance_martensite_ohm: 0.8,
             resistance_austenite_ohm: 1.0,
+            latent_heat_j_kg: FLEXINOL_LATENT_HEAT_J_KG,
         }
     }
 
@@ -108,6 +118,14 @@ impl Material {
             "resistance_austenite_ohm",
             true,
         )?;
+        check(self.latent_heat_j_kg, "latent_heat_j_kg", false)?;
+        // NiTi and Cu-based alloys: 5–30 J/g; 1 MJ/kg is no SMA.
+        if !(0.0..=1e6).contains(&self.latent_heat_j_kg) {
+            return Err(ModelError::Parameter {
+                field: "latent_heat_j_kg",
+                reason: "must be 0 to 1e6 J/kg",
+            });
+        }
         Ok(())
     }
 }

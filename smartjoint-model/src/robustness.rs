@@ -45,6 +45,8 @@ pub fn draw(nominal: &PlantParams, spread: f64, seed: u64, index: u64) -> PlantP
         .martensite_finish_c
         .min(p.material.martensite_start_c - 1.0);
     p.sensors.emt_orientation_noise_rad *= f();
+    // Drawn last, so the draws of the parameters above are what they were before it existed.
+    p.material.latent_heat_j_kg *= f();
     p
 }
 

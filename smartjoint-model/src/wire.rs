@@ -253,8 +253,16 @@ impl Wire {
         if !(strain.is_finite() && temp_c.is_finite()) {
             return Err(ModelError::NonFinite("wire strain or temperature"));
         }
-        // Elastic guess from the previous transformation state.
+        // To 1e-4 Pa, as the joint's balance (1 Pa here would leave the angle
+        // ≈ 1e-8 rad off where the balance is shallow).
+        let tol = |s: f64| 1e-4 + 4.0 * f64::EPSILON * s.abs();
+        // Elastic guess from the previous transformation state: exact when
+        // the step does not transform (the residual is then rounding only).
         let guess = self.modulus_pa(prev.xi) * (strain - prev.eps_tr);
+        let (g0, s0) = self.residual(prev, strain, temp_c, guess);
+        if g0.abs() <= tol(guess) {
+            return Ok(s0);
+        }
         let (mut lo, mut hi) = (guess - 1e6, guess + 1e6);
         let (mut g_lo, mut s_lo) = self.residual(prev, strain, temp_c, lo);
         let (mut g_hi, mut s_hi) = self.residual(prev, strain, temp_c, hi);
@@ -292,7 +300,7 @@ impl Wire {
         }
         let mut side = 0i8;
         for i in 0..200 {
-            if hi - lo < 1.0 || g_lo == 0.0 || g_hi == 0.0 {
+            if hi - lo < tol(hi) || g_lo == 0.0 || g_hi == 0.0 {
                 break;
             }
             // Illinois, with a bisection every third step: kinks of the
@@ -322,13 +330,19 @@ impl Wire {
                 side = 1;
             }
         }
-        if hi - lo >= 1.0 && g_lo != 0.0 && g_hi != 0.0 {
+        if hi - lo >= tol(hi) && g_lo != 0.0 && g_hi != 0.0 {
             return Err(ModelError::NotConverged {
                 solver: "wire stress",
                 iterations: 200,
             });
         }
         Ok(if g_lo.abs() <= g_hi.abs() { s_lo } else { s_hi })
+    }
+
+    /// Temperature change from the latent heat of a change of ξ from
+    /// `xi_before` to `xi_after`, °C: ΔH Δξ / c_p (M→A cools, A→M warms).
+    pub fn latent_rise_c(&self, xi_before: f64, xi_after: f64) -> f64 {
+        self.material.latent_heat_j_kg * (xi_after - xi_before) / self.params.specific_heat_j_kg_c
     }
 
     /// Exact temperature after `dt_s` at `current_a`, with convection to

@@ -1,7 +1,7 @@
 //! The phenomena the rig must show on the frozen preset.
 
 use smartjoint_core::WireParams;
-use smartjoint_model::calibration::{joint_cycle, single_wire_heating};
+use smartjoint_model::calibration::{experiment_current_a, joint_cycle, single_wire_heating};
 use smartjoint_model::{Joint, JointParams, Material, ModelError, PlantParams, Rig, Wire};
 
 #[test]
@@ -31,7 +31,8 @@ fn single_wire_onset_near_a_s_and_completion_near_shifted_a_f() {
 
 #[test]
 fn joint_cycle_matches_thesis_fig_11_and_14() {
-    let c = joint_cycle(PlantParams::thesis_joint(), 1.0).expect("runs");
+    let p = PlantParams::thesis_joint();
+    let c = joint_cycle(p, experiment_current_a(&p.wire)).expect("runs");
     println!("{c:?}");
     // SMA_B for 5 s bends the joint to about 60°, and the bend holds while it cools.
     assert!(
@@ -40,9 +41,9 @@ fn joint_cycle_matches_thesis_fig_11_and_14() {
         c.bent_rad.to_degrees()
     );
     assert!(c.after_wait_rad > 45f64.to_radians());
-    // SMA_R with SMA_B cold straightens it (to within a few degrees).
+    // SMA_R with SMA_B cold straightens it (thesis Fig. 13: reset levels within ±0.0095 rad).
     assert!(
-        c.reset_rad < 4f64.to_radians(),
+        c.reset_rad < 0.5f64.to_radians(),
         "reset to {}°",
         c.reset_rad.to_degrees()
     );
@@ -54,13 +55,15 @@ fn joint_cycle_matches_thesis_fig_11_and_14() {
 
 #[test]
 fn resetting_while_the_bending_wire_is_hot_fails_to_straighten() {
+    let p = PlantParams::thesis_joint();
+    let current = experiment_current_a(&p.wire);
     let run = |b_during_reset: f64, wait_s: f64| {
-        let mut rig = Rig::new(PlantParams::thesis_joint()).expect("valid");
-        rig.step(1.0, 0.0, 5.0).expect("runs");
+        let mut rig = Rig::new(p).expect("valid");
+        rig.step(current, 0.0, 5.0).expect("runs");
         rig.step(0.0, 0.0, wait_s.max(0.001)).expect("runs");
         let mut peak: f64 = 0.0;
         for _ in 0..100 {
-            rig.step(b_during_reset, 1.0, 0.05).expect("runs");
+            rig.step(b_during_reset, current, 0.05).expect("runs");
             peak = peak
                 .max(rig.state().wire_b.stress_pa)
                 .max(rig.state().wire_r.stress_pa);
@@ -81,7 +84,7 @@ fn resetting_while_the_bending_wire_is_hot_fails_to_straighten() {
         "with SMA_B hot the joint still reached {}°",
         hot.to_degrees()
     );
-    assert!(cold < 4f64.to_radians());
+    assert!(cold < 0.5f64.to_radians());
     assert!(hot_stress > 1.5 * cold_stress);
 }
 
@@ -144,6 +147,8 @@ fn an_impossible_configuration_is_an_error_not_a_panic() {
         // Far more than the wires and spring can hold anywhere in range.
         external_moment_nm: 5.0,
         hard_stop_rad: None,
+        reset_trained_bend_rad: 0.0,
+        lower_stop_rad: None,
         resetting_wire: true,
     };
     let joint = Joint::new(wire, params).expect("valid parameters");
@@ -206,4 +211,37 @@ fn wire_temperature_matches_the_analytic_solution() {
     let exact =
         steady + (params.ambient_c - steady) * (-5.0 / params.thermal_time_constant_s()).exp();
     assert!((s.temp_c - exact).abs() < 1e-9, "{} vs {}", s.temp_c, exact);
+}
+
+#[test]
+fn the_heat_balance_pays_for_the_latent_heat() {
+    // Nearly adiabatic (h = 1e-3 W/m²°C): the electrical energy goes into
+    // sensible heat and, across the transformation, the latent heat m ΔH Δξ.
+    let energy_terms = |latent_j_kg: f64| {
+        let mut p = PlantParams::thesis_single_wire();
+        p.wire.convection_w_m2_c = 1e-3;
+        p.material.latent_heat_j_kg = latent_j_kg;
+        let mut rig = Rig::new(p).expect("valid");
+        rig.step(0.8, 0.0, 6.0).expect("runs");
+        let s = rig.state().wire_b;
+        let w = p.wire;
+        let sensible = w.mass_kg * w.specific_heat_j_kg_c * (s.temp_c - w.ambient_c);
+        let latent = w.mass_kg * latent_j_kg * (1.0 - s.xi);
+        (rig.energy_j(), sensible, latent, s.xi)
+    };
+    let (e, sensible, latent, xi) = energy_terms(24.2e3);
+    assert!(xi < 0.05, "transformed: ξ = {xi}");
+    assert!(
+        latent > 0.3 * sensible,
+        "latent {latent} J vs sensible {sensible} J"
+    );
+    assert!(
+        (e - sensible - latent).abs() < 0.01 * e,
+        "{e} J in, {sensible} + {latent} J stored"
+    );
+    let (e0, sensible0, _, _) = energy_terms(0.0);
+    assert!(
+        (e0 - sensible0).abs() < 0.01 * e0,
+        "{e0} J in, {sensible0} J stored"
+    );
 }
