@@ -339,3 +339,66 @@ fn job_arrays_name_the_shard_and_merge_to_the_one_machine_study() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID=x"));
 }
+
+#[test]
+fn calibration_json_prints_every_open_loop_figure() {
+    let o = bin()
+        .args(["calibration", "--json"])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    for key in [
+        "fig7_onset_c",
+        "fig7_90pct_c",
+        "fig11_bend_deg_5s",
+        "fig11_after_wait_deg",
+        "fig11_reset_deg",
+        "fig17_hot_reset_deg",
+        "fig17_cooled_reset_deg",
+        "fig14_active_peak_c",
+        "fig14_idle_peak_c",
+        "cooling_tau_s",
+        "latent_heat_j_kg",
+    ] {
+        assert!(
+            json[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            json[key]
+        );
+    }
+    // The figures are the rig's, from the same experiments the tests check.
+    assert!(json["fig11_reset_deg"].as_f64().expect("number") < 0.5);
+    // A plant file changes them: without latent heat the 5 s bend is the same
+    // 56.8° but the active wire peaks hotter.
+    let dir = scratch("calibration");
+    let file = dir.join("plant.toml");
+    let text = String::from_utf8(
+        bin()
+            .args(["params", "plant"])
+            .output()
+            .expect("runs")
+            .stdout,
+    )
+    .expect("utf-8")
+    .replace("latent_heat_j_kg = 24200.0", "latent_heat_j_kg = 0.0");
+    std::fs::write(&file, text).expect("written");
+    let o = bin()
+        .args(["calibration", "--json", "--plant-params"])
+        .arg(&file)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plain: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(plain["latent_heat_j_kg"], 0.0);
+    assert!(
+        plain["fig14_active_peak_c"].as_f64().expect("number")
+            > json["fig14_active_peak_c"].as_f64().expect("number") + 5.0
+    );
+    // A missing file is a usage error (exit 2), not a panic.
+    let o = bin()
+        .args(["calibration", "--plant-params", "/nonexistent/plant.toml"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -18,9 +18,9 @@ fn voltage_readback_is_current_times_the_wires_resistance() {
     let mut psu = CpxSupply::connect(port, 12.0, Duration::from_millis(500)).expect("supply");
     psu.set_current(Output::One, 1.0).expect("set");
     let mut seen = Vec::new();
-    for k in 0..100 {
+    for k in 0..200 {
         world.advance(0.05).expect("steps");
-        if k % 10 == 9 {
+        if k % 20 == 19 {
             let (v, a) = psu.measured(Output::One).expect("readback");
             let (r_b, _) = world.rig.resistances_ohm();
             assert!((a - 1.0).abs() < 1e-3, "current {a} A");
@@ -34,7 +34,7 @@ fn voltage_readback_is_current_times_the_wires_resistance() {
             assert!((v / a - 0.8).abs() < 0.01, "cold wire {} Ω", v / a);
         }
     }
-    // After 5 s at 1 A SMA_B is austenitic: the resistance rose with it.
+    // After 10 s at 1 A SMA_B is austenitic: the resistance rose with it.
     let last = *seen.last().expect("readings");
     assert!(last > 0.97, "hot wire {last} Ω (readings {seen:?})");
     let (v2, a2) = psu.measured(Output::Two).expect("readback");

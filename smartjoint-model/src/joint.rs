@@ -28,6 +28,13 @@ pub struct JointParams {
     pub external_moment_nm: f64,
     /// Hard stop: the angle cannot exceed this, rad (an obstacle).
     pub hard_stop_rad: Option<f64>,
+    /// Trained shape of SMA_R θ_R*, rad: 0 is straight, below 0 past straight
+    /// (a wire trained or mounted with a pre-strain, so it still pulls at
+    /// θ = 0). SMA_R's strain is (θ − θ_R*) d/(2 l_c).
+    pub reset_trained_bend_rad: f64,
+    /// Lower stop: the angle cannot go below this, rad (the links meeting
+    /// when straight).
+    pub lower_stop_rad: Option<f64>,
     /// `false` for the single-wire rig of thesis §3.5 (SMA_B alone).
     pub resetting_wire: bool,
 }
@@ -51,6 +58,22 @@ impl JointParams {
         check(self.external_moment_nm, "external_moment_nm", false)?;
         if let Some(stop) = self.hard_stop_rad {
             check(stop, "hard_stop_rad", false)?;
+        }
+        check(self.reset_trained_bend_rad, "reset_trained_bend_rad", false)?;
+        if !(-0.5..=0.5).contains(&self.reset_trained_bend_rad) {
+            return Err(ModelError::Parameter {
+                field: "reset_trained_bend_rad",
+                reason: "must be within ±0.5 rad of straight",
+            });
+        }
+        if let Some(stop) = self.lower_stop_rad {
+            check(stop, "lower_stop_rad", false)?;
+            if self.hard_stop_rad.is_some_and(|upper| upper <= stop) || stop > 0.0 {
+                return Err(ModelError::Parameter {
+                    field: "lower_stop_rad",
+                    reason: "must be at most 0 (the rest angle) and below hard_stop_rad",
+                });
+            }
         }
         Ok(())
     }
@@ -124,7 +147,11 @@ impl Joint {
             wire_b: self
                 .wire
                 .cold_state(self.params.trained_bend_rad * self.strain_per_rad),
-            wire_r: self.wire.cold_state(0.0),
+            // Stress-free at rest: SMA_R was mounted in martensite, its
+            // pre-strain carried as oriented martensite.
+            wire_r: self
+                .wire
+                .cold_state(-self.params.reset_trained_bend_rad * self.strain_per_rad),
             last_step_rad: 0.0,
             balance_slope: 0.0,
         }
@@ -154,24 +181,36 @@ impl Joint {
         let (min, max) = ANGLE_RANGE_RAD;
         let stop = self.params.hard_stop_rad.filter(|&s| s < max);
         let upper = stop.map_or(max, |s| s.min(max));
-        let at_stop = |b: WireState, r: WireState| JointState {
-            theta_rad: upper,
+        let floor = self.params.lower_stop_rad.filter(|&s| s > min);
+        let lower = floor.map_or(min, |s| s.max(min));
+        let at_stop = |theta: f64, b: WireState, r: WireState| JointState {
+            theta_rad: theta,
             wire_b: b,
             wire_r: r,
-            last_step_rad: (upper - prev.theta_rad).abs(),
+            last_step_rad: (theta - prev.theta_rad).abs(),
             balance_slope: prev.balance_slope,
         };
-        // Resting on the stop: the usual case is that it still pushes.
+        // Resting on a stop: the usual case is that it still pushes.
         if stop.is_some() && prev.theta_rad >= upper {
             let (f, b, r) = self.net_moment(prev, upper, temp_b, temp_r)?;
             if f > 0.0 {
-                return Ok(at_stop(b, r));
+                return Ok(at_stop(upper, b, r));
+            }
+        }
+        if floor.is_some() && prev.theta_rad <= lower {
+            let (f, b, r) = self.net_moment(prev, lower, temp_b, temp_r)?;
+            if f < 0.0 {
+                return Ok(at_stop(lower, b, r));
             }
         }
         let (t, slope) = self.solve_stress_b(prev, temp_b, temp_r)?;
         if t.theta > upper && stop.is_some() {
             let (_, b, r) = self.net_moment(prev, upper, temp_b, temp_r)?;
-            return Ok(at_stop(b, r));
+            return Ok(at_stop(upper, b, r));
+        }
+        if t.theta < lower && floor.is_some() {
+            let (_, b, r) = self.net_moment(prev, lower, temp_b, temp_r)?;
+            return Ok(at_stop(lower, b, r));
         }
         if !(min..=max).contains(&t.theta) {
             let low_nm = self
@@ -208,7 +247,8 @@ impl Joint {
                 / self.section_modulus_m3;
         if p.resetting_wire {
             let r = w.kinetics(&prev.wire_r, sigma_r, temp_r);
-            let g = r.eps_tr + sigma_r / w.modulus_pa(r.xi) - theta * k;
+            let g =
+                r.eps_tr + sigma_r / w.modulus_pa(r.xi) - (theta - p.reset_trained_bend_rad) * k;
             Trial {
                 sigma_b,
                 g,
@@ -377,7 +417,7 @@ impl Joint {
             - (p.backbone_stiffness_nm_rad * theta + p.external_moment_nm)
                 / self.section_modulus_m3;
         if p.resetting_wire {
-            r.eps_tr + sigma_r / w.modulus_pa(r.xi) - theta * k
+            r.eps_tr + sigma_r / w.modulus_pa(r.xi) - (theta - p.reset_trained_bend_rad) * k
         } else {
             sigma_r
         }
@@ -398,7 +438,11 @@ impl Joint {
             temp_b,
         )?;
         let r = if self.params.resetting_wire {
-            self.wire.solve(&prev.wire_r, theta * k, temp_r)?
+            self.wire.solve(
+                &prev.wire_r,
+                (theta - self.params.reset_trained_bend_rad) * k,
+                temp_r,
+            )?
         } else {
             WireState {
                 temp_c: temp_r,
@@ -423,8 +467,9 @@ impl Joint {
     ) -> Result<JointState, ModelError> {
         let (min, max) = ANGLE_RANGE_RAD;
         let upper = self.params.hard_stop_rad.map_or(max, |s| s.min(max));
+        let lower = self.params.lower_stop_rad.map_or(min, |s| s.max(min));
         let eval = |theta: f64| self.net_moment(prev, theta, temp_b, temp_r);
-        let start = prev.theta_rad.clamp(min, upper);
+        let start = prev.theta_rad.clamp(lower, upper);
         let (f0, b0, r0) = eval(start)?;
         if f0 == 0.0 {
             return Ok(JointState {
@@ -444,7 +489,7 @@ impl Joint {
             let next = if f0 > 0.0 {
                 (a + step).min(upper)
             } else {
-                (a - step).max(min)
+                (a - step).max(lower)
             };
             let (f, b, r) = eval(next)?;
             if (f > 0.0) != (f0 > 0.0) || f == 0.0 {
@@ -470,7 +515,16 @@ impl Joint {
                     high_nm: f,
                 });
             }
-            if next == min && f0 < 0.0 {
+            if next == lower && f0 < 0.0 {
+                if self.params.lower_stop_rad.is_some() && lower > min {
+                    return Ok(JointState {
+                        theta_rad: lower,
+                        wire_b: b,
+                        wire_r: r,
+                        last_step_rad: (lower - prev.theta_rad).abs(),
+                        balance_slope: prev.balance_slope,
+                    });
+                }
                 return Err(ModelError::NoEquilibrium {
                     min_rad: min,
                     max_rad: max,
@@ -484,7 +538,7 @@ impl Joint {
         // Illinois on [a, c] (either order).
         let mut side = 0i8;
         for i in 0..100 {
-            if (c - a).abs() < 1e-9 || fc == 0.0 {
+            if (c - a).abs() < 1e-12 || fc == 0.0 {
                 break;
             }
             // Illinois, with a bisection every third step (kinks stall false position).
@@ -510,7 +564,7 @@ impl Joint {
                 side = 1;
             }
         }
-        if (c - a).abs() >= 1e-9 && fc != 0.0 {
+        if (c - a).abs() >= 1e-12 && fc != 0.0 {
             return Err(ModelError::NotConverged {
                 solver: "moment balance",
                 iterations: 100,

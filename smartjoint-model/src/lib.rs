@@ -31,9 +31,17 @@
 //! ε_tr carried by *oriented* martensite (|ε_tr| ≤ ε_L ξ, Brinson's split of
 //! ξ into oriented and twinned parts), and the branch memories ξ_A, ξ_M.
 //! - Heat (thesis Eq. 3, plus exchange with the other wire, Fig. 14):
-//!   m c_p dT/dt = I² R(ξ) − h A_c (T − T_a) − H_x (T − T_other), integrated
-//!   exactly over each step with T_other held; R(ξ) = R_A + ξ(R_M − R_A)
-//!   (Fig. 4). Latent heat is left out.
+//!   m c_p dT/dt = I² R(ξ) − h A_c (T − T_a) − H_x (T − T_other) + m ΔH dξ/dt,
+//!   the Joule and exchange part integrated exactly over each step with
+//!   T_other held, the latent heat (ΔH = 24.2 J/g, Dynalloy's *Technical
+//!   Characteristics of Flexinol*: 5.78 cal/g; ΔH/c_p ≈ 29 °C, about the
+//!   sensible heat across A_s–A_f) paid from the committed temperature after
+//!   the step's kinetics (M→A cools, A→M warms; a test checks the energy
+//!   balance). R(ξ) = R_A + ξ(R_M − R_A), 0.8 Ω (M) to 1.0 Ω (A), the Flexinol
+//!   resistivity ratio around the thesis' 0.9 Ω (Fig. 4): what a resistance
+//!   measurement sees, and what the virtual supply's voltage readback reports
+//!   (I·R(ξ)). The controller's estimator keeps Table 1's constant 0.9 Ω and
+//!   no latent heat, so it runs hot of the true wire while it transforms.
 //! - Kinetics (Eq. 2 cosine, or Eq. 1 Tanaka): the transformation is driven by
 //!   where (σ, T) lies relative to the stress-shifted bands, through the
 //!   effective temperatures T − |σ|/C_A and T − |σ|/C_M (b = −a/C). ξ moves
@@ -58,8 +66,11 @@
 //!
 //! ## The joint ([`joint`])
 //! Each wire is a bending beam about its trained shape (Eq. 6): SMA_B trained
-//! at θ_B* = 60°, ε_B = (θ_B* − θ) d/(2 l_c); SMA_R trained straight,
-//! ε_R = θ d/(2 l_c). A round wire's bending moment is σ S with S = π d³/32.
+//! at θ_B* = 60°, ε_B = (θ_B* − θ) d/(2 l_c); SMA_R trained at θ_R* = −2°,
+//! ε_R = (θ − θ_R*) d/(2 l_c) — the pre-strain ε_R0 of the antagonistic
+//! kinematics ε₂ = ε₂₀ + θ d/(2 l_c) (background §2.1), 0.11 %, carried as
+//! oriented martensite at rest, so SMA_R still pulls when the joint is
+//! straight; the links meet at θ = 0 (a lower stop). A round wire's bending moment is σ S with S = π d³/32.
 //! Quasi-static moment balance with the backbone spring K_b and an optional
 //! external moment M_ext:
 //! F(θ) = S σ_B(θ) − S σ_R(θ) − K_b θ − M_ext = 0, F decreasing in θ, solved
@@ -77,24 +88,39 @@
 //! gravity on the links of the two-joint tool (the joints are independent).
 //!
 //! ## Calibration (frozen in [`PlantParams::thesis_joint`])
-//! Table 1 fixes the wire; the rest was fitted once to the thesis' open-loop
-//! observations, before any closed-loop run, and is never changed to improve
-//! a controller result ([`calibration`] reruns each experiment, tests check it):
+//! Table 1 fixes the wire; the rest was fitted to the thesis' open-loop
+//! observations, never to a closed-loop result ([`calibration`] reruns each
+//! experiment, `smartjoint calibration --json` prints them,
+//! `cargo test -p smartjoint-model --test calibration` checks each). The
+//! Fig. 11/14/17 experiments run at the nominal controller's I_max, 1.105 A (the
+//! thesis does not give the current; with latent heat 1.0 A bends only 35° in 5 s):
 //!
-//! | thesis | observation | rig (command: `cargo test -p smartjoint-model --test phenomena -- --nocapture`) |
+//! | thesis | observation | rig |
 //! |---|---|---|
-//! | Fig. 7 | single wire: motion starts near A_s, most of the stroke near A_f | onset 38.3 °C, 90 % at 64.4 °C, stroke 58.9° (0.8 A, setup stiffness 1e-3 N·m/rad) |
-//! | Fig. 11 | SMA_B 5 s → about 60°; after 20 s SMA_R 5 s straightens | 1.0 A: 56.8° after 5 s, 51.7° after the wait, 2.1° after SMA_R |
-//! | Fig. 14 | the idle wire warms while the active one heats | idle wire 23.4 °C while the active one reaches 86.9 °C (H_x = 1e-3 W/°C) |
+//! | Fig. 7 | single wire: motion starts near A_s, most of the stroke near A_f | onset 38.1 °C, 90 % at 64.4 °C, stroke 58.9° (0.8 A, setup stiffness 1e-3 N·m/rad) |
+//! | Fig. 11 | SMA_B 5 s → about 60°; the bend holds through a 20 s wait | 56.8° after 5 s, 51.6° after the wait |
+//! | Fig. 11/13 | SMA_R 5 s straightens (reset levels within ±0.0095 rad) | 0.14° |
+//! | Fig. 17 | a reset from 40° against a still-hot SMA_B stops near 10°; cooled, it is straight | **not reproduced**: 0.78° hot (SMA_B at 72.8 °C when it starts), 0.14° cooled |
+//! | Fig. 14 | the idle wire warms while the active one heats | idle 23.3 °C while the active one reaches 86.2 °C |
+//! | Eq. 3 | cooling time constant m c_p/(h A_c) | 3.49 s |
 //!
 //! The fitted values: σ_s^cr = 50 MPa, σ_f^cr = 120 MPa (tried: 100/170 — the
 //! Brinson values — left SMA_R unable to straighten past 3.4°; 40/100 let the
 //! bend relax to 15° while SMA_B cooled, contradicting Fig. 11), K_b = 1e-3
-//! N·m/rad. H_x could not be fitted to data (Fig. 14's numbers are not in the
-//! text): it is set so the idle wire warms by about 5 % of the active wire's
-//! rise, and is flagged here as a guess. The rest floor of the joint after a
-//! reset (≈ 2°) is a consequence of this model: a straight-trained SMA_R pulls
-//! less the straighter the joint is, while the cold SMA_B must be reoriented.
+//! N·m/rad, θ_R* = −2° (−1° leaves the reset at 1.1°, −1.5° at 0.6°; 0° — a
+//! straight-trained SMA_R — at 2.1°: its pull vanishes as the joint straightens
+//! while the cold SMA_B needs σ_s^cr to re-orient. Modelling the strain through
+//! the wire's thickness does not remove that floor: the moment a fully
+//! re-oriented section needs is σ_s^cr d³/6, and an austenitic SMA_R gives
+//! E_A (π d⁴/64) θ/l_c, so θ ≥ 2.3°). H_x = 1e-3 W/°C: Fig. 14's numbers are not
+//! in the text; conduction through still air between two parallel wires
+//! ([`calibration::air_conductance_w_c`], Incropera & DeWitt Table 4.1) gives
+//! 0.47–0.90 mW/°C at 10–2 mm spacing, and the backbone adds a path, so the
+//! value is bounded within a factor of two, not fitted. Fig. 17's stop is not
+//! reproduced: SMA_B cools with τ = 3.5 s (Table 1's h) and yields to SMA_R
+//! by stress-induced martensite within ≈ 2 s of SMA_R's heating; a stop near
+//! 10° would need SMA_B to stay near 70 °C for the whole reset, i.e. a slower
+//! cooling than Table 1 gives, for which the thesis has no open-loop figure.
 //!
 //! ## Sensors ([`sensors`])
 //! The bench encoder rounds to 0.6°. The EMT chain (Aurora 5-DOF, 40 Hz) gives

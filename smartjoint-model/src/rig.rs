@@ -85,6 +85,8 @@ impl PlantParams {
                 heat_exchange_w_c: CALIBRATED_HEAT_EXCHANGE_W_C,
                 external_moment_nm: 0.0,
                 hard_stop_rad: None,
+                reset_trained_bend_rad: CALIBRATED_RESET_TRAINED_BEND_RAD,
+                lower_stop_rad: Some(0.0),
                 resetting_wire: true,
             },
             sensors: SensorParams::thesis(),
@@ -96,11 +98,19 @@ impl PlantParams {
     /// The single-wire bench of thesis §3.5: SMA_B alone against the
     /// setup's small mechanical resistance.
     pub fn thesis_single_wire() -> Self {
-        let mut p = Self::thesis_joint();
-        p.joint.resetting_wire = false;
-        p.joint.backbone_stiffness_nm_rad = CALIBRATED_SETUP_NM_RAD;
-        p.joint.heat_exchange_w_c = 0.0;
-        p
+        Self::thesis_joint().single_wire_bench()
+    }
+
+    /// The same wires on the single-wire bench of thesis §3.5: SMA_B alone
+    /// against the setup's resistance (no SMA_R, no exchange, no stops).
+    pub fn single_wire_bench(mut self) -> Self {
+        self.joint.resetting_wire = false;
+        self.joint.reset_trained_bend_rad = 0.0;
+        self.joint.lower_stop_rad = None;
+        self.joint.hard_stop_rad = None;
+        self.joint.backbone_stiffness_nm_rad = CALIBRATED_SETUP_NM_RAD;
+        self.joint.heat_exchange_w_c = 0.0;
+        self
     }
 
     /// Checks every part; the error names the field.
@@ -131,8 +141,15 @@ pub const CALIBRATED_REORIENTATION_FINISH_PA: f64 = 120e6;
 pub const CALIBRATED_BACKBONE_NM_RAD: f64 = 1.0e-3;
 /// Setup resistance of the single-wire bench, N·m/rad (calibrated to thesis Fig. 7).
 pub const CALIBRATED_SETUP_NM_RAD: f64 = 1.0e-3;
-/// Conductance between the two wires, W/°C (calibrated to thesis Fig. 14).
+/// Conductance between the two wires, W/°C (thesis Fig. 14; bounded by
+/// conduction through the air between them, see
+/// [`crate::calibration::air_conductance_w_c`]).
 pub const CALIBRATED_HEAT_EXCHANGE_W_C: f64 = 1.0e-3;
+/// SMA_R's trained shape θ_R*, rad: 2° past straight, i.e. SMA_R mounted with
+/// a 0.11 % pre-strain (ε_R0 of the antagonistic kinematics,
+/// ε_R = ε_R0 + θ d/(2 l_c)), against the straight stop of the links; fitted
+/// to thesis Fig. 11/13 (the reset reaches straight).
+pub const CALIBRATED_RESET_TRAINED_BEND_RAD: f64 = -2.0 * std::f64::consts::PI / 180.0;
 
 /// The simulated rig of one joint.
 #[derive(Debug, Clone)]
@@ -188,7 +205,15 @@ impl Rig {
             self.energy_j += dt
                 * (current_b_a * current_b_a * wire.resistance_ohm(s.wire_b.xi)
                     + current_r_a * current_r_a * wire.resistance_ohm(s.wire_r.xi));
+            let (xi_b, xi_r) = (s.wire_b.xi, s.wire_r.xi);
             self.state = self.joint.balance(&self.state, t_b, t_r)?;
+            // Latent heat, split off the step (its Δξ is a few 1e-4 per 1 ms):
+            // the kinetics ran at the Joule-heated temperature, the committed
+            // temperature pays for the transformation, so the next step's
+            // kinetics see the cooler (or warmer) wire.
+            let st = &mut self.state;
+            st.wire_b.temp_c += wire.latent_rise_c(xi_b, st.wire_b.xi);
+            st.wire_r.temp_c += wire.latent_rise_c(xi_r, st.wire_r.xi);
             if self.params.damage.enabled {
                 self.damage(dt);
             }

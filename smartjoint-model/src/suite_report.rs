@@ -169,14 +169,13 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     let cool =
         tau_th * ((p.wire.austenite_finish_c - p.wire.ambient_c) / (26.0 - p.wire.ambient_c)).ln();
     let q = p.sensors.encoder_resolution_rad;
-    let cycle = calibration::joint_cycle(p, 1.0)?;
+    let cycle = calibration::joint_cycle(p, calibration::experiment_current_a(&p.wire))?;
     w(&mut md, format!(
         "- Thermal time constant m c_p/(h A_c) = {tau_th:.2} s; cooling from A_f to the 26 °C interlock threshold takes {cool:.1} s, \
 so with the interlock the joint cannot reverse faster than that.\n\
 - Encoder quantization floor: resolution {q:.4} rad, RMS of a uniform quantization error {:.4} rad.\n\
-- Reset floor: SMA_R heated fully against a cold SMA_B straightens the joint only to {:.4} rad ({:.1}°) — the cold \
-SMA_B must be re-oriented (≥ σ_s^cr) and a straight-trained SMA_R pulls less the straighter the joint is; references \
-below that angle cannot be reached.",
+- Reset: SMA_R heated for 5 s against a cold SMA_B (open loop) brings the joint to {:.4} rad ({:.2}°); the cold \
+SMA_B must be re-oriented (≥ σ_s^cr), which SMA_R's 2° pre-strain against the straight stop makes possible.",
         q / 12f64.sqrt(),
         cycle.reset_rad,
         cycle.reset_rad.to_degrees(),

@@ -24,24 +24,23 @@ fn agree(
             )))
         }
     };
-    // The nested solver stops at a 1e-9 rad bracket and 1 Pa per wire, which
-    // leaves it up to ≈ 1e-8 rad off (7e-9 rad at rest, where θ = 0 exactly).
+    // Both solve each wire's stress to 1e-4 Pa; the nested one brackets θ to 1e-12 rad.
     prop_assert!(
-        (fast.theta_rad - slow.theta_rad).abs() <= 1e-8,
+        (fast.theta_rad - slow.theta_rad).abs() <= 1e-10,
         "θ {} vs {} (T_B {t_b}, T_R {t_r})",
         fast.theta_rad,
         slow.theta_rad
     );
     for (f, s) in [(fast.wire_b, slow.wire_b), (fast.wire_r, slow.wire_r)] {
         prop_assert!(
-            (f.stress_pa - s.stress_pa).abs() <= 200.0,
+            (f.stress_pa - s.stress_pa).abs() <= 1.0,
             "σ {} vs {}",
             f.stress_pa,
             s.stress_pa
         );
-        prop_assert!((f.xi - s.xi).abs() <= 1e-7, "ξ {} vs {}", f.xi, s.xi);
+        prop_assert!((f.xi - s.xi).abs() <= 1e-10, "ξ {} vs {}", f.xi, s.xi);
         prop_assert!(
-            (f.eps_tr - s.eps_tr).abs() <= 1e-9,
+            (f.eps_tr - s.eps_tr).abs() <= 1e-12,
             "ε_tr {} vs {}",
             f.eps_tr,
             s.eps_tr

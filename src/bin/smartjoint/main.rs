@@ -1,5 +1,5 @@
 //! The `smartjoint` command line: the thesis experiments on the simulated rig
-//! (`thesis`, `simulate`, `robustness`, `params`), the bench over emulated or
+//! (`thesis`, `simulate`, `robustness`, `params`, `calibration`), the bench over emulated or
 //! real devices (`rig --virtual`, `run`) and the device emulators (`emulate`).
 //! Exit codes: 0 success, 1 a run or emulator failed, 2 a bad argument or
 //! file, 3 a bench run ended on a fault (outputs confirmed off), 4 the outputs
@@ -7,6 +7,7 @@
 //! written, 128 + N stopped by signal N (outputs confirmed off).
 
 mod bench;
+mod calibration_cmd;
 mod emulate;
 mod error;
 mod output;
@@ -36,6 +37,7 @@ enum Command {
     Simulate(simulate::Args),
     Robustness(robustness_cmd::Args),
     Params(params_cmd::Args),
+    Calibration(calibration_cmd::Args),
     Rig(bench::RigArgs),
     Run(bench::RunArgs),
     Emulate(emulate::Args),
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Robustness(a) => robustness_cmd::run(a),
         Command::Params(a) => params_cmd::run(a),
+        Command::Calibration(a) => calibration_cmd::run(a),
         Command::Rig(a) => bench::rig(a),
         Command::Run(a) => bench::run(a),
         Command::Emulate(a) => emulate::run(a),

@@ -82,9 +82,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         })?;
     if let Some(path) = &args.plant_params {
         let mut plant = config::read(&path.to_string_lossy(), config::parse_plant)?;
-        // The scenario's own mechanics (a hard stop, the single-wire bench) stay.
+        // The scenario's own mechanics (the single-wire bench, a hard stop) stay.
+        if !sc.plant.joint.resetting_wire {
+            plant = plant.single_wire_bench();
+        }
         plant.joint.hard_stop_rad = sc.plant.joint.hard_stop_rad;
-        plant.joint.resetting_wire = sc.plant.joint.resetting_wire;
         sc.plant = plant;
     }
     if let Some(i) = args.interlock {
