@@ -20,6 +20,8 @@ H, R_AVG, TA, AS, AF, EPS_L, CA = 250.0, 0.9, 20.0, 35.0, 65.0, 0.0768, 6.7e6
 EA, EM, MS, MF, CM = 67e9, 26.3e9, 30.0, 20.0, 8e6
 SIG_S, SIG_F, R_M, R_A = 50e6, 120e6, 0.8, 1.0
 THETA_B, KB, HX = math.radians(60.0), 1.0e-3, 1.0e-3
+THETA_R, LOWER = math.radians(-2.0), 0.0  # SMA_R's pre-strain; the links meet when straight
+LATENT = 24.2e3  # J/kg, Flexinol
 K_STRAIN = D / (2 * LC)
 S_MOD = math.pi * D ** 3 / 32
 DT, TAU = 1e-3, 0.05
@@ -47,14 +49,46 @@ def orient(s):
     return 0.5 * (1 - math.cos(math.pi * x))
 
 
+def rev_curve(xm, ta):
+    aa = math.pi / (AF - AS)
+    return xm if ta <= AS else (0.0 if ta >= AF else 0.5 * xm * (math.cos(aa * (ta - AS)) + 1))
+
+
+def fwd_curve(xa, tm):
+    am = math.pi / (MS - MF)
+    return xa if tm >= MS else (1.0 if tm <= MF else 0.5 * (1 - xa) * math.cos(am * (tm - MF)) + 0.5 * (1 + xa))
+
+
+def latent_temperature(w, T):
+    """The step's temperature once its transformation (at the committed stress)
+    has paid its latent heat: T* = T + (L/c_p)(xi(T*) - xi_prev)."""
+    lam = LATENT / CP
+    s = abs(w.sig)
+    rev = rev_curve(w.xm, T - s / CA)
+    if rev < w.xi:
+        curve, target = (lambda t: rev_curve(w.xm, t - s / CA)), rev
+    else:
+        fwd = fwd_curve(w.xa, T - s / CM)
+        if not fwd > w.xi:
+            return T
+        curve, target = (lambda t: fwd_curve(w.xa, t - s / CM)), fwd
+    a, b = sorted((T, T + lam * (target - w.xi)))
+    h = lambda t: t - T - lam * (curve(t) - w.xi)
+    if lam == 0.0 or h(a) >= 0:
+        return a
+    if h(b) <= 0:
+        return b
+    return brentq(h, a, b, xtol=1e-12, rtol=1e-15)
+
+
 def kinetics(p, sig, T):
     aa, am = math.pi / (AF - AS), math.pi / (MS - MF)
     s = abs(sig)
     ta, tm = T - s / CA, T - s / CM
     n = p.copy()
     n.T, n.sig = T, sig
-    rev = p.xm if ta <= AS else (0.0 if ta >= AF else 0.5 * p.xm * (math.cos(aa * (ta - AS)) + 1))
-    fwd = p.xa if tm >= MS else (1.0 if tm <= MF else 0.5 * (1 - p.xa) * math.cos(am * (tm - MF)) + 0.5 * (1 + p.xa))
+    rev = rev_curve(p.xm, ta)
+    fwd = fwd_curve(p.xa, tm)
     if rev < p.xi:
         n.xi = max(rev, 0.0)
         n.etr = p.etr * n.xi / p.xi if p.xi > 0 else 0.0
@@ -90,7 +124,7 @@ def solve_wire(p, strain, T):
     while f(hi) < 0:
         w *= 4
         hi += w
-    s = brentq(f, lo, hi, xtol=1.0, rtol=1e-15)
+    s = brentq(f, lo, hi, xtol=1e-4, rtol=1e-15)
     return kinetics(p, s, T)
 
 
@@ -106,29 +140,38 @@ def heat(w, I, other_T, hx):
 def balance(theta0, wb, wr, Tb, Tr):
     def F(th):
         b = solve_wire(wb, (THETA_B - th) * K_STRAIN, Tb)
-        r = solve_wire(wr, th * K_STRAIN, Tr)
+        r = solve_wire(wr, (th - THETA_R) * K_STRAIN, Tr)
         return S_MOD * (b.sig - r.sig) - KB * th, b, r
     f0 = F(theta0)[0]
     step = 1e-6
     a = theta0
     while True:
-        c = a + step if f0 > 0 else a - step
+        c = a + step if f0 > 0 else max(a - step, LOWER)
         if (F(c)[0] > 0) != (f0 > 0):
             break
+        if c == LOWER:
+            # Still pushing at the straight stop.
+            _, b, r = F(LOWER)
+            return LOWER, b, r
         a, step = c, step * 2
-    th = brentq(lambda t: F(t)[0], min(a, c), max(a, c), xtol=1e-10)
+    th = brentq(lambda t: F(t)[0], min(a, c), max(a, c), xtol=1e-12)
     _, b, r = F(th)
     return th, b, r
 
 
 class Rig:
     def __init__(self):
-        self.th, self.b, self.r = 0.0, Wire(THETA_B * K_STRAIN), Wire(0.0)
+        self.th, self.b, self.r = 0.0, Wire(THETA_B * K_STRAIN), Wire(-THETA_R * K_STRAIN)
 
     def step(self, ib, ir, duration):
         for _ in range(round(duration / DT)):
             tb, tr = heat(self.b, ib, self.r.T, HX), heat(self.r, ir, self.b.T, HX)
-            self.th, self.b, self.r = balance(self.th, self.b, self.r, tb, tr)
+            xb, xr = self.b.xi, self.r.xi
+            lb, lr = latent_temperature(self.b, tb), latent_temperature(self.r, tr)
+            self.th, self.b, self.r = balance(self.th, self.b, self.r, lb, lr)
+            # The committed temperature pays exactly for the transformation found.
+            self.b.T = tb + LATENT * (self.b.xi - xb) / CP
+            self.r.T = tr + LATENT * (self.r.xi - xr) / CP
 
 
 class Controller:

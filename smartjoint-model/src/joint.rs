@@ -108,6 +108,9 @@ pub struct JointState {
     /// where its last transforming step ended: the
     /// warm start of the next (0: none yet).
     pub balance_slope: f64,
+    /// How far the last balance's σ_B lay from its elastic prediction, Pa:
+    /// the next step's first guess adds it (a transformation moves smoothly).
+    pub balance_offset_pa: f64,
 }
 
 /// The joint mechanics: one wire model for both wires, and the joint's parameters.
@@ -154,6 +157,7 @@ impl Joint {
                 .cold_state(-self.params.reset_trained_bend_rad * self.strain_per_rad),
             last_step_rad: 0.0,
             balance_slope: 0.0,
+            balance_offset_pa: 0.0,
         }
     }
 
@@ -189,6 +193,7 @@ impl Joint {
             wire_r: r,
             last_step_rad: (theta - prev.theta_rad).abs(),
             balance_slope: prev.balance_slope,
+            balance_offset_pa: prev.balance_offset_pa,
         };
         // Resting on a stop: the usual case is that it still pushes.
         if stop.is_some() && prev.theta_rad >= upper {
@@ -203,7 +208,7 @@ impl Joint {
                 return Ok(at_stop(lower, b, r));
             }
         }
-        let (t, slope) = self.solve_stress_b(prev, temp_b, temp_r)?;
+        let (t, slope, offset) = self.solve_stress_b(prev, temp_b, temp_r)?;
         if t.theta > upper && stop.is_some() {
             let (_, b, r) = self.net_moment(prev, upper, temp_b, temp_r)?;
             return Ok(at_stop(upper, b, r));
@@ -232,6 +237,7 @@ impl Joint {
             wire_r: t.r,
             last_step_rad: (t.theta - prev.theta_rad).abs(),
             balance_slope: slope,
+            balance_offset_pa: offset,
         })
     }
 
@@ -289,9 +295,11 @@ impl Joint {
 
     /// The root of the residual in σ_B, and the residual's slope there.
     ///
-    /// Elastic predictor; then, on a transforming step, Newton on the slope
-    /// the previous transforming step ended with (the transformation moves
-    /// slowly, so its slope does too), secant steps until the root is
+    /// First guess: the elastic predictor plus the offset from it the last
+    /// balance ended with (exact on a step that does not transform after one
+    /// that did not; close on a transforming step after a transforming one,
+    /// as the transformation moves smoothly). Then Newton on the slope the
+    /// last transforming step ended with, secant steps until the root is
     /// bracketed, and Anderson–Björck false position inside the bracket,
     /// bisecting whenever that fails to halve it.
     fn solve_stress_b(
@@ -299,7 +307,7 @@ impl Joint {
         prev: &JointState,
         temp_b: f64,
         temp_r: f64,
-    ) -> Result<(Trial, f64), ModelError> {
+    ) -> Result<(Trial, f64, f64), ModelError> {
         let elastic = self.elastic_slope(prev);
         let tol = |s: f64| 1e-4 + 4.0 * f64::EPSILON * s.abs();
         let done = |t: &Trial| t.g.abs() <= elastic * tol(t.sigma_b);
@@ -314,9 +322,11 @@ impl Joint {
         // Elastic predictor: the residual is linear while ξ and ε_tr are held,
         // so one Newton step from the last stress lands on its root.
         let s0 = prev.wire_b.stress_pa;
-        let first = eval(s0 - self.frozen_g(prev, s0) / elastic)?;
+        let predicted = s0 - self.frozen_g(prev, s0) / elastic;
+        let solved = |t: Trial, slope: f64| Ok((t, slope, t.sigma_b - predicted));
+        let first = eval(predicted + prev.balance_offset_pa)?;
         if done(&first) {
-            return Ok((first, prev.balance_slope));
+            return solved(first, prev.balance_slope);
         }
         // The transformation only steepens the residual: a carried slope below
         // the elastic one is stale.
@@ -332,7 +342,7 @@ impl Joint {
         loop {
             let next = eval(a.sigma_b - a.g / slope)?;
             if done(&next) {
-                return Ok((next, slope));
+                return solved(next, slope);
             }
             if (next.g > 0.0) != (a.g > 0.0) {
                 (lo, hi) = if next.g < 0.0 { (next, a) } else { (a, next) };
@@ -375,7 +385,7 @@ impl Joint {
             let t = eval(mid)?;
             if done(&t) {
                 let slope = (g_hi - g_lo) / (hi.sigma_b - lo.sigma_b);
-                return Ok((t, if slope.is_finite() { slope } else { 0.0 }));
+                return solved(t, if slope.is_finite() { slope } else { 0.0 });
             }
             // Anderson–Björck: scale the stale end by 1 − g_new/g_old (0.5 if that is not positive).
             let side = if t.g < 0.0 { -1 } else { 1 };
@@ -404,7 +414,7 @@ impl Joint {
         }
         let slope = (hi.g - lo.g) / (hi.sigma_b - lo.sigma_b);
         let slope = if slope.is_finite() { slope } else { 0.0 };
-        Ok((if lo.g.abs() <= hi.g.abs() { lo } else { hi }, slope))
+        solved(if lo.g.abs() <= hi.g.abs() { lo } else { hi }, slope)
     }
 
     /// The residual at σ_B with both wires' ξ and ε_tr held as in `prev`.
@@ -478,6 +488,7 @@ impl Joint {
                 wire_r: r0,
                 last_step_rad: 0.0,
                 balance_slope: prev.balance_slope,
+                balance_offset_pa: prev.balance_offset_pa,
             });
         }
         // Expand from the previous angle in the direction the moment points,
@@ -506,6 +517,7 @@ impl Joint {
                         wire_r: r,
                         last_step_rad: moved,
                         balance_slope: prev.balance_slope,
+                        balance_offset_pa: prev.balance_offset_pa,
                     });
                 }
                 return Err(ModelError::NoEquilibrium {
@@ -523,6 +535,7 @@ impl Joint {
                         wire_r: r,
                         last_step_rad: (lower - prev.theta_rad).abs(),
                         balance_slope: prev.balance_slope,
+                        balance_offset_pa: prev.balance_offset_pa,
                     });
                 }
                 return Err(ModelError::NoEquilibrium {
@@ -582,6 +595,7 @@ impl Joint {
             wire_r: r,
             last_step_rad: moved,
             balance_slope: prev.balance_slope,
+            balance_offset_pa: prev.balance_offset_pa,
         })
     }
 }

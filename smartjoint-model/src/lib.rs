@@ -33,11 +33,14 @@
 //! - Heat (thesis Eq. 3, plus exchange with the other wire, Fig. 14):
 //!   m c_p dT/dt = I² R(ξ) − h A_c (T − T_a) − H_x (T − T_other) + m ΔH dξ/dt,
 //!   the Joule and exchange part integrated exactly over each step with
-//!   T_other held, the latent heat (ΔH = 24.2 J/g, Dynalloy's *Technical
+//!   T_other held. The latent heat (ΔH = 24.2 J/g, Dynalloy's *Technical
 //!   Characteristics of Flexinol*: 5.78 cal/g; ΔH/c_p ≈ 29 °C, about the
-//!   sensible heat across A_s–A_f) paid from the committed temperature after
-//!   the step's kinetics (M→A cools, A→M warms; a test checks the energy
-//!   balance). R(ξ) = R_A + ξ(R_M − R_A), 0.8 Ω (M) to 1.0 Ω (A), the Flexinol
+//!   sensible heat across A_s–A_f; M→A absorbs, A→M releases): the step's
+//!   kinetics run at T* = T_J + (ΔH/c_p)(ξ(T*) − ξ_prev), solved at the
+//!   committed stress ([`Wire::latent_temperature_c`]), and the committed
+//!   temperature is T_J + (ΔH/c_p)Δξ with the Δξ the balance found, so energy
+//!   is conserved exactly and a heated wire transforms every step instead of
+//!   alternating transforming and idle steps (tests check both). R(ξ) = R_A + ξ(R_M − R_A), 0.8 Ω (M) to 1.0 Ω (A), the Flexinol
 //!   resistivity ratio around the thesis' 0.9 Ω (Fig. 4): what a resistance
 //!   measurement sees, and what the virtual supply's voltage readback reports
 //!   (I·R(ξ)). The controller's estimator keeps Table 1's constant 0.9 Ω and
@@ -76,11 +79,11 @@
 //! F(θ) = S σ_B(θ) − S σ_R(θ) − K_b θ − M_ext = 0, F decreasing in θ, solved
 //! each internal step (1 ms) with SMA_B's stress as the one unknown: a trial
 //! σ_B gives SMA_B's strain and so θ, the balance then gives σ_R, and the
-//! residual is SMA_R's strain mismatch (no solve nested in another). An
-//! elastic predictor settles the steps that do not transform (about half);
-//! the others take Newton on a carried slope, a secant bracket and
-//! Anderson–Björck false position (≈ 5 trials, two kinetics calls each),
-//! stresses to 1e-4 Pa. [`Joint::balance_nested`] keeps the obvious nested
+//! residual is SMA_R's strain mismatch (no solve nested in another). The
+//! first guess is the elastic predictor plus the last step's offset from it,
+//! exact when nothing transforms; a transforming step then takes Newton on a
+//! carried slope, a secant bracket and Anderson–Björck false position (≈ 3–4
+//! trials, two kinetics calls each), stresses to 1e-4 Pa. [`Joint::balance_nested`] keeps the obvious nested
 //! solver as the reference the tests compare with. Both return
 //! [`ModelError::NoEquilibrium`] or [`ModelError::NotConverged`] instead of
 //! looping or panicking. A hard stop clamps θ when F still pushes past it. Left out: inertia and damping (the
@@ -100,7 +103,7 @@
 //! | Fig. 7 | single wire: motion starts near A_s, most of the stroke near A_f | onset 38.1 °C, 90 % at 64.4 °C, stroke 58.9° (0.8 A, setup stiffness 1e-3 N·m/rad) |
 //! | Fig. 11 | SMA_B 5 s → about 60°; the bend holds through a 20 s wait | 56.8° after 5 s, 51.6° after the wait |
 //! | Fig. 11/13 | SMA_R 5 s straightens (reset levels within ±0.0095 rad) | 0.14° |
-//! | Fig. 17 | a reset from 40° against a still-hot SMA_B stops near 10°; cooled, it is straight | **not reproduced**: 0.78° hot (SMA_B at 72.8 °C when it starts), 0.14° cooled |
+//! | Fig. 17 | a reset from 40° against a still-hot SMA_B stops near 10°; cooled, it is straight | **not reproduced**: 0.79° hot (SMA_B at 72.8 °C when it starts), 0.14° cooled |
 //! | Fig. 14 | the idle wire warms while the active one heats | idle 23.3 °C while the active one reaches 86.2 °C |
 //! | Eq. 3 | cooling time constant m c_p/(h A_c) | 3.49 s |
 //!

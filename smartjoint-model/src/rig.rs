@@ -205,15 +205,18 @@ impl Rig {
             self.energy_j += dt
                 * (current_b_a * current_b_a * wire.resistance_ohm(s.wire_b.xi)
                     + current_r_a * current_r_a * wire.resistance_ohm(s.wire_r.xi));
+            // Latent heat: the balance's kinetics run at the temperature the
+            // step's transformation leaves (predicted at the committed stress),
+            // and the committed temperature pays exactly for the Δξ found.
             let (xi_b, xi_r) = (s.wire_b.xi, s.wire_r.xi);
-            self.state = self.joint.balance(&self.state, t_b, t_r)?;
-            // Latent heat, split off the step (its Δξ is a few 1e-4 per 1 ms):
-            // the kinetics ran at the Joule-heated temperature, the committed
-            // temperature pays for the transformation, so the next step's
-            // kinetics see the cooler (or warmer) wire.
+            let (lat_b, lat_r) = (
+                wire.latent_temperature_c(&s.wire_b, t_b),
+                wire.latent_temperature_c(&s.wire_r, t_r),
+            );
+            self.state = self.joint.balance(&self.state, lat_b, lat_r)?;
             let st = &mut self.state;
-            st.wire_b.temp_c += wire.latent_rise_c(xi_b, st.wire_b.xi);
-            st.wire_r.temp_c += wire.latent_rise_c(xi_r, st.wire_r.xi);
+            st.wire_b.temp_c = t_b + wire.latent_rise_c(xi_b, st.wire_b.xi);
+            st.wire_r.temp_c = t_r + wire.latent_rise_c(xi_r, st.wire_r.xi);
             if self.params.damage.enabled {
                 self.damage(dt);
             }

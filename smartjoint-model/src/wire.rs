@@ -339,6 +339,53 @@ impl Wire {
         Ok(if g_lo.abs() <= g_hi.abs() { s_lo } else { s_hi })
     }
 
+    /// The temperature of a step whose heat input alone would bring the wire
+    /// to `joule_c`, once the transformation it drives has paid its latent
+    /// heat: T* = T_J + (ΔH/c_p)(ξ(T*) − ξ_prev) on the branch the point
+    /// demands, at the committed stress (M→A absorbs, A→M releases); `joule_c`
+    /// when nothing transforms or ΔH = 0. Solved implicitly so a transforming
+    /// wire heats steadily instead of stepping and pausing; the rig then
+    /// commits T_J + (ΔH/c_p)Δξ with the Δξ the balance found, so energy is
+    /// conserved exactly ([`Wire::latent_rise_c`]).
+    pub fn latent_temperature_c(&self, prev: &WireState, joule_c: f64) -> f64 {
+        let (w, m) = (&self.params, &self.material);
+        let lambda = m.latent_heat_j_kg / w.specific_heat_j_kg_c;
+        if lambda <= 0.0 {
+            return joule_c;
+        }
+        let s = prev.stress_pa.abs();
+        let (shift_a, shift_m) = (s / w.stress_influence_pa_c, s / m.stress_influence_m_pa_c);
+        let reverse = |t: f64| self.reverse_curve(prev.xi_m, t - shift_a);
+        let target = reverse(joule_c);
+        if target < prev.xi {
+            // T* in [T_J + λ(ξ(T_J) − ξ_prev), T_J].
+            let lo = joule_c + lambda * (target - prev.xi);
+            return latent_temperature(
+                joule_c,
+                lambda,
+                prev.xi,
+                (lo, None),
+                (joule_c, Some(target)),
+                reverse,
+            );
+        }
+        let forward = |t: f64| self.forward_curve(prev.xi_a, t - shift_m);
+        let target = forward(joule_c);
+        if target > prev.xi {
+            // T* in [T_J, T_J + λ(ξ(T_J) − ξ_prev)].
+            let hi = joule_c + lambda * (target - prev.xi);
+            return latent_temperature(
+                joule_c,
+                lambda,
+                prev.xi,
+                (joule_c, Some(target)),
+                (hi, None),
+                forward,
+            );
+        }
+        joule_c
+    }
+
     /// Temperature change from the latent heat of a change of ξ from
     /// `xi_before` to `xi_after`, °C: ΔH Δξ / c_p (M→A cools, A→M warms).
     pub fn latent_rise_c(&self, xi_before: f64, xi_after: f64) -> f64 {
@@ -364,4 +411,55 @@ impl Wire {
         let power = current_a * current_a * self.resistance_ohm(state.xi);
         t_eq + (state.temp_c - t_eq) * decay + power / g * (1.0 - decay)
     }
+}
+
+/// The T in [lo, hi] with T = t_j + λ(ξ(T) − ξ_prev). h(T) = T − t_j −
+/// λ(ξ(T) − ξ_prev) increases with slope ≥ 1 (ξ falls with T on either
+/// branch), h(lo) ≤ 0 ≤ h(hi), and the bracket is λ|Δξ| wide (≈ 0.01 °C per
+/// 1 ms step) with h nearly linear across it, so false position reaches
+/// |h| ≤ 1e-12 °C (the temperature error) in one or two evaluations. An end
+/// whose ξ is known is not evaluated again. Always returns a bracketed point.
+fn latent_temperature(
+    t_j: f64,
+    lambda: f64,
+    xi_prev: f64,
+    (mut lo, xi_lo): (f64, Option<f64>),
+    (mut hi, xi_hi): (f64, Option<f64>),
+    curve: impl Fn(f64) -> f64,
+) -> f64 {
+    let h = |t: f64, xi: Option<f64>| t - t_j - lambda * (xi.unwrap_or_else(|| curve(t)) - xi_prev);
+    let (mut h_lo, mut h_hi) = (h(lo, xi_lo), h(hi, xi_hi));
+    let mut side = 0i8;
+    for _ in 0..60 {
+        if h_lo >= 0.0 {
+            return lo;
+        }
+        if h_hi <= 0.0 || hi - lo <= 1e-12 + 4.0 * f64::EPSILON * hi.abs() {
+            return hi;
+        }
+        let mid = (lo * h_hi - hi * h_lo) / (h_hi - h_lo);
+        let mid = if mid > lo && mid < hi {
+            mid
+        } else {
+            0.5 * (lo + hi)
+        };
+        let h_mid = h(mid, None);
+        if h_mid.abs() <= 1e-12 {
+            return mid;
+        }
+        if h_mid < 0.0 {
+            (lo, h_lo) = (mid, h_mid);
+            if side == -1 {
+                h_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            (hi, h_hi) = (mid, h_mid);
+            if side == 1 {
+                h_lo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    hi
 }

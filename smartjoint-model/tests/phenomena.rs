@@ -245,3 +245,44 @@ fn the_heat_balance_pays_for_the_latent_heat() {
         "{e0} J in, {sensible0} J stored"
     );
 }
+
+#[test]
+fn latent_heat_slows_the_transformation_without_stalling_it() {
+    // Heated at constant current, SMA_B transforms a little every 1 ms step
+    // through its band (an explicit split of the latent heat would alternate
+    // transforming and idle steps), and later than without latent heat.
+    let p = PlantParams::thesis_joint();
+    let through_band = |latent: f64| {
+        let mut p = p;
+        p.material.latent_heat_j_kg = latent;
+        let mut rig = Rig::new(p).expect("valid");
+        let (mut idle, mut steps, mut half_at) = (0, 0, f64::NAN);
+        let mut xi = 1.0;
+        for k in 0..6000 {
+            rig.step(1.0, 0.0, 1e-3).expect("runs");
+            let now = rig.state().wire_b.xi;
+            if now < 0.95 && now > 0.2 {
+                steps += 1;
+                if now >= xi {
+                    idle += 1;
+                }
+            }
+            if half_at.is_nan() && now < 0.5 {
+                half_at = k as f64 * 1e-3;
+            }
+            xi = now;
+        }
+        (idle, steps, half_at)
+    };
+    let (idle, steps, half_latent) = through_band(24.2e3);
+    let (_, _, half_plain) = through_band(0.0);
+    assert!(steps > 500, "{steps} steps in the band");
+    assert_eq!(
+        idle, 0,
+        "{idle} of {steps} steps in the band did not transform"
+    );
+    assert!(
+        half_latent > half_plain + 0.3,
+        "half transformed at {half_latent} s vs {half_plain} s"
+    );
+}
