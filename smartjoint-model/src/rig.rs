@@ -198,10 +198,13 @@ impl Rig {
         } else {
             0.0
         };
+        let decay = wire.heat_decay(dt, exchange);
         for _ in 0..steps {
             let s = &self.state;
-            let t_b = wire.heat(&s.wire_b, current_b_a, dt, exchange, s.wire_r.temp_c);
-            let t_r = wire.heat(&s.wire_r, current_r_a, dt, exchange, s.wire_b.temp_c);
+            let t_b =
+                wire.heat_with_decay(&s.wire_b, current_b_a, decay, exchange, s.wire_r.temp_c);
+            let t_r =
+                wire.heat_with_decay(&s.wire_r, current_r_a, decay, exchange, s.wire_b.temp_c);
             self.energy_j += dt
                 * (current_b_a * current_b_a * wire.resistance_ohm(s.wire_b.xi)
                     + current_r_a * current_r_a * wire.resistance_ohm(s.wire_r.xi));

@@ -403,11 +403,31 @@ impl Wire {
         exchange_w_c: f64,
         neighbour_c: f64,
     ) -> f64 {
+        let decay = self.heat_decay(dt_s, exchange_w_c);
+        self.heat_with_decay(state, current_a, decay, exchange_w_c, neighbour_c)
+    }
+
+    /// e^(−dt (h A_c + H_x)/(m c_p)): the part of [`Wire::heat`] that depends
+    /// only on the step, computed once for many steps of the same length.
+    pub fn heat_decay(&self, dt_s: f64, exchange_w_c: f64) -> f64 {
+        let w = &self.params;
+        let g = w.convection_w_m2_c * w.surface_area_m2 + exchange_w_c;
+        (-dt_s * g / (w.mass_kg * w.specific_heat_j_kg_c)).exp()
+    }
+
+    /// [`Wire::heat`] with its `decay` from [`Wire::heat_decay`].
+    pub fn heat_with_decay(
+        &self,
+        state: &WireState,
+        current_a: f64,
+        decay: f64,
+        exchange_w_c: f64,
+        neighbour_c: f64,
+    ) -> f64 {
         let w = &self.params;
         let convection = w.convection_w_m2_c * w.surface_area_m2;
         let g = convection + exchange_w_c;
         let t_eq = (convection * w.ambient_c + exchange_w_c * neighbour_c) / g;
-        let decay = (-dt_s * g / (w.mass_kg * w.specific_heat_j_kg_c)).exp();
         let power = current_a * current_a * self.resistance_ohm(state.xi);
         t_eq + (state.temp_c - t_eq) * decay + power / g * (1.0 - decay)
     }
@@ -416,9 +436,10 @@ impl Wire {
 /// The T in [lo, hi] with T = t_j + λ(ξ(T) − ξ_prev). h(T) = T − t_j −
 /// λ(ξ(T) − ξ_prev) increases with slope ≥ 1 (ξ falls with T on either
 /// branch), h(lo) ≤ 0 ≤ h(hi), and the bracket is λ|Δξ| wide (≈ 0.01 °C per
-/// 1 ms step) with h nearly linear across it, so false position reaches
-/// |h| ≤ 1e-12 °C (the temperature error) in one or two evaluations. An end
-/// whose ξ is known is not evaluated again. Always returns a bracketed point.
+/// 1 ms step) with h nearly linear across it: secant steps from the two ends
+/// (superlinear, ≈ 2 evaluations to |h| ≤ 1e-12 °C, the temperature error),
+/// bisection if one leaves the bracket. An end whose ξ is known is not
+/// evaluated again. Always returns a bracketed point.
 fn latent_temperature(
     t_j: f64,
     lambda: f64,
@@ -428,38 +449,32 @@ fn latent_temperature(
     curve: impl Fn(f64) -> f64,
 ) -> f64 {
     let h = |t: f64, xi: Option<f64>| t - t_j - lambda * (xi.unwrap_or_else(|| curve(t)) - xi_prev);
-    let (mut h_lo, mut h_hi) = (h(lo, xi_lo), h(hi, xi_hi));
-    let mut side = 0i8;
+    let (h_lo, h_hi) = (h(lo, xi_lo), h(hi, xi_hi));
+    if h_lo >= 0.0 {
+        return lo;
+    }
+    if h_hi <= 0.0 {
+        return hi;
+    }
+    // The two latest points of the secant.
+    let (mut a, mut h_a, mut b, mut h_b) = (lo, h_lo, hi, h_hi);
     for _ in 0..60 {
-        if h_lo >= 0.0 {
-            return lo;
-        }
-        if h_hi <= 0.0 || hi - lo <= 1e-12 + 4.0 * f64::EPSILON * hi.abs() {
-            return hi;
-        }
-        let mid = (lo * h_hi - hi * h_lo) / (h_hi - h_lo);
-        let mid = if mid > lo && mid < hi {
-            mid
+        let secant = b - h_b * (b - a) / (h_b - h_a);
+        let next = if secant > lo && secant < hi {
+            secant
         } else {
             0.5 * (lo + hi)
         };
-        let h_mid = h(mid, None);
-        if h_mid.abs() <= 1e-12 {
-            return mid;
+        let h_next = h(next, None);
+        if h_next.abs() <= 1e-12 || hi - lo <= 1e-12 + 4.0 * f64::EPSILON * hi.abs() {
+            return next;
         }
-        if h_mid < 0.0 {
-            (lo, h_lo) = (mid, h_mid);
-            if side == -1 {
-                h_hi *= 0.5;
-            }
-            side = -1;
+        if h_next < 0.0 {
+            lo = next;
         } else {
-            (hi, h_hi) = (mid, h_mid);
-            if side == 1 {
-                h_lo *= 0.5;
-            }
-            side = 1;
+            hi = next;
         }
+        (a, h_a, b, h_b) = (b, h_b, next, h_next);
     }
-    hi
+    0.5 * (lo + hi)
 }
