@@ -108,7 +108,13 @@ impl Wire {
         // Each branch and the orientation ramp are evaluated once, and only
         // when used (they hold every `cos` of a step).
         let orientation = self.orientation(s);
-        let reverse_target = self.reverse_curve(prev.xi_m, t_eff_a);
+        // No austenite left to form (ξ = 0) or none to lose (ξ = 1): skip
+        // the branch and its `cos` (the comparison could not pass).
+        let reverse_target = if prev.xi > 0.0 {
+            self.reverse_curve(prev.xi_m, t_eff_a)
+        } else {
+            prev.xi
+        };
         if reverse_target < prev.xi {
             // M → A: oriented and twinned martensite recover in proportion.
             next.xi = reverse_target.max(0.0);
@@ -119,7 +125,7 @@ impl Wire {
             };
             // Memory: the A→M branch through the present point (background §2.1).
             next.xi_a = self.forward_memory(next.xi, t_eff_m);
-        } else {
+        } else if prev.xi < 1.0 {
             let forward_target = self.forward_curve(prev.xi_a, t_eff_m);
             if forward_target > prev.xi {
                 // A → M: the new martensite is oriented in proportion to the stress.
@@ -356,7 +362,7 @@ impl Wire {
         let s = prev.stress_pa.abs();
         let (shift_a, shift_m) = (s / w.stress_influence_pa_c, s / m.stress_influence_m_pa_c);
         let reverse = |t: f64| self.reverse_curve(prev.xi_m, t - shift_a);
-        let target = reverse(joule_c);
+        let target = if prev.xi > 0.0 { reverse(joule_c) } else { prev.xi };
         if target < prev.xi {
             // T* in [T_J + λ(ξ(T_J) − ξ_prev), T_J].
             let lo = joule_c + lambda * (target - prev.xi);
@@ -368,6 +374,9 @@ impl Wire {
                 (joule_c, Some(target)),
                 reverse,
             );
+        }
+        if prev.xi >= 1.0 {
+            return joule_c;
         }
         let forward = |t: f64| self.forward_curve(prev.xi_a, t - shift_m);
         let target = forward(joule_c);
