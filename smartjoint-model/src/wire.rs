@@ -362,7 +362,11 @@ impl Wire {
         let s = prev.stress_pa.abs();
         let (shift_a, shift_m) = (s / w.stress_influence_pa_c, s / m.stress_influence_m_pa_c);
         let reverse = |t: f64| self.reverse_curve(prev.xi_m, t - shift_a);
-        let target = if prev.xi > 0.0 { reverse(joule_c) } else { prev.xi };
+        let target = if prev.xi > 0.0 {
+            reverse(joule_c)
+        } else {
+            prev.xi
+        };
         if target < prev.xi {
             // T* in [T_J + λ(ξ(T_J) − ξ_prev), T_J].
             let lo = joule_c + lambda * (target - prev.xi);
