@@ -9,7 +9,7 @@ fn thirty_degrees_from_the_notes_example() {
     let half = 15f64.to_radians();
     let tip = axis([half.cos(), half.sin(), 0.0, 0.0]).expect("unit");
     let a = calibrate_joint_axis(base, tip).expect("bent");
-    assert!((bend_angle(base, tip, a) - 30f64.to_radians()).abs() < 1e-12);
+    assert!((bend_angle(base, tip, a).expect("in plane") - 30f64.to_radians()).abs() < 1e-12);
     // Roll about the tip's own axis changes nothing.
     let roll = 77f64.to_radians();
     let q_roll = [(roll / 2.0).cos(), 0.0, 0.0, (roll / 2.0).sin()];
@@ -22,7 +22,9 @@ fn thirty_degrees_from_the_notes_example() {
         q_tip[3] * q_roll[0] + q_tip[0] * q_roll[3],
     ];
     let tip_rolled = axis(q).expect("unit");
-    assert!((bend_angle(base, tip_rolled, a) - 30f64.to_radians()).abs() < 1e-12);
+    assert!(
+        (bend_angle(base, tip_rolled, a).expect("in plane") - 30f64.to_radians()).abs() < 1e-12
+    );
 }
 
 proptest! {
@@ -50,7 +52,7 @@ proptest! {
         let qb = quaternion_for_axis(d_b);
         let qt = quaternion_for_axis(d_t);
         let (ab, at) = (axis(qb).expect("unit"), axis(qt).expect("unit"));
-        let got = bend_angle(ab, at, k);
+        let got = bend_angle(ab, at, k).expect("in plane");
         prop_assert!((got - bend).abs() < 1e-9, "{} vs {}", got, bend);
     }
 }
@@ -60,4 +62,158 @@ fn degenerate_inputs_are_refused() {
     assert_eq!(axis([0.0, 0.0, 0.0, 0.0]), None);
     assert_eq!(axis([f64::NAN, 0.0, 0.0, 0.0]), None);
     assert_eq!(calibrate_joint_axis([0.0, 0.0, 1.0], [0.0, 0.0, 1.0]), None);
+}
+
+/// A random unit quaternion from three uniforms (Shoemake).
+fn random_rotation(u: [f64; 3]) -> Quat {
+    let (a, b) = ((1.0 - u[0]).sqrt(), u[0].sqrt());
+    let (t1, t2) = (std::f64::consts::TAU * u[1], std::f64::consts::TAU * u[2]);
+    [b * t2.cos(), a * t1.sin(), a * t1.cos(), b * t2.sin()]
+}
+
+fn unit3(v: [f64; 3]) -> Option<[f64; 3]> {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (n > 0.2).then(|| v.map(|c| c / n))
+}
+
+/// atan2(|a × b|, a·b): accurate near 0, where acos is not.
+fn angle_between(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let c = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    (c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
+        .sqrt()
+        .atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+}
+
+/// The coils' quaternions for a joint bent by `theta` about `k` (setup
+/// frame), the setup turned by `mount`; coils with their own mountings.
+fn coils(mount: Quat, k: [f64; 3], base_coil: Quat, tip_coil: Quat, theta: f64) -> (Quat, Quat) {
+    (
+        quat_mul(mount, base_coil),
+        quat_mul(mount, quat_mul(quat_about(k, theta), tip_coil)),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// Any orientation of the whole setup, any roll of either coil, a tip coil
+    /// tilted up to 60° out of the bending plane: the projected bend, less its
+    /// straight-joint value, is the joint's bend.
+    #[test]
+    fn the_bend_is_invariant_under_rotations_of_the_setup(
+        mount in proptest::array::uniform3(0.0f64..1.0),
+        base_coil in proptest::array::uniform3(0.0f64..1.0),
+        k_seed in proptest::array::uniform3(-1.0f64..1.0),
+        tilt in -1.0f64..1.0,
+        roll in 0.0f64..6.3,
+        theta in -1.5f64..2.5,
+    ) {
+        let k = unit3(k_seed);
+        prop_assume!(k.is_some());
+        let k = k.expect("checked");
+        let mount = random_rotation(mount);
+        let base_coil = random_rotation(base_coil);
+        prop_assume!(bend_angle(axis(base_coil).expect("unit"), [0.0, 0.0, 1.0], k).is_some());
+        // The tip coil: the base coil's pose, tilted about an in-plane direction, rolled.
+        let in_plane = {
+            let d = axis(base_coil).expect("unit");
+            let along = d[0] * k[0] + d[1] * k[1] + d[2] * k[2];
+            unit3([0, 1, 2].map(|i| d[i] - along * k[i]))
+        };
+        prop_assume!(in_plane.is_some());
+        let p = in_plane.expect("checked");
+        let side = [k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]];
+        let tip_coil = quat_mul(quat_about(side, tilt), quat_mul(base_coil, quat_about([0.0, 0.0, 1.0], roll)));
+        let k_tracker = rotate_by(mount, k);
+        let measure = |th: f64| {
+            let (qb, qt) = coils(mount, k, base_coil, tip_coil, th);
+            bend_angle(axis(qb).expect("unit"), axis(qt).expect("unit"), k_tracker)
+        };
+        let (zero, bent) = (measure(0.0), measure(theta));
+        prop_assume!(zero.is_some() && bent.is_some());
+        let got = bent.expect("checked") - zero.expect("checked");
+        // Wrapped to (−π, π]: the straight offset can be anything.
+        let err = (got - theta + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        prop_assert!(err.abs() < 1e-9, "{} vs {}", got, theta);
+    }
+
+    /// A sweep 0 → 50° → 0 of a setup at any orientation: the fit finds the
+    /// joint axis (exactly without noise; within 2.5° with 0.3° coil noise).
+    #[test]
+    fn the_fit_finds_the_axis_of_a_setup_at_any_orientation(
+        mount in proptest::array::uniform3(0.0f64..1.0),
+        tilt in -0.5f64..0.5,
+        noise_seed in 0u64..1000,
+    ) {
+        let mount = random_rotation(mount);
+        let k = [1.0, 0.0, 0.0];
+        let base_coil = quaternion_for_axis([0.0, 0.0, 1.0]);
+        let tip_coil = quat_mul(quat_about([0.0, 1.0, 0.0], tilt), base_coil);
+        let bends: Vec<f64> = (0..=100)
+            .map(|i| 50f64.to_radians() * (std::f64::consts::PI * i as f64 / 100.0).sin())
+            .collect();
+        let truth = rotate_by(mount, k);
+        for noise_deg in [0.0f64, 0.3] {
+            // A small deterministic noise generator (splitmix64).
+            let mut state = noise_seed;
+            let mut noise = || {
+                state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                let mut z = state;
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                ((z ^ (z >> 31)) as f64 / u64::MAX as f64 - 0.5) * 2.0 * noise_deg.to_radians()
+            };
+            let samples: Vec<_> = bends
+                .iter()
+                .map(|&th| {
+                    let (qb, qt) = coils(mount, k, base_coil, tip_coil, th);
+                    let jitter = |q: Quat, n: &mut dyn FnMut() -> f64| {
+                        quat_mul(quat_about([1.0, 0.0, 0.0], n()), quat_mul(quat_about([0.0, 1.0, 0.0], n()), q))
+                    };
+                    (axis(jitter(qb, &mut noise)).expect("unit"), axis(jitter(qt, &mut noise)).expect("unit"))
+                })
+                .collect();
+            let fit = fit_joint_axis(&samples).expect("a fit");
+            let err_deg = angle_between(fit.axis, truth).to_degrees();
+            // A 50° arc pins the normal least about its chord: 0.3° of noise moves it
+            // up to ≈ 2°, which changes a bend measured from in-plane coils by < 0.1 %.
+            let bound = if noise_deg == 0.0 { 1e-6 } else { 2.5 };
+            prop_assert!(err_deg < bound, "noise {}°: axis off by {}°", noise_deg, err_deg);
+            prop_assert!((fit.max_bend_deg - 50.0).abs() < 1.0 + 3.0 * noise_deg, "{}", fit.max_bend_deg);
+        }
+    }
+}
+
+#[test]
+fn a_sweep_that_cannot_give_an_axis_says_why() {
+    let z = [0.0, 0.0, 1.0];
+    let still: Vec<_> = (0..20).map(|_| (z, z)).collect();
+    assert!(matches!(
+        fit_joint_axis(&still),
+        Err(AxisFitError::TooLittleBend(_))
+    ));
+    assert!(matches!(
+        fit_joint_axis(&still[..5]),
+        Err(AxisFitError::TooFewSamples(5))
+    ));
+    let moving: Vec<_> = (0..20)
+        .map(|i| {
+            let b = rotate(z, [1.0, 0.0, 0.0], 0.01 * i as f64);
+            (b, rotate(b, [1.0, 0.0, 0.0], 0.05 * i as f64))
+        })
+        .collect();
+    assert!(matches!(
+        fit_joint_axis(&moving),
+        Err(AxisFitError::BaseMoved(_))
+    ));
+    // NaN axes are skipped, not fitted.
+    let nan: Vec<_> = (0..20).map(|_| ([f64::NAN; 3], z)).collect();
+    assert!(matches!(
+        fit_joint_axis(&nan),
+        Err(AxisFitError::TooFewSamples(0))
+    ));
 }

@@ -86,15 +86,15 @@ fn tracker_driver_connects_and_reads_tx_and_bx_frames() {
         {
             let mut d = lock(emu.device());
             let base = [0.0, 0.0, 1.0];
-            d.sensors[0].axis = base;
-            d.sensors[1].axis = rotate(base, [1.0, 0.0, 0.0], bend);
+            d.sensors[0].point(base);
+            d.sensors[1].point(rotate(base, [1.0, 0.0, 0.0], bend));
         }
         let f = t.frame().expect("frame");
         let axis_of = |h: u8| match f.get(h) {
             Transform::Valid { q, .. } => axis(q).expect("unit"),
             other => panic!("{other:?}"),
         };
-        let got = bend_angle(axis_of(0x0A), axis_of(0x0B), [1.0, 0.0, 0.0]);
+        let got = bend_angle(axis_of(0x0A), axis_of(0x0B), [1.0, 0.0, 0.0]).expect("in plane");
         // TX carries 4 decimals of the quaternion: about 1e-4 rad.
         assert!(
             (got - bend).abs() < 3e-4,
@@ -138,9 +138,10 @@ fn three_sensors_measure_two_joints_in_series() {
     {
         let mut d = lock(emu.device());
         let base = [0.0, 0.0, 1.0];
-        d.sensors[0].axis = base;
-        d.sensors[1].axis = rotate(base, [1.0, 0.0, 0.0], j1);
-        d.sensors[2].axis = rotate(d.sensors[1].axis, [1.0, 0.0, 0.0], j2);
+        d.sensors[0].point(base);
+        let tip1 = rotate(base, [1.0, 0.0, 0.0], j1);
+        d.sensors[1].point(tip1);
+        d.sensors[2].point(rotate(tip1, [1.0, 0.0, 0.0], j2));
     }
     let t = AuroraTracker::connect(open(emu.path()), true, TIMEOUT).expect("connects");
     let mut chain = smartjoint_hw::bench::EmtChainReader::new(

@@ -4,7 +4,7 @@
 //! option, idempotent PINIT, PENA, TSTART/TSTOP, TX and BX (option 0x0001), BEEP.
 //! Sensor axes come from outside (the virtual rig's physics); faults can be injected.
 
-use super::geometry::{quaternion_for_axis, Vec3};
+use super::geometry::{quaternion_for_axis, Quat, Vec3};
 use super::{
     encode_bx, encode_phsr, encode_tx, frame_reply, parse_command, AuroraError, Frame, PortHandle,
     Transform,
@@ -32,8 +32,9 @@ pub mod code {
 pub struct Sensor {
     /// Handle number (0x0A, 0x0B, …).
     pub handle: u8,
-    /// Coil axis in tracker coordinates (unit vector).
-    pub axis: Vec3,
+    /// Orientation in tracker coordinates (unit quaternion, scalar first),
+    /// reported as it is: any roll about the coil, any mounting.
+    pub orientation: Quat,
     /// Position, mm.
     pub position_mm: Vec3,
     /// Reported as MISSING while set (fault injection, out of volume).
@@ -47,12 +48,17 @@ impl Sensor {
     pub fn new(handle: u8) -> Self {
         Self {
             handle,
-            axis: [0.0, 0.0, 1.0],
+            orientation: [1.0, 0.0, 0.0, 0.0],
             position_mm: [0.0, 0.0, -150.0],
             missing: false,
             initialised: false,
             enabled: false,
         }
+    }
+
+    /// Points the coil along `axis` (tracker coordinates) with zero roll.
+    pub fn point(&mut self, axis: Vec3) {
+        self.orientation = quaternion_for_axis(axis);
     }
 }
 
@@ -276,7 +282,7 @@ impl AuroraDevice {
                     }
                 } else {
                     Transform::Valid {
-                        q: quaternion_for_axis(s.axis),
+                        q: s.orientation,
                         t_mm: s.position_mm,
                         rms_mm: 0.01,
                         port_status,

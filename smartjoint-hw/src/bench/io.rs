@@ -41,17 +41,26 @@ pub struct EmtJoint<P> {
     base: u8,
     tip: u8,
     joint_axis: Vec3,
+    zero_rad: f64,
 }
 
 impl<P: Read + Write> EmtJoint<P> {
-    /// Base and tip handles and the joint axis in tracker coordinates.
+    /// Base and tip handles and the joint axis (unit) in tracker coordinates.
     pub fn new(tracker: AuroraTracker<P>, base: u8, tip: u8, joint_axis: Vec3) -> Self {
         Self {
             tracker,
             base,
             tip,
             joint_axis,
+            zero_rad: 0.0,
         }
+    }
+
+    /// The bend the coils show with the joint straight, rad (subtracted from
+    /// every reading; [`crate::aurora::geometry::AxisFit::zero_rad`]).
+    pub fn with_zero_rad(mut self, zero_rad: f64) -> Self {
+        self.zero_rad = zero_rad;
+        self
     }
 }
 
@@ -64,7 +73,9 @@ impl<P: Read + Write> AngleSensor for EmtJoint<P> {
         };
         Ok(
             match (axis_of(f.get(self.base)), axis_of(f.get(self.tip))) {
-                (Some(b), Some(t)) => Some(bend_angle(b, t, self.joint_axis)),
+                (Some(b), Some(t)) => {
+                    bend_angle(b, t, self.joint_axis).map(|th| th - self.zero_rad)
+                }
                 _ => None,
             },
         )
@@ -116,7 +127,7 @@ impl<P: Read + Write> EmtChainReader<P> {
             .windows(2)
             .zip(&self.joint_axes)
             .map(|(pair, a)| match (pair[0], pair[1]) {
-                (Some(b), Some(t)) => Some(bend_angle(b, t, *a)),
+                (Some(b), Some(t)) => bend_angle(b, t, *a),
                 _ => None,
             })
             .collect())

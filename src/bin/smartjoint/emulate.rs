@@ -82,7 +82,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 .map_err(|e| CliError::Usage(format!("--{e}")))?;
             let mut axis = [0.0, 0.0, 1.0];
             for s in &mut tracker.sensors {
-                s.axis = axis;
+                s.point(axis);
                 axis = emt::rotate(axis, [1.0, 0.0, 0.0], bend_deg.to_radians());
             }
             if let Some(h) = missing {
