@@ -137,8 +137,17 @@ fn start_bench(name: &str, tracker_args: &[&str], run_args: &[&str]) -> (Bench, 
     // Options of `emulate` come before the device.
     let tracker = Emulator::start(&[tracker_args, &["aurora", "--sensors", "2"]].concat());
     let out = scratch(name);
+    // The emulator bends its coils about the tracker's x axis: say so, as a
+    // calibrated bench would (`calibrate-axis`), so no warning is printed.
+    let axis = out.join("axis.toml");
+    std::fs::write(
+        &axis,
+        "joint_axis = [1.0, 0.0, 0.0]\nzero_rad = 0.0\nplane_rms_deg = 0.0\nmax_bend_deg = 40.0\nbase_motion_deg = 0.0\nsamples = 100\n",
+    )
+    .expect("axis file");
     let run = bin()
-        .args(["run", "--psu", &psu.path, "--tracker", &tracker.path])
+        .args(["run", "--psu", &psu.path, "--tracker", &tracker.path, "--axis"])
+        .arg(&axis)
         .args(run_args)
         .args(["--scenario", "sine-0.04", "--out"])
         .arg(&out)

@@ -402,3 +402,85 @@ fn calibration_json_prints_every_open_loop_figure() {
         .expect("runs");
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn calibrate_axis_on_a_tilted_virtual_bench_and_run_with_the_file() {
+    let dir = scratch("axis");
+    let axis = dir.join("axis.toml");
+    let o = bin()
+        .args([
+            "calibrate-axis",
+            "--virtual",
+            "--mount-deg",
+            "30,-20,50",
+            "--out",
+        ])
+        .arg(&axis)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fit: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert!(
+        fit["fit_error_deg"].as_f64().expect("number") < 0.01,
+        "{fit}"
+    );
+    assert_eq!(fit["outputs_confirmed_off"], true);
+    let rig = |axis_file: &std::path::Path| {
+        let o = bin()
+            .args([
+                "rig",
+                "--virtual",
+                "--scenario",
+                "sine-0.04",
+                "--speed",
+                "50",
+            ])
+            .args(["--mount-deg", "30,-20,50", "--axis"])
+            .arg(axis_file)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .expect("runs");
+        // A refused run prints nothing on stdout.
+        let v = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
+        (o.status.code(), v)
+    };
+    let (code, fitted) = rig(&axis);
+    assert_eq!(code, Some(0), "{fitted}");
+    let rms = fitted["rms_error_rad"].as_f64().expect("number");
+    assert!(rms < 0.05, "with the fitted axis: {rms} rad");
+    // The tracker's x axis (what `run` assumed before calibration) on the
+    // tilted bench measures something else, and the loop does not track.
+    let wrong = dir.join("x.toml");
+    std::fs::write(
+        &wrong,
+        "joint_axis = [1.0, 0.0, 0.0]\nzero_rad = 0.0\nplane_rms_deg = 0.0\nmax_bend_deg = 40.0\nbase_motion_deg = 0.0\nsamples = 100\n",
+    )
+    .expect("written");
+    let (_, x) = rig(&wrong);
+    let x_rms = x["rms_error_rad"].as_f64().unwrap_or(f64::INFINITY);
+    assert!(x_rms > 2.0 * rms, "x axis: {x_rms} rad vs fitted {rms} rad");
+    // Bad files and arguments are usage errors (exit 2), before any current.
+    std::fs::write(&wrong, "joint_axis = [2.0, 0.0, 0.0]\nzero_rad = 0.0\nplane_rms_deg = 0.0\nmax_bend_deg = 40.0\nbase_motion_deg = 0.0\nsamples = 100\n").expect("written");
+    assert_eq!(rig(&wrong).0, Some(2));
+    for bad in [
+        ["--mount-deg", "30,20"],
+        ["--mount-deg", "400,0,0"],
+        ["--current-a", "3"],
+    ] {
+        let o = bin()
+            .args(["calibrate-axis", "--virtual"])
+            .args(bad)
+            .arg("--out")
+            .arg(dir.join("never.toml"))
+            .output()
+            .expect("runs");
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{bad:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!dir.join("never.toml").exists());
+    }
+}

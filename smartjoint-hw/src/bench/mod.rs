@@ -1,6 +1,8 @@
 //! The bench: the real-time loop that runs a joint controller against a
-//! current source and an angle sensor, with safe shutdown on every way out.
+//! current source and an angle sensor, and the joint-axis calibration sweep,
+//! both with safe shutdown on every way out.
 
+pub mod axis_sweep;
 mod guard;
 pub mod io;
 pub mod realtime;
@@ -30,5 +32,6 @@ impl Default for DeviceSettings {
     }
 }
 
+pub use axis_sweep::{sweep_axis, SweepConfig, SweepError, SweepReport};
 pub use io::{AngleSensor, CurrentSource, EmtChainReader, EmtJoint};
 pub use realtime::{run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, LOG_HEADER};

@@ -5,6 +5,7 @@ use crate::error::CliError;
 use crate::output::{json, warn};
 use crate::signals;
 use smartjoint::core::JointController;
+use smartjoint::hw::aurora::geometry::{self, Quat};
 use smartjoint::hw::aurora::AuroraTracker;
 use smartjoint::hw::bench::{
     self, DeadlinePolicy, DeviceSettings, Ending, Failure, LoopConfig, LoopReport,
@@ -32,6 +33,12 @@ pub struct RigArgs {
     speed: f64,
     #[command(flatten)]
     deadline: DeadlineArgs,
+    #[command(flatten)]
+    mount: MountArg,
+    /// A joint-axis file (`smartjoint calibrate-axis --virtual --mount-deg …`)
+    /// instead of the emulated setup's true axis.
+    #[arg(long)]
+    axis: Option<PathBuf>,
     /// The deadline policy: `auto` applies it at --speed 1 (the bench's own
     /// timing) and not above, where the virtual rig's lockstep physics waits
     /// for the loop and a late period changes only the wall time.
@@ -54,11 +61,44 @@ pub struct RunArgs {
     /// A single-part scenario (e.g. sine-0.04).
     #[arg(long, default_value = "sine-0.04")]
     scenario: String,
+    /// The joint-axis file of `smartjoint calibrate-axis` (without it: the
+    /// tracker's x axis, and a warning).
+    #[arg(long)]
+    axis: Option<PathBuf>,
     #[command(flatten)]
     deadline: DeadlineArgs,
     /// Output directory for the CSV log.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+}
+
+/// The emulated setup's orientation in the tracker's volume.
+#[derive(clap::Args)]
+pub(crate) struct MountArg {
+    /// Turn the emulated setup by these angles about the tracker's x, then y,
+    /// then z axis, degrees (e.g. `30,-20,50`); each within ±360.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    mount_deg: Option<Vec<f64>>,
+}
+
+/// The mounting quaternion of `--mount-deg` (identity without it).
+pub(crate) fn mounting_from_deg(m: &MountArg) -> Result<Quat, CliError> {
+    let Some(deg) = &m.mount_deg else {
+        return Ok([1.0, 0.0, 0.0, 0.0]);
+    };
+    if deg.len() != 3 || deg.iter().any(|d| !(d.is_finite() && d.abs() <= 360.0)) {
+        return Err(CliError::Usage(format!(
+            "--mount-deg takes three angles within ±360°, not {deg:?}"
+        )));
+    }
+    let about = |k: [f64; 3], d: f64| geometry::quat_about(k, d.to_radians());
+    Ok(geometry::quat_mul(
+        about([0.0, 0.0, 1.0], deg[2]),
+        geometry::quat_mul(
+            about([0.0, 1.0, 0.0], deg[1]),
+            about([1.0, 0.0, 0.0], deg[0]),
+        ),
+    ))
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -142,7 +182,10 @@ fn open_port(path: &str) -> Result<Port, CliError> {
 type Port = serialport::TTYPort;
 
 /// Both devices, each of which must identify itself before anything is switched on.
-fn connect(psu: &str, tracker: &str) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
+pub(crate) fn connect(
+    psu: &str,
+    tracker: &str,
+) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
     let d = DeviceSettings::default();
     let supply = CpxSupply::connect(open_port(psu)?, d.compliance_volts, d.timeout)
         .map_err(|e| CliError::Failed(format!("supply on {psu} refused: {e}")))?;
@@ -240,14 +283,24 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     config
         .validate()
         .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
-    let mut world = VirtualRig::new(sc.plant, virtual_rig::FREEZE_TAG).map_err(CliError::Failed)?;
+    let axis = args
+        .axis
+        .as_deref()
+        .map(crate::axis_cmd::read_axis)
+        .transpose()?;
+    let mounting = mounting_from_deg(&args.mount)?;
+    let mut world = VirtualRig::mounted(sc.plant, virtual_rig::FREEZE_TAG, mounting)
+        .map_err(CliError::Failed)?;
     let (mut psu, tracker) = connect(world.psu.path(), world.tracker.path())?;
+    let (joint_axis, zero_rad) =
+        axis.map_or((world.joint_axis(), 0.0), |a| (a.joint_axis, a.zero_rad));
     let mut sensor = bench::EmtJoint::new(
         tracker,
         virtual_rig::BASE_HANDLE,
         virtual_rig::TIP_HANDLE,
-        virtual_rig::JOINT_AXIS,
-    );
+        joint_axis,
+    )
+    .with_zero_rad(zero_rad);
     let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
     let mut sq = 0.0;
     let mut n = 0usize;
@@ -291,6 +344,11 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         duration_s,
         deadline: Some(args.deadline.policy()),
     };
+    let axis = args
+        .axis
+        .as_deref()
+        .map(crate::axis_cmd::read_axis)
+        .transpose()?;
     let (mut psu, tracker) = connect(&args.psu, &args.tracker)?;
     let handles = tracker.handles().to_vec();
     let [base, tip, ..] = handles.as_slice() else {
@@ -299,8 +357,14 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             handles.len()
         )));
     };
-    // The joint axis: the tracker's x until a calibration step exists.
-    let mut sensor = bench::EmtJoint::new(tracker, *base, *tip, [1.0, 0.0, 0.0]);
+    let (joint_axis, zero_rad) = match axis {
+        Some(a) => (a.joint_axis, a.zero_rad),
+        None => {
+            warn("no --axis: the joint axis is taken as the tracker's x axis (`smartjoint calibrate-axis` fits it)");
+            ([1.0, 0.0, 0.0], 0.0)
+        }
+    };
+    let mut sensor = bench::EmtJoint::new(tracker, *base, *tip, joint_axis).with_zero_rad(zero_rad);
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
     let report = bench::run(
         &mut controller,

@@ -1,11 +1,12 @@
 //! The `smartjoint` command line: the thesis experiments on the simulated rig
 //! (`thesis`, `simulate`, `robustness`, `params`, `calibration`), the bench over emulated or
-//! real devices (`rig --virtual`, `run`) and the device emulators (`emulate`).
+//! real devices (`rig --virtual`, `run`, `calibrate-axis`) and the device emulators (`emulate`).
 //! Exit codes: 0 success, 1 a run or emulator failed, 2 a bad argument or
 //! file, 3 a bench run ended on a fault (outputs confirmed off), 4 the outputs
 //! could not be confirmed off, 5 a result, log or stdout could not be
 //! written, 128 + N stopped by signal N (outputs confirmed off).
 
+mod axis_cmd;
 mod bench;
 mod calibration_cmd;
 mod emulate;
@@ -40,6 +41,7 @@ enum Command {
     Calibration(calibration_cmd::Args),
     Rig(bench::RigArgs),
     Run(bench::RunArgs),
+    CalibrateAxis(axis_cmd::Args),
     Emulate(emulate::Args),
 }
 
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Calibration(a) => calibration_cmd::run(a),
         Command::Rig(a) => bench::rig(a),
         Command::Run(a) => bench::run(a),
+        Command::CalibrateAxis(a) => axis_cmd::run(a),
         Command::Emulate(a) => emulate::run(a),
     };
     match result {

@@ -1,0 +1,181 @@
+//! The joint-axis calibration: an open-loop sweep — SMA_B heated for a
+//! bounded time, then SMA_R — while the tracker records both coils, then the
+//! fit of [`crate::aurora::geometry::fit_joint_axis`]. Both outputs are
+//! switched off and confirmed on every way out, as in the control loop.
+
+use super::guard::SafeOff;
+use super::io::CurrentSource;
+use crate::aurora::driver::AuroraTracker;
+use crate::aurora::geometry::{axis, fit_joint_axis, AxisFit, AxisFitError, Vec3};
+use crate::aurora::Transform;
+use std::io::{Read, Write};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// The sweep: SMA_B at `current_a` for `bend_s`, then SMA_R at `current_a`
+/// for `reset_s`, one tracker frame every `period_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepConfig {
+    /// Current of either wire, A (0.05–1.5).
+    pub current_a: f64,
+    /// SMA_B's heating time, s (0.5–30).
+    pub bend_s: f64,
+    /// SMA_R's heating time, s (0.5–30).
+    pub reset_s: f64,
+    /// Sample period, s (0.01–1).
+    pub period_s: f64,
+    /// Simulated time per wall-clock time (1 on a real bench; up to 1000).
+    pub speed: f64,
+}
+
+impl SweepConfig {
+    /// The thesis joint: 1.0 A, 5 s each way, 50 ms.
+    pub fn thesis() -> Self {
+        Self {
+            current_a: 1.0,
+            bend_s: 5.0,
+            reset_s: 5.0,
+            period_s: 0.05,
+            speed: 1.0,
+        }
+    }
+
+    /// Checks every field against its range; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let check = |v: f64, lo: f64, hi: f64, name: &str, unit: &str| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!("`{name}` must be {lo} to {hi} {unit}, not {v}"))
+            }
+        };
+        check(self.current_a, 0.05, 1.5, "current_a", "A")?;
+        check(self.bend_s, 0.5, 30.0, "bend_s", "s")?;
+        check(self.reset_s, 0.5, 30.0, "reset_s", "s")?;
+        check(self.period_s, 0.01, 1.0, "period_s", "s")?;
+        if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 1000.0) {
+            return Err(format!(
+                "`speed` must be above 0, up to 1000, not {}",
+                self.speed
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Why a sweep gave no axis.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    /// The configuration is out of range.
+    #[error("sweep: {0}")]
+    Config(String),
+    /// The tracker failed (its error).
+    #[error("tracker: {0}")]
+    Tracker(String),
+    /// The supply failed (its error).
+    #[error("supply: {0}")]
+    Supply(String),
+    /// The hook after each period failed (the virtual rig's physics).
+    #[error("plant: {0}")]
+    Plant(String),
+    /// The stop flag was raised (its value, e.g. a signal number).
+    #[error("interrupted ({0})")]
+    Interrupted(usize),
+    /// The samples do not determine an axis.
+    #[error("fit: {0}")]
+    Fit(#[from] AxisFitError),
+}
+
+/// How a sweep ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepReport {
+    /// The fitted axis, or why there is none.
+    pub result: Result<AxisFit, SweepError>,
+    /// Both outputs read back off at the end.
+    pub outputs_confirmed_off: bool,
+    /// Why they could not be confirmed off.
+    pub shutdown_error: Option<String>,
+}
+
+/// Runs the sweep and fits the axis. `after_period(t)` is called after each
+/// period's currents are set (the virtual rig advances its physics there).
+pub fn sweep_axis<S: CurrentSource, P: Read + Write>(
+    source: &mut S,
+    tracker: &mut AuroraTracker<P>,
+    (base, tip): (u8, u8),
+    config: SweepConfig,
+    stop: &AtomicUsize,
+    mut after_period: impl FnMut(f64) -> Result<(), String>,
+) -> SweepReport {
+    let mut guard = SafeOff {
+        source,
+        confirmed: None,
+    };
+    let result = match config.validate() {
+        Err(e) => Err(SweepError::Config(e)),
+        Ok(()) => record(
+            guard.source,
+            tracker,
+            (base, tip),
+            config,
+            stop,
+            &mut after_period,
+        )
+        .and_then(|samples| Ok(fit_joint_axis(&samples)?)),
+    };
+    let shutdown = guard.shut_down();
+    SweepReport {
+        result,
+        outputs_confirmed_off: shutdown.is_ok(),
+        shutdown_error: shutdown.err(),
+    }
+}
+
+/// The periods of the sweep: (base, tip) coil axes of every frame that saw both.
+fn record<S: CurrentSource, P: Read + Write>(
+    source: &mut S,
+    tracker: &mut AuroraTracker<P>,
+    (base, tip): (u8, u8),
+    config: SweepConfig,
+    stop: &AtomicUsize,
+    after_period: &mut impl FnMut(f64) -> Result<(), String>,
+) -> Result<Vec<(Vec3, Vec3)>, SweepError> {
+    let periods = ((config.bend_s + config.reset_s) / config.period_s).round() as usize;
+    let bend_periods = (config.bend_s / config.period_s).round() as usize;
+    let wall = Duration::from_secs_f64(config.period_s / config.speed);
+    let mut samples = Vec::with_capacity(periods + 1);
+    let t0 = Instant::now();
+    for k in 0..=periods {
+        let deadline = t0 + wall.mul_f64(k as f64);
+        if let Some(wait) = deadline.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+        match stop.load(Ordering::Relaxed) {
+            0 => {}
+            cause => return Err(SweepError::Interrupted(cause)),
+        }
+        let frame = tracker
+            .frame()
+            .map_err(|e| SweepError::Tracker(e.to_string()))?;
+        let coil = |h: u8| match frame.get(h) {
+            Transform::Valid { q, .. } => axis(q),
+            _ => None,
+        };
+        if let (Some(b), Some(t)) = (coil(base), coil(tip)) {
+            samples.push((b, t));
+        }
+        if k == periods {
+            break;
+        }
+        let (i_b, i_r) = if k < bend_periods {
+            (config.current_a, 0.0)
+        } else {
+            (0.0, config.current_a)
+        };
+        source
+            .drive(i_b, i_r)
+            .map_err(|e| SweepError::Supply(e.to_string()))?;
+        after_period((k + 1) as f64 * config.period_s).map_err(SweepError::Plant)?;
+    }
+    Ok(samples)
+}

@@ -1,0 +1,200 @@
+//! `smartjoint calibrate-axis`: the joint axis from an open-loop sweep (bend,
+//! then reset) recorded by the tracker, written to a file that `run --axis`
+//! and `rig --virtual --axis` read. `--virtual` sweeps the emulated bench,
+//! mounted at any orientation with `--mount-deg`.
+
+use crate::bench::{connect, mounting_from_deg, MountArg};
+use crate::error::CliError;
+use crate::output::json;
+use crate::signals;
+use serde::{Deserialize, Serialize};
+use smartjoint::hw::aurora::geometry::{AxisFit, Vec3};
+use smartjoint::hw::bench::{self, SweepConfig, SweepReport};
+use smartjoint::model::PlantParams;
+use smartjoint::virtual_rig::{self, VirtualRig};
+use std::path::{Path, PathBuf};
+
+/// Fit the joint axis from a bend-and-reset sweep (open loop, bounded current and time).
+#[derive(clap::Args)]
+pub struct Args {
+    /// The supply's serial port (output 1 → SMA_B, 2 → SMA_R).
+    #[arg(long, required_unless_present = "virtual_rig")]
+    psu: Option<String>,
+    /// The tracker's serial port.
+    #[arg(long, required_unless_present = "virtual_rig")]
+    tracker: Option<String>,
+    /// Sweep the emulated bench instead (the rig's physics at 200× speed).
+    #[arg(long = "virtual", conflicts_with_all = ["psu", "tracker"])]
+    virtual_rig: bool,
+    #[command(flatten)]
+    mount: MountArg,
+    /// Current of either wire, A (0.05 to 1.5).
+    #[arg(long, default_value_t = 1.0)]
+    current_a: f64,
+    /// SMA_B's heating time, s (0.5 to 30).
+    #[arg(long, default_value_t = 5.0)]
+    bend_s: f64,
+    /// SMA_R's heating time, s (0.5 to 30).
+    #[arg(long, default_value_t = 5.0)]
+    reset_s: f64,
+    /// The axis file to write.
+    #[arg(long, default_value = "axis.toml")]
+    out: PathBuf,
+}
+
+/// What `calibrate-axis` writes and `--axis` reads.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisFile {
+    /// The joint axis in tracker coordinates (unit).
+    pub joint_axis: Vec3,
+    /// The bend the coils show with the joint straight, rad.
+    pub zero_rad: f64,
+    /// RMS distance of the tip's axis from the fitted plane, °.
+    pub plane_rms_deg: f64,
+    /// Largest bend of the sweep, °.
+    pub max_bend_deg: f64,
+    /// Largest motion of the base coil during the sweep, °.
+    pub base_motion_deg: f64,
+    /// Samples used.
+    pub samples: usize,
+}
+
+impl From<AxisFit> for AxisFile {
+    fn from(f: AxisFit) -> Self {
+        Self {
+            joint_axis: f.axis,
+            zero_rad: f.zero_rad,
+            plane_rms_deg: f.plane_rms_deg,
+            max_bend_deg: f.max_bend_deg,
+            base_motion_deg: f.base_motion_deg,
+            samples: f.samples,
+        }
+    }
+}
+
+/// Reads and checks an axis file (a unit axis, finite numbers).
+pub fn read_axis(path: &Path) -> Result<AxisFile, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+    let a: AxisFile =
+        toml::from_str(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+    let n = a.joint_axis.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if !(n.is_finite() && (n - 1.0).abs() < 1e-6 && a.zero_rad.is_finite()) {
+        return Err(CliError::Usage(format!(
+            "{}: `joint_axis` must be a unit vector and `zero_rad` finite",
+            path.display()
+        )));
+    }
+    Ok(a)
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    let stop = signals::stop_flag()?;
+    let mut config = SweepConfig {
+        current_a: args.current_a,
+        bend_s: args.bend_s,
+        reset_s: args.reset_s,
+        ..SweepConfig::thesis()
+    };
+    if args.virtual_rig {
+        config.speed = 200.0;
+    }
+    config
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--{e}")))?;
+    // Before the sweep: an unwritable --out fails now, not after heating the wires.
+    let dir = args
+        .out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    smartjoint::model::files::prepare_dir(dir, &[])?;
+    let (report, truth) = if args.virtual_rig {
+        let mounting = mounting_from_deg(&args.mount)?;
+        let mut world = VirtualRig::mounted(
+            PlantParams::thesis_joint(),
+            virtual_rig::FREEZE_TAG,
+            mounting,
+        )
+        .map_err(CliError::Failed)?;
+        let (mut psu, mut tracker) = connect(world.psu.path(), world.tracker.path())?;
+        let report = bench::sweep_axis(
+            &mut psu,
+            &mut tracker,
+            (virtual_rig::BASE_HANDLE, virtual_rig::TIP_HANDLE),
+            config,
+            &stop,
+            |_| world.advance(config.period_s).map_err(|e| e.to_string()),
+        );
+        (report, Some(world.joint_axis()))
+    } else {
+        let (psu, tracker) = (
+            args.psu.unwrap_or_default(),
+            args.tracker.unwrap_or_default(),
+        );
+        let (mut psu, mut tracker) = connect(&psu, &tracker)?;
+        let handles = tracker.handles().to_vec();
+        let [base, tip, ..] = handles.as_slice() else {
+            return Err(CliError::Failed(format!(
+                "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+                handles.len()
+            )));
+        };
+        let (base, tip) = (*base, *tip);
+        (
+            bench::sweep_axis(&mut psu, &mut tracker, (base, tip), config, &stop, |_| {
+                Ok(())
+            }),
+            None,
+        )
+    };
+    finish(report, truth, &args.out)
+}
+
+fn finish(report: SweepReport, truth: Option<Vec3>, out: &Path) -> Result<(), CliError> {
+    if !report.outputs_confirmed_off {
+        return Err(CliError::Danger(format!(
+            "calibrate-axis: could not confirm both outputs off: {}",
+            report.shutdown_error.unwrap_or_default()
+        )));
+    }
+    let fit = match report.result {
+        Ok(f) => f,
+        Err(bench::SweepError::Interrupted(sig)) => {
+            return Err(CliError::Interrupted(
+                i32::try_from(sig).unwrap_or(i32::MAX),
+            ))
+        }
+        Err(e) => {
+            return Err(CliError::Failed(format!(
+                "calibrate-axis: {e} (outputs confirmed off)"
+            )))
+        }
+    };
+    let file = AxisFile::from(fit);
+    let text = toml::to_string(&file).map_err(|e| CliError::Failed(format!("axis file: {e}")))?;
+    smartjoint::model::files::write_atomic(out, text.as_bytes())?;
+    let error_deg = truth.map(|t| {
+        let a = file.joint_axis;
+        let c = [
+            a[1] * t[2] - a[2] * t[1],
+            a[2] * t[0] - a[0] * t[2],
+            a[0] * t[1] - a[1] * t[0],
+        ];
+        (c.iter().map(|v| v * v).sum::<f64>().sqrt())
+            .atan2(a.iter().zip(t).map(|(x, y)| x * y).sum::<f64>())
+            .to_degrees()
+    });
+    json(&serde_json::json!({
+        "axis_file": out.display().to_string(),
+        "joint_axis": file.joint_axis,
+        "zero_rad": file.zero_rad,
+        "plane_rms_deg": file.plane_rms_deg,
+        "max_bend_deg": file.max_bend_deg,
+        "base_motion_deg": file.base_motion_deg,
+        "samples": file.samples,
+        "fit_error_deg": error_deg,
+        "outputs_confirmed_off": true,
+    }))
+}
