@@ -1,7 +1,10 @@
-//! The virtual rig: both emulators on ptys, driven by the model's physics.
-//! The supply's output currents heat the simulated wires; the simulated
-//! angle turns the tracker's tip sensor about the joint axis. The whole
-//! setup may be mounted at any orientation in the tracker's volume
+//! The virtual rig: the emulators on ptys, driven by the model's physics.
+//! One CPX200DP emulator per joint (output 1 → SMA_B, output 2 → SMA_R, as two
+//! real supplies drive two joints) and one Aurora emulator with a chain of
+//! coils (base, then one per joint tip). The supplies' output currents heat
+//! the simulated wires; each simulated angle turns the coils beyond its joint
+//! about the joint axis (joints in series, thesis §4.7). The whole setup may
+//! be mounted at any orientation in the tracker's volume
 //! ([`VirtualRig::mounted`]); the tracker then reports real quaternions of
 //! the rotated coils, as a bench on a table at an angle would.
 
@@ -17,8 +20,10 @@ use smartjoint_model::{ModelError, PlantParams, Rig};
 pub const FREEZE_TAG: &str = "AURORA Rev 015";
 /// The base sensor's port handle.
 pub const BASE_HANDLE: u8 = 0x0A;
-/// The tip sensor's port handle.
+/// The tip sensor's port handle (of the first joint; joint j's tip is 0x0B + j).
 pub const TIP_HANDLE: u8 = 0x0B;
+/// The most joints the virtual rig emulates (the Aurora's 8 coils, one the base).
+pub const MAX_JOINTS: usize = 7;
 
 /// The joint axis in the setup's own frame (the tracker's, unless mounted).
 pub const JOINT_AXIS: Vec3 = [1.0, 0.0, 0.0];
@@ -28,44 +33,65 @@ pub const BASE_AXIS: Vec3 = [0.0, 0.0, 1.0];
 /// 5-DOF coil does not measure it).
 const COIL_ROLL_RAD: f64 = 0.7;
 
-/// The emulated bench around a simulated joint.
+/// The emulated bench around simulated joints.
 pub struct VirtualRig {
-    /// The supply emulator (output 1 → SMA_B, output 2 → SMA_R).
-    pub psu: Emulator<CpxDevice>,
-    /// The tracker emulator (0x0A base, 0x0B tip).
+    /// One supply emulator per joint (output 1 → SMA_B, output 2 → SMA_R).
+    pub psus: Vec<Emulator<CpxDevice>>,
+    /// The tracker emulator (0x0A base, 0x0B + j the tip of joint j).
     pub tracker: Emulator<AuroraDevice>,
-    /// The simulated joint.
-    pub rig: Rig,
+    /// The simulated joints, base outwards.
+    pub rigs: Vec<Rig>,
     /// The setup's orientation in the tracker's frame.
     mounting: Quat,
 }
 
 impl VirtualRig {
-    /// Starts both emulators around a rig at rest.
+    /// One joint at rest, the setup as the tracker's axes.
     pub fn new(plant: PlantParams, freeze_tag: &str) -> Result<Self, String> {
         Self::mounted(plant, freeze_tag, [1.0, 0.0, 0.0, 0.0])
     }
 
-    /// The same, with the whole setup turned by `mounting` (a unit
-    /// quaternion) in the tracker's frame.
+    /// One joint, the whole setup turned by `mounting` (a unit quaternion) in
+    /// the tracker's frame.
     pub fn mounted(plant: PlantParams, freeze_tag: &str, mounting: Quat) -> Result<Self, String> {
+        Self::chain(&[plant], freeze_tag, mounting)
+    }
+
+    /// Joints in series, one plant each (1 to [`MAX_JOINTS`]), mounted by `mounting`.
+    pub fn chain(plants: &[PlantParams], freeze_tag: &str, mounting: Quat) -> Result<Self, String> {
+        if !(1..=MAX_JOINTS).contains(&plants.len()) {
+            return Err(format!(
+                "the virtual rig emulates 1 to {MAX_JOINTS} joints, not {}",
+                plants.len()
+            ));
+        }
         let n = mounting.iter().map(|c| c * c).sum::<f64>().sqrt();
         if !(n.is_finite() && n > 1e-9) {
             return Err("the mounting quaternion must be finite and non-zero".into());
         }
-        let rig = Rig::new(plant).map_err(|e| e.to_string())?;
-        let psu = Emulator::spawn(CpxDevice::new()).map_err(|e| e.to_string())?;
-        let device = AuroraDevice::new(2, freeze_tag).map_err(|e| e.to_string())?;
+        let rigs = plants
+            .iter()
+            .map(|p| Rig::new(*p).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, _>>()?;
+        let psus = plants
+            .iter()
+            .map(|_| Emulator::spawn(CpxDevice::new()).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, _>>()?;
+        let device = AuroraDevice::new(plants.len() + 1, freeze_tag).map_err(|e| e.to_string())?;
         let tracker = Emulator::spawn(device).map_err(|e| e.to_string())?;
-        let mounting = mounting.map(|c| c / n);
         let mut v = Self {
-            psu,
+            psus,
             tracker,
-            rig,
-            mounting,
+            rigs,
+            mounting: mounting.map(|c| c / n),
         };
         v.publish();
         Ok(v)
+    }
+
+    /// The first joint's supply emulator.
+    pub fn psu(&self) -> &Emulator<CpxDevice> {
+        &self.psus[0]
     }
 
     /// The true joint axis in the tracker's frame (what a calibration should find).
@@ -73,38 +99,57 @@ impl VirtualRig {
         rotate_by(self.mounting, JOINT_AXIS)
     }
 
-    /// Advances the physics by `dt_s` with the currents the supply delivers now.
+    /// The tracker's handles from the base outwards.
+    pub fn chain_handles(&self) -> Vec<u8> {
+        (0..=self.rigs.len())
+            .map(|i| BASE_HANDLE + i as u8)
+            .collect()
+    }
+
+    /// Whether any supply output is on, as the emulators hold it.
+    pub fn any_output_on(&self) -> bool {
+        self.psus.iter().any(|p| {
+            let d = lock(p.device());
+            d.outputs.iter().any(|o| o.on)
+        })
+    }
+
+    /// Advances the physics by `dt_s` with the currents the supplies deliver now.
     pub fn advance(&mut self, dt_s: f64) -> Result<(), ModelError> {
-        let (ib, ir) = {
-            let d = lock(self.psu.device());
-            (d.outputs[0].measured().1, d.outputs[1].measured().1)
-        };
-        self.rig.step(ib, ir, dt_s)?;
+        for (rig, psu) in self.rigs.iter_mut().zip(&self.psus) {
+            let (ib, ir) = {
+                let d = lock(psu.device());
+                (d.outputs[0].measured().1, d.outputs[1].measured().1)
+            };
+            rig.step(ib, ir, dt_s)?;
+        }
         self.publish();
         Ok(())
     }
 
-    /// Pushes the wires' resistance to the supply and the angle to the tracker.
+    /// Pushes the wires' resistances to the supplies and the angles to the tracker.
     fn publish(&mut self) {
-        let s = *self.rig.state();
-        {
+        for (rig, psu) in self.rigs.iter().zip(&self.psus) {
             // The supply's voltage readback is then I·R(ξ) of the wire it drives.
-            let (r_b, r_r) = self.rig.resistances_ohm();
-            let mut d = lock(self.psu.device());
+            let (r_b, r_r) = rig.resistances_ohm();
+            let mut d = lock(psu.device());
             d.set_load(1, r_b);
             d.set_load(2, r_r);
         }
-        // Each coil: rolled about its own axis, pointed along BASE_AXIS, the
-        // tip then turned by θ about the joint axis, all turned by the mounting.
+        // Each coil: rolled about its own axis, pointed along BASE_AXIS; the
+        // coil beyond joint j turned by θ_1 + … + θ_j about the joint axis
+        // (joints in series, all bending in one plane); all turned by the mounting.
         let coil = quat_mul(
             quaternion_for_axis(BASE_AXIS),
             quat_about([0.0, 0.0, 1.0], COIL_ROLL_RAD),
         );
-        let bend = quat_about(JOINT_AXIS, s.theta_rad);
         let mut t = lock(self.tracker.device());
-        if let [base, tip, ..] = t.sensors.as_mut_slice() {
-            base.orientation = quat_mul(self.mounting, coil);
-            tip.orientation = quat_mul(self.mounting, quat_mul(bend, coil));
+        let mut bend = 0.0;
+        let angles = std::iter::once(0.0).chain(self.rigs.iter().map(Rig::angle_rad));
+        for (sensor, theta) in t.sensors.iter_mut().zip(angles) {
+            bend += theta;
+            sensor.orientation =
+                quat_mul(self.mounting, quat_mul(quat_about(JOINT_AXIS, bend), coil));
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use smartjoint::hw::aurora::geometry::{quat_about, Quat, Vec3};
 use smartjoint::hw::aurora::AuroraTracker;
-use smartjoint::hw::bench::{self, AngleSensor, EmtJoint, SweepConfig};
+use smartjoint::hw::bench::{self, EmtJoint, SweepConfig};
 use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::hw::pty::lock;
 use smartjoint::model::PlantParams;
@@ -53,7 +53,8 @@ fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
         let plant = PlantParams::thesis_joint();
         let mut world = VirtualRig::mounted(plant, FREEZE_TAG, mounting).expect("emulators");
         let timeout = Duration::from_millis(500);
-        let mut psu = CpxSupply::connect(open(world.psu.path()), 12.0, timeout).expect("supply");
+        let mut psu =
+            CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
         let mut tracker =
             AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
         let stop = AtomicUsize::new(0);
@@ -75,7 +76,7 @@ fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
             report.shutdown_error
         );
         {
-            let d = lock(world.psu.device());
+            let d = lock(world.psus[0].device());
             assert!(
                 !d.outputs[0].on && !d.outputs[1].on,
                 "{name}: an output left on"
@@ -95,12 +96,12 @@ fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
             fit.zero_rad
         );
         // The loop's sensor with the fitted axis reads the rig's true angle.
-        world.rig.step(1.0, 0.0, 2.0).expect("bends");
+        world.rigs[0].step(1.0, 0.0, 2.0).expect("bends");
         world.advance(0.05).expect("publishes");
         let mut sensor =
             EmtJoint::new(tracker, BASE_HANDLE, TIP_HANDLE, fit.axis).with_zero_rad(fit.zero_rad);
         let measured = sensor.read_angle().expect("a frame").expect("both coils");
-        let truth = world.rig.angle_rad();
+        let truth = world.rigs[0].angle_rad();
         assert!(
             (measured - truth).abs() < 1e-4,
             "{name}: read {measured} rad, true {truth} rad"

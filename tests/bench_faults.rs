@@ -32,7 +32,7 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
     let mut world = VirtualRig::new(plant, "AURORA Rev 015").expect("emulators start");
     // Generous, so a loaded CI machine never times out a healthy reply.
     let timeout = Duration::from_millis(500);
-    let mut psu = CpxSupply::connect(open(world.psu.path()), 12.0, timeout).expect("supply");
+    let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
     let tracker =
         AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
     let mut sensor = EmtJoint::new(tracker, 0x0A, 0x0B, JOINT_AXIS);
@@ -50,8 +50,8 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
     let mut k = 0;
     let mut inject = Some(inject);
     let report = bench::run(
-        &mut controller,
-        &mut reference,
+        std::slice::from_mut(&mut controller),
+        std::slice::from_mut(&mut reference),
         &mut psu,
         &mut sensor,
         LoopConfig {
@@ -74,7 +74,7 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
         },
     );
     let psu_on = {
-        let d = lock(world.psu.device());
+        let d = lock(world.psus[0].device());
         [d.outputs[0].on, d.outputs[1].on]
     };
     let log_rows = String::from_utf8_lossy(&log).lines().count() - 1;
@@ -141,11 +141,13 @@ fn supply_faults_stop_the_loop() {
     // Delay past the driver's timeout (1.2 s per reply, 500 ms timeout): the
     // switch-off is sent, and the shutdown waits out the stale replies for its
     // readback; the supply itself ends up off either way.
-    let o = run_with(30, |w| w.psu.set_reply_delay(Duration::from_millis(1200)));
+    let o = run_with(30, |w| {
+        w.psus[0].set_reply_delay(Duration::from_millis(1200))
+    });
     assert!(failed(&o).contains("supply"), "{}", failed(&o));
     std::thread::sleep(Duration::from_millis(10_000));
     let off_later = {
-        let d = lock(o.world.psu.device());
+        let d = lock(o.world.psus[0].device());
         [d.outputs[0].on, d.outputs[1].on]
     };
     println!(
@@ -155,7 +157,7 @@ fn supply_faults_stop_the_loop() {
     assert_eq!(off_later, [false, false]);
     // A trip while SMA_B carries current.
     // (The step comes at sample 10; at 12 SMA_B is heating.)
-    let o = run_with(12, |w| lock(w.psu.device()).trip(1));
+    let o = run_with(12, |w| lock(w.psus[0].device()).trip(1));
     let e = failed(&o);
     assert!(e.contains("tripped"), "{e}");
     assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);
@@ -174,7 +176,7 @@ fn a_missing_sensor_holds_outputs_off_then_faults() {
 
 #[test]
 fn a_vanished_supply_is_reported_loudly() {
-    let o = run_with(30, |w| w.psu.disconnect());
+    let o = run_with(30, |w| w.psus[0].disconnect());
     assert!(failed(&o).contains("supply"));
     assert!(
         !o.report.outputs_confirmed_off,

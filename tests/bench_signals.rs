@@ -146,7 +146,14 @@ fn start_bench(name: &str, tracker_args: &[&str], run_args: &[&str]) -> (Bench, 
     )
     .expect("axis file");
     let run = bin()
-        .args(["run", "--psu", &psu.path, "--tracker", &tracker.path, "--axis"])
+        .args([
+            "run",
+            "--psu",
+            &psu.path,
+            "--tracker",
+            &tracker.path,
+            "--axis",
+        ])
         .arg(&axis)
         .args(run_args)
         .args(["--scenario", "sine-0.04", "--out"])
@@ -195,12 +202,12 @@ fn wait_exit(mut child: Child) -> Output {
     child.wait_with_output().expect("output")
 }
 
-/// Rows of the log after its header; every row complete (11 fields, a final newline).
+/// Rows of the log after its header; every row complete (12 fields, a final newline).
 fn log_rows(out: &Path) -> usize {
     let text = std::fs::read_to_string(out.join("run-sine-0.04.csv")).expect("log written");
     assert!(text.ends_with('\n'), "the last row is complete");
     for row in text.lines() {
-        assert_eq!(row.split(',').count(), 11, "complete row: {row}");
+        assert_eq!(row.split(',').count(), 12, "complete row: {row}");
     }
     text.lines().count() - 1
 }
@@ -411,4 +418,98 @@ fn the_virtual_rig_stops_safely_on_sigterm() {
         (text.lines().count() - 1) as u64,
         r["samples"].as_u64().expect("samples")
     );
+}
+
+/// Two joints from a bench file (two supplies, one tracker with three coils)
+/// through the real binary: a stop switches all four outputs off, confirmed,
+/// and each supply says so; the log has one row per joint and sample.
+#[test]
+fn two_joints_on_two_supplies_stop_with_every_output_off() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (psu1, psu2) = (Emulator::start(&["psu"]), Emulator::start(&["psu"]));
+    let tracker = Emulator::start(&["aurora", "--sensors", "3"]);
+    let out = scratch("two-joints");
+    let bench = out.join("bench.toml");
+    let axis = "joint_axis = [1.0, 0.0, 0.0]\nzero_rad = 0.0\nplane_rms_deg = 0.0\nmax_bend_deg = 40.0\nbase_motion_deg = 0.0\nsamples = 100\n";
+    std::fs::write(out.join("axis.toml"), axis).expect("axis file");
+    std::fs::write(
+        &bench,
+        format!(
+            "supplies = [{:?}, {:?}]\ntracker = {:?}\nchain = [10, 11, 12]\n\n\
+             [[joint]]\nsma_b = {{ supply = 0, output = 1 }}\nsma_r = {{ supply = 0, output = 2 }}\naxis = \"axis.toml\"\n\n\
+             [[joint]]\nsma_b = {{ supply = 1, output = 1 }}\nsma_r = {{ supply = 1, output = 2 }}\naxis = \"axis.toml\"\n",
+            psu1.path, psu2.path, tracker.path
+        ),
+    )
+    .expect("bench file");
+    let run = bin()
+        .args(["run", "--bench"])
+        .arg(&bench)
+        .args(["--scenario", "two-joints", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run starts");
+    // The scenario holds 0° for its first 25 s: a second of it, then the stop
+    // (the stop with heaters on, on any joint, is `tests/bench_joints.rs`).
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(&run, "TERM");
+    let o = wait_exit(run);
+    assert_eq!(o.status.code(), Some(128 + 15));
+    let r = report(&o);
+    assert_eq!(
+        r["outputs_confirmed_off"],
+        true,
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for psu in [&psu1, &psu2] {
+        assert_eq!(
+            (psu.query("OP1?").as_str(), psu.query("OP2?").as_str()),
+            ("0", "0")
+        );
+        psu.wait_for("both outputs off", both_off);
+    }
+    // One row per joint and sample, joints 0 and 1.
+    let text = std::fs::read_to_string(out.join("run-two-joints.csv")).expect("log");
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(
+        rows.len() as u64,
+        2 * r["samples"].as_u64().expect("samples")
+    );
+    assert!(rows
+        .iter()
+        .step_by(2)
+        .all(|l| l.split(',').nth(2) == Some("0")));
+    assert!(rows
+        .iter()
+        .skip(1)
+        .step_by(2)
+        .all(|l| l.split(',').nth(2) == Some("1")));
+}
+
+/// A bench file that cannot describe the bench is refused before any port is opened.
+#[test]
+fn a_bad_bench_file_is_refused_naming_the_field() {
+    let out = scratch("bad-bench");
+    let bench = out.join("bench.toml");
+    for (text, says) in [
+        ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 0, output = 1 }\nsma_r = { supply = 0, output = 1 }\n", "already drives another wire"),
+        ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 1, output = 1 }\nsma_r = { supply = 0, output = 2 }\n", "`sma_b.supply` 1 does not exist"),
+        ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10]\n[[joint]]\nsma_b = { supply = 0, output = 1 }\nsma_r = { supply = 0, output = 2 }\n", "`chain`: 1 handles for 1 joints"),
+        ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 0, output = 3 }\nsma_r = { supply = 0, output = 2 }\n", "`sma_b.output` is 1 or 2"),
+    ] {
+        std::fs::write(&bench, text).expect("written");
+        let o = bin()
+            .args(["run", "--bench"])
+            .arg(&bench)
+            .args(["--scenario", "sine-0.04", "--out"])
+            .arg(&out)
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(says) && stderr.contains("bench.toml"), "{stderr}");
+    }
 }

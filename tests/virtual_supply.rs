@@ -11,7 +11,7 @@ use std::time::Duration;
 #[test]
 fn voltage_readback_is_current_times_the_wires_resistance() {
     let mut world = VirtualRig::new(PlantParams::thesis_joint(), FREEZE_TAG).expect("emulators");
-    let port = serialport::new(world.psu.path(), 9600)
+    let port = serialport::new(world.psus[0].path(), 9600)
         .timeout(Duration::from_millis(20))
         .open_native()
         .expect("pty opens");
@@ -22,7 +22,7 @@ fn voltage_readback_is_current_times_the_wires_resistance() {
         world.advance(0.05).expect("steps");
         if k % 20 == 19 {
             let (v, a) = psu.measured(Output::One).expect("readback");
-            let (r_b, _) = world.rig.resistances_ohm();
+            let (r_b, _) = world.rigs[0].resistances_ohm();
             assert!((a - 1.0).abs() < 1e-3, "current {a} A");
             // The CPX200 reads back volts to 10 mV (`0.80V`).
             assert!((v - a * r_b).abs() <= 0.0051, "{v} V vs {a} A × {r_b} Ω");

@@ -4,6 +4,7 @@ use smartjoint_hw::aurora::device::AuroraDevice;
 use smartjoint_hw::aurora::geometry::{axis, bend_angle, rotate};
 use smartjoint_hw::aurora::AuroraTracker;
 use smartjoint_hw::aurora::Transform;
+use smartjoint_hw::bench::AngleSensor;
 use smartjoint_hw::cpx::device::CpxDevice;
 use smartjoint_hw::cpx::CpxSupply;
 use smartjoint_hw::cpx::Output;

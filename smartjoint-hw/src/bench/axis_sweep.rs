@@ -173,7 +173,7 @@ fn record<S: CurrentSource, P: Read + Write>(
             (0.0, config.current_a)
         };
         source
-            .drive(i_b, i_r)
+            .drive(&[(i_b, i_r)])
             .map_err(|e| SweepError::Supply(e.to_string()))?;
         after_period((k + 1) as f64 * config.period_s).map_err(SweepError::Plant)?;
     }

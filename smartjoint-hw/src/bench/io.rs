@@ -1,5 +1,6 @@
-//! What the loop drives and reads: a current source (the CPX200DP) and an
-//! angle sensor (two or more Aurora 5-DOF sensors).
+//! What the loop drives and reads: the wires of one or more joints (one
+//! CPX200DP per joint, or any mapping of wires to supply outputs) and their
+//! angles (a chain of Aurora 5-DOF sensors).
 
 use crate::aurora::driver::AuroraTracker;
 use crate::aurora::geometry::{axis, bend_angle, Vec3};
@@ -9,29 +10,137 @@ use crate::cpx::Output;
 use crate::transport::DriverError;
 use std::io::{Read, Write};
 
-/// Something that drives the two wires' currents.
+/// Something that drives the wires of one or more joints.
 pub trait CurrentSource {
-    /// Drives SMA_B and SMA_R (A) and returns the currents measured at the outputs (A).
-    fn drive(&mut self, current_b_a: f64, current_r_a: f64) -> Result<(f64, f64), DriverError>;
-    /// Both outputs off, confirmed by readback.
+    /// How many joints it drives.
+    fn joints(&self) -> usize;
+    /// Drives each joint's (SMA_B, SMA_R) currents (A), one pair per joint, and
+    /// returns the currents measured at the outputs (A), in the same order.
+    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, DriverError>;
+    /// Every output off, confirmed by readback.
     fn all_off(&mut self) -> Result<(), DriverError>;
 }
 
+fn wrong_count(what: &str, expected: usize, got: usize) -> DriverError {
+    DriverError::WrongDevice(format!(
+        "{what} serves {expected} joint(s), asked for {got}"
+    ))
+}
+
+/// One supply drives one joint: output 1 → SMA_B, output 2 → SMA_R.
 impl<P: Read + Write> CurrentSource for CpxSupply<P> {
-    fn drive(&mut self, current_b_a: f64, current_r_a: f64) -> Result<(f64, f64), DriverError> {
-        self.set_current(Output::One, current_b_a)?;
-        self.set_current(Output::Two, current_r_a)?;
-        Ok((self.measured(Output::One)?.1, self.measured(Output::Two)?.1))
+    fn joints(&self) -> usize {
+        1
+    }
+    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, DriverError> {
+        let [(b, r)] = currents_a else {
+            return Err(wrong_count("a CPX200DP", 1, currents_a.len()));
+        };
+        self.set_current(Output::One, *b)?;
+        self.set_current(Output::Two, *r)?;
+        Ok(vec![(
+            self.measured(Output::One)?.1,
+            self.measured(Output::Two)?.1,
+        )])
     }
     fn all_off(&mut self) -> Result<(), DriverError> {
         CpxSupply::all_off(self)
     }
 }
 
-/// Something that measures the joint angle.
+/// Where one wire's current comes from: a supply (index into the bank) and its output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WireOutput {
+    /// Index of the supply in the bank.
+    pub supply: usize,
+    /// Its output.
+    pub output: Output,
+}
+
+/// Several supplies and the map of every joint's two wires onto their
+/// outputs (data, e.g. a bench file: two CPX200DP give two joints).
+pub struct SupplyBank<P> {
+    supplies: Vec<CpxSupply<P>>,
+    wires: Vec<[WireOutput; 2]>,
+}
+
+impl<P: Read + Write> SupplyBank<P> {
+    /// `wires[j]` = (SMA_B, SMA_R) of joint j. Refused: no joint, a supply
+    /// index out of range, an output used twice.
+    pub fn new(supplies: Vec<CpxSupply<P>>, wires: Vec<[WireOutput; 2]>) -> Result<Self, String> {
+        if wires.is_empty() {
+            return Err("a bench needs at least one joint".into());
+        }
+        let mut used = Vec::new();
+        for (j, pair) in wires.iter().enumerate() {
+            for w in pair {
+                if w.supply >= supplies.len() {
+                    return Err(format!(
+                        "joint {}: supply {} does not exist ({} supplies)",
+                        j + 1,
+                        w.supply,
+                        supplies.len()
+                    ));
+                }
+                if used.contains(w) {
+                    return Err(format!(
+                        "joint {}: supply {} output {:?} drives another wire already",
+                        j + 1,
+                        w.supply,
+                        w.output
+                    ));
+                }
+                used.push(*w);
+            }
+        }
+        Ok(Self { supplies, wires })
+    }
+}
+
+impl<P: Read + Write> CurrentSource for SupplyBank<P> {
+    fn joints(&self) -> usize {
+        self.wires.len()
+    }
+    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, DriverError> {
+        if currents_a.len() != self.wires.len() {
+            return Err(wrong_count(
+                "the supply bank",
+                self.wires.len(),
+                currents_a.len(),
+            ));
+        }
+        // Every current first, then every readback: the wires switch together.
+        for (pair, &(b, r)) in self.wires.iter().zip(currents_a) {
+            for (w, amps) in [(pair[0], b), (pair[1], r)] {
+                self.supplies[w.supply].set_current(w.output, amps)?;
+            }
+        }
+        let mut measured = Vec::with_capacity(self.wires.len());
+        for pair in &self.wires {
+            let mut read = |w: WireOutput| self.supplies[w.supply].measured(w.output).map(|m| m.1);
+            measured.push((read(pair[0])?, read(pair[1])?));
+        }
+        Ok(measured)
+    }
+    /// Every supply off and confirmed, all of them tried even if one fails
+    /// (the first error is returned).
+    fn all_off(&mut self) -> Result<(), DriverError> {
+        let mut first = Ok(());
+        for s in &mut self.supplies {
+            if let Err(e) = s.all_off() {
+                if first.is_ok() {
+                    first = Err(e);
+                }
+            }
+        }
+        first
+    }
+}
+
+/// Something that measures the joints' angles.
 pub trait AngleSensor {
-    /// The angle, rad (`None`: no measurement this sample, e.g. a sensor MISSING).
-    fn read_angle(&mut self) -> Result<Option<f64>, DriverError>;
+    /// Every joint's angle, rad (`None`: no measurement this sample, e.g. a sensor MISSING).
+    fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError>;
 }
 
 /// The joint angle from two 5-DOF sensors on the tracker: base and tip, about
@@ -65,7 +174,14 @@ impl<P: Read + Write> EmtJoint<P> {
 }
 
 impl<P: Read + Write> AngleSensor for EmtJoint<P> {
-    fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
+    fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
+        Ok(vec![self.read_angle()?])
+    }
+}
+
+impl<P: Read + Write> EmtJoint<P> {
+    /// The joint's angle, rad (`None` when either coil is not seen).
+    pub fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
         let f = self.tracker.frame()?;
         let axis_of = |t: Transform| match t {
             Transform::Valid { q, .. } => axis(q),
@@ -89,6 +205,7 @@ pub struct EmtChainReader<P> {
     tracker: AuroraTracker<P>,
     chain: Vec<u8>,
     joint_axes: Vec<Vec3>,
+    zeros_rad: Vec<f64>,
 }
 
 impl<P: Read + Write> EmtChainReader<P> {
@@ -105,15 +222,32 @@ impl<P: Read + Write> EmtChainReader<P> {
                 joint_axes.len()
             )));
         }
+        let zeros_rad = vec![0.0; joint_axes.len()];
         Ok(Self {
             tracker,
             chain,
             joint_axes,
+            zeros_rad,
         })
     }
 
+    /// Each joint's straight-joint offset, rad (from its axis calibration).
+    pub fn with_zeros_rad(mut self, zeros_rad: Vec<f64>) -> Result<Self, DriverError> {
+        if zeros_rad.len() != self.joint_axes.len() {
+            return Err(wrong_count(
+                "the sensor chain",
+                self.joint_axes.len(),
+                zeros_rad.len(),
+            ));
+        }
+        self.zeros_rad = zeros_rad;
+        Ok(self)
+    }
+}
+
+impl<P: Read + Write> AngleSensor for EmtChainReader<P> {
     /// Every joint's angle, rad (`None` where either of its sensors is not seen).
-    pub fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
+    fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
         let f = self.tracker.frame()?;
         let axes: Vec<Option<Vec3>> = self
             .chain
@@ -125,9 +259,9 @@ impl<P: Read + Write> EmtChainReader<P> {
             .collect();
         Ok(axes
             .windows(2)
-            .zip(&self.joint_axes)
-            .map(|(pair, a)| match (pair[0], pair[1]) {
-                (Some(b), Some(t)) => bend_angle(b, t, *a),
+            .zip(self.joint_axes.iter().zip(&self.zeros_rad))
+            .map(|(pair, (a, zero))| match (pair[0], pair[1]) {
+                (Some(b), Some(t)) => bend_angle(b, t, *a).map(|th| th - zero),
                 _ => None,
             })
             .collect())

@@ -1,10 +1,10 @@
-//! The real-time loop: one joint at τ = 50 ms from a monotonic clock, with a
+//! The real-time loop: one or more joints at τ = 50 ms from one monotonic clock, with a
 //! deadline policy (a late period or K overruns in a row are faults), a CSV
 //! log flushed row by row (a write error ends the run), and safe shutdown:
 //! on the end, on a stop request (the CLI raises it on SIGINT, SIGTERM,
-//! SIGHUP, SIGQUIT and SIGTSTP), on any error and on drop (also while a panic
-//! unwinds) both outputs are switched off and confirmed off by readback; if
-//! the readback fails, the report says so loudly.
+//! SIGHUP, SIGQUIT and SIGTSTP), on any error of any joint and on drop (also
+//! while a panic unwinds) every output is switched off and confirmed off by
+//! readback; if the readback fails, the report says so loudly.
 
 use super::guard::SafeOff;
 use super::io::{AngleSensor, CurrentSource};
@@ -101,18 +101,25 @@ pub enum Failure {
     #[error("supply: {0}")]
     Supply(String),
     /// An output does not deliver what it was asked (a trip).
-    #[error("supply output {output} delivers {got_a:.3} A of {asked_a:.3} A (tripped?)")]
+    #[error("joint {joint}: the {wire} output delivers {got_a:.3} A of {asked_a:.3} A (tripped?)")]
     Trip {
-        /// Output 1 (SMA_B) or 2 (SMA_R).
-        output: u8,
+        /// Joint index, from 0.
+        joint: usize,
+        /// "SMA_B" or "SMA_R".
+        wire: &'static str,
         /// Requested, A.
         asked_a: f64,
         /// Read back, A.
         got_a: f64,
     },
-    /// The controller latched a fault.
-    #[error("controller fault: {0}")]
-    Controller(FaultReason),
+    /// A joint's controller latched a fault.
+    #[error("joint {joint}: controller fault: {reason}")]
+    Controller {
+        /// Joint index, from 0.
+        joint: usize,
+        /// The fault.
+        reason: FaultReason,
+    },
     /// A period started too late.
     #[error("deadline missed: a period started {late_ms:.1} ms late (allowed {allowed_ms:.1} ms)")]
     Deadline {
@@ -167,22 +174,24 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i.min(sorted.len() - 1)]
 }
 
-/// The log's header; one row per sample follows.
-pub const LOG_HEADER: &str = "time_s,wall_s,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode";
+/// The log's header; one row per joint and sample follows.
+pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode";
 
-/// Runs one joint for `config.duration_s`, or until `setpoints` (r_k, r_{k+1}
-/// each period, e.g. a core [`smartjoint_core::ReferenceGenerator`]) runs out.
-/// `after_period(t)` is called after each period's currents
-/// are set (the virtual rig advances its physics there; no-op on hardware).
-/// The CSV log gets one row per sample, flushed as it is written: a log that
-/// cannot be written ends the run. `stop` is polled every period: any
-/// non-zero value ends the run as [`Ending::Interrupted`] with that value.
-/// On every exit both outputs are switched off and confirmed by readback
-/// before this returns.
+/// Runs one or more joints for `config.duration_s`, or until a joint's
+/// `setpoints` (r_k, r_{k+1} each period, e.g. a core
+/// [`smartjoint_core::ReferenceGenerator`]) run out: `controllers[j]` drives
+/// joint j from `setpoints[j]` and the sensor's angle j, all in one period
+/// with one deadline. `after_period(t)` is called after each period's
+/// currents are set (the virtual rig advances its physics there; no-op on
+/// hardware). The CSV log gets one row per joint and sample, flushed as it is
+/// written: a log that cannot be written ends the run. `stop` is polled every
+/// period: any non-zero value ends the run as [`Ending::Interrupted`] with
+/// that value. Any fault of any joint ends the run for all; on every exit
+/// every output is switched off and confirmed by readback before this returns.
 #[allow(clippy::too_many_arguments)]
-pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
-    controller: &mut JointController<f64>,
-    setpoints: &mut impl Iterator<Item = Setpoint<f64>>,
+pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Setpoint<f64>>>(
+    controllers: &mut [JointController<f64>],
+    setpoints: &mut [I],
     source: &mut S,
     sensor: &mut A,
     config: LoopConfig,
@@ -197,14 +206,21 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write>(
     let mut starts = Vec::new();
     let mut overruns = 0;
     let mut samples = 0;
+    let joints = controllers.len();
     let ending = match config.validate() {
         Err(e) => Ending::Failed(Failure::Config(e)),
+        Ok(_) if joints == 0 || setpoints.len() != joints || guard.source.joints() != joints => {
+            Ending::Failed(Failure::Config(format!(
+                "{joints} controllers, {} references and a source for {} joints",
+                setpoints.len(),
+                guard.source.joints()
+            )))
+        }
         Ok(steps) => {
             // Enough for an ordinary run; a days-long one grows as it goes.
             starts.reserve(steps.min(100_000));
             run_periods(
-                controller,
-                setpoints,
+                (controllers, setpoints),
                 guard.source,
                 sensor,
                 config,
@@ -246,9 +262,8 @@ fn log_row<W: Write>(log: &mut W, row: std::fmt::Arguments<'_>) -> Result<(), Fa
 
 /// The periods of one run; returns how it ended (outputs still as last set).
 #[allow(clippy::too_many_arguments)]
-fn run_periods<S: CurrentSource, A: AngleSensor, W: Write>(
-    controller: &mut JointController<f64>,
-    setpoints: &mut impl Iterator<Item = Setpoint<f64>>,
+fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Setpoint<f64>>>(
+    (controllers, setpoints): (&mut [JointController<f64>], &mut [I]),
     source: &mut S,
     sensor: &mut A,
     config: LoopConfig,
@@ -262,6 +277,7 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write>(
     if let Err(f) = log_row(log, format_args!("{LOG_HEADER}")) {
         return Ending::Failed(f);
     }
+    let joints = controllers.len();
     let mut consecutive_overruns = 0;
     let t0 = Instant::now();
     for k in 0..steps {
@@ -289,53 +305,88 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write>(
         }
         starts.push(start);
         let t = k as f64 * config.period_s;
-        let Some(sp) = setpoints.next() else {
-            return Ending::Completed;
-        };
-        let measured = match sensor.read_angle() {
-            Ok(m) => m,
+        let mut sps = Vec::with_capacity(joints);
+        for g in setpoints.iter_mut() {
+            let Some(sp) = g.next() else {
+                return Ending::Completed;
+            };
+            sps.push(sp);
+        }
+        let measured = match sensor.read_angles() {
+            Ok(m) if m.len() == joints => m,
+            Ok(m) => {
+                return Ending::Failed(Failure::Tracker(format!(
+                    "{} angles for {joints} joints",
+                    m.len()
+                )))
+            }
             Err(e) => return Ending::Failed(Failure::Tracker(e.to_string())),
         };
-        let out = controller.step(sp, measured);
-        let applied = match source.drive(out.current_b_a, out.current_r_a) {
-            Ok(a) => a,
+        let outs: Vec<_> = controllers
+            .iter_mut()
+            .zip(&sps)
+            .zip(&measured)
+            .map(|((c, sp), m)| c.step(*sp, *m))
+            .collect();
+        let asked: Vec<(f64, f64)> = outs
+            .iter()
+            .map(|o| (o.current_b_a, o.current_r_a))
+            .collect();
+        let applied = match source.drive(&asked) {
+            Ok(a) if a.len() == joints => a,
+            Ok(a) => {
+                return Ending::Failed(Failure::Supply(format!(
+                    "{} readbacks for {joints} joints",
+                    a.len()
+                )))
+            }
             Err(e) => return Ending::Failed(Failure::Supply(e.to_string())),
         };
-        let row = log_row(
-            log,
-            format_args!(
-                "{t:.3},{:.3},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{}",
-                start.duration_since(t0).as_secs_f64(),
-                sp.now_rad,
-                measured.map_or(String::new(), |m| format!("{m:.6}")),
-                out.current_b_a,
-                out.current_r_a,
-                applied.0,
-                applied.1,
-                out.temp_b_c,
-                out.temp_r_c,
-                out.mode.as_str(),
-            ),
-        );
-        if let Err(f) = row {
-            return Ending::Failed(f);
-        }
-        *samples += 1;
-        // A supply that does not deliver what it was asked (a trip) is a fault.
-        for (asked_a, got_a, output) in [
-            (out.current_b_a, applied.0, 1),
-            (out.current_r_a, applied.1, 2),
-        ] {
-            if asked_a > 0.05 && got_a < 0.5 * asked_a {
-                return Ending::Failed(Failure::Trip {
-                    output,
-                    asked_a,
-                    got_a,
-                });
+        for (j, ((out, sp), (m, got))) in outs
+            .iter()
+            .zip(&sps)
+            .zip(measured.iter().zip(&applied))
+            .enumerate()
+        {
+            let row = log_row(
+                log,
+                format_args!(
+                    "{t:.3},{:.3},{j},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{}",
+                    start.duration_since(t0).as_secs_f64(),
+                    sp.now_rad,
+                    m.map_or(String::new(), |m| format!("{m:.6}")),
+                    out.current_b_a,
+                    out.current_r_a,
+                    got.0,
+                    got.1,
+                    out.temp_b_c,
+                    out.temp_r_c,
+                    out.mode.as_str(),
+                ),
+            );
+            if let Err(f) = row {
+                return Ending::Failed(f);
             }
         }
-        if let Mode::Fault(reason) = out.mode {
-            return Ending::Failed(Failure::Controller(reason));
+        *samples += 1;
+        for (j, (out, got)) in outs.iter().zip(&applied).enumerate() {
+            // A supply that does not deliver what it was asked (a trip) is a fault.
+            for (asked_a, got_a, wire) in [
+                (out.current_b_a, got.0, "SMA_B"),
+                (out.current_r_a, got.1, "SMA_R"),
+            ] {
+                if asked_a > 0.05 && got_a < 0.5 * asked_a {
+                    return Ending::Failed(Failure::Trip {
+                        joint: j,
+                        wire,
+                        asked_a,
+                        got_a,
+                    });
+                }
+            }
+            if let Mode::Fault(reason) = out.mode {
+                return Ending::Failed(Failure::Controller { joint: j, reason });
+            }
         }
         if let Err(e) = after_period(t + config.period_s) {
             return Ending::Failed(Failure::Plant(e));

@@ -118,7 +118,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             mounting,
         )
         .map_err(CliError::Failed)?;
-        let (mut psu, mut tracker) = connect(world.psu.path(), world.tracker.path())?;
+        let (mut psu, mut tracker) = connect(world.psus[0].path(), world.tracker.path())?;
         let report = bench::sweep_axis(
             &mut psu,
             &mut tracker,

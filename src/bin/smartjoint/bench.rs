@@ -8,9 +8,11 @@ use smartjoint::core::JointController;
 use smartjoint::hw::aurora::geometry::{self, Quat};
 use smartjoint::hw::aurora::AuroraTracker;
 use smartjoint::hw::bench::{
-    self, DeadlinePolicy, DeviceSettings, Ending, Failure, LoopConfig, LoopReport,
+    self, DeadlinePolicy, DeviceSettings, EmtChainReader, Ending, Failure, LoopConfig, LoopReport,
+    SupplyBank, WireOutput,
 };
 use smartjoint::hw::cpx::CpxSupply;
+use smartjoint::hw::cpx::Output;
 use smartjoint::model::run::JointReference;
 use smartjoint::model::scenario::{self, Scenario};
 use smartjoint::virtual_rig::{self, VirtualRig};
@@ -49,21 +51,26 @@ pub struct RigArgs {
     out: PathBuf,
 }
 
-/// Drive the real bench: a CPX200DP (output 1 → SMA_B, 2 → SMA_R) and an Aurora (handles base, tip).
+/// Drive the real bench: a CPX200DP (output 1 → SMA_B, 2 → SMA_R) and an Aurora (handles base, tip), or any
+/// number of joints described by a --bench file.
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// The supply's serial port.
+    /// The supply's serial port (one joint; see --bench for more).
+    #[arg(long, conflicts_with = "bench")]
+    psu: Option<String>,
+    /// The tracker's serial port (one joint; see --bench for more).
+    #[arg(long, conflicts_with = "bench")]
+    tracker: Option<String>,
+    /// A bench file: the supplies' and tracker's ports, the coil chain and
+    /// every joint's wires on the supplies' outputs (any number of joints).
     #[arg(long)]
-    psu: String,
-    /// The tracker's serial port.
-    #[arg(long)]
-    tracker: String,
+    bench: Option<PathBuf>,
     /// A single-part scenario (e.g. sine-0.04).
     #[arg(long, default_value = "sine-0.04")]
     scenario: String,
     /// The joint-axis file of `smartjoint calibrate-axis` (without it: the
-    /// tracker's x axis, and a warning).
-    #[arg(long)]
+    /// tracker's x axis, and a warning). With --bench, each joint names its own.
+    #[arg(long, conflicts_with = "bench")]
     axis: Option<PathBuf>,
     #[command(flatten)]
     deadline: DeadlineArgs,
@@ -138,21 +145,20 @@ impl DeadlineArgs {
     }
 }
 
-/// A scenario the real-time loop can run: one joint, one part.
-fn bench_scenario(name: &str) -> Result<(Scenario, JointReference, f64), CliError> {
+/// A scenario the real-time loop can run: one part, one reference per joint.
+fn bench_scenario(name: &str) -> Result<(Scenario, Vec<JointReference>, f64), CliError> {
     let sc = scenario::by_name(name)?.ok_or_else(|| {
         CliError::Usage(format!(
             "no scenario `{name}` (`smartjoint simulate list` lists them)"
         ))
     })?;
-    match (sc.joints, sc.segments.as_slice()) {
-        (1, [seg]) => {
-            let reference = seg.references[0].clone();
-            let duration = seg.duration_s;
-            Ok((sc, reference, duration))
+    match sc.segments.as_slice() {
+        [seg] if seg.references.len() == sc.joints => {
+            let (references, duration) = (seg.references.clone(), seg.duration_s);
+            Ok((sc, references, duration))
         }
         _ => Err(CliError::Usage(format!(
-            "`{name}` has several joints or parts; the bench loop runs one joint and one part"
+            "`{name}` has several parts; the bench loop runs one part"
         ))),
     }
 }
@@ -186,12 +192,19 @@ pub(crate) fn connect(
     psu: &str,
     tracker: &str,
 ) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
+    Ok((connect_supply(psu)?, connect_tracker(tracker)?))
+}
+
+fn connect_supply(port: &str) -> Result<CpxSupply<Port>, CliError> {
     let d = DeviceSettings::default();
-    let supply = CpxSupply::connect(open_port(psu)?, d.compliance_volts, d.timeout)
-        .map_err(|e| CliError::Failed(format!("supply on {psu} refused: {e}")))?;
-    let tracker = AuroraTracker::connect(open_port(tracker)?, true, d.timeout)
-        .map_err(|e| CliError::Failed(format!("tracker on {tracker} refused: {e}")))?;
-    Ok((supply, tracker))
+    CpxSupply::connect(open_port(port)?, d.compliance_volts, d.timeout)
+        .map_err(|e| CliError::Failed(format!("supply on {port} refused: {e}")))
+}
+
+fn connect_tracker(port: &str) -> Result<AuroraTracker<Port>, CliError> {
+    let d = DeviceSettings::default();
+    AuroraTracker::connect(open_port(port)?, true, d.timeout)
+        .map_err(|e| CliError::Failed(format!("tracker on {port} refused: {e}")))
 }
 
 fn ending_text(ending: &Ending) -> String {
@@ -268,8 +281,8 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         ));
     }
     let stop = signals::stop_flag()?;
-    let (sc, reference, duration_s) = bench_scenario(&args.scenario)?;
-    let (mut controller, period_s) = bench_controller(&sc)?;
+    let (sc, references, duration_s) = bench_scenario(&args.scenario)?;
+    let (controller, period_s) = bench_controller(&sc)?;
     let config = LoopConfig {
         period_s,
         speed: args.speed,
@@ -289,87 +302,163 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         .map(crate::axis_cmd::read_axis)
         .transpose()?;
     let mounting = mounting_from_deg(&args.mount)?;
-    let mut world = VirtualRig::mounted(sc.plant, virtual_rig::FREEZE_TAG, mounting)
+    let joints = references.len();
+    let mut world = VirtualRig::chain(&vec![sc.plant; joints], virtual_rig::FREEZE_TAG, mounting)
         .map_err(CliError::Failed)?;
-    let (mut psu, tracker) = connect(world.psu.path(), world.tracker.path())?;
+    // One emulated CPX200DP per joint: joint j's wires on supply j's outputs 1 and 2.
+    let mut supplies = Vec::with_capacity(joints);
+    for psu in &world.psus {
+        supplies.push(connect_supply(psu.path())?);
+    }
+    let wires = (0..joints)
+        .map(|supply| [Output::One, Output::Two].map(|output| WireOutput { supply, output }))
+        .collect();
+    let mut bank = SupplyBank::new(supplies, wires).map_err(CliError::Failed)?;
+    let tracker = connect_tracker(world.tracker.path())?;
+    // The chain's joints all bend about the setup's one axis (a planar tool).
     let (joint_axis, zero_rad) =
         axis.map_or((world.joint_axis(), 0.0), |a| (a.joint_axis, a.zero_rad));
-    let mut sensor = bench::EmtJoint::new(
-        tracker,
-        virtual_rig::BASE_HANDLE,
-        virtual_rig::TIP_HANDLE,
-        joint_axis,
-    )
-    .with_zero_rad(zero_rad);
+    let mut sensor = EmtChainReader::new(tracker, world.chain_handles(), vec![joint_axis; joints])
+        .and_then(|c| c.with_zeros_rad(vec![zero_rad; joints]))
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
-    let mut sq = 0.0;
+    let mut sq = vec![0.0; joints];
     let mut n = 0usize;
+    let mut controllers = vec![controller; joints];
+    let mut setpoints: Vec<_> = references.iter().map(|r| r.setpoints(period_s)).collect();
     let report = bench::run(
-        &mut controller,
-        &mut reference.setpoints(period_s),
-        &mut psu,
+        &mut controllers,
+        &mut setpoints,
+        &mut bank,
         &mut sensor,
         config,
         &mut log,
         &stop,
         |t| {
-            // The error of the true angle at the start of the sample just run.
-            let e = reference.at(t - period_s) - world.rig.angle_rad();
-            sq += e * e;
+            // The error of each true angle at the start of the sample just run.
+            for ((sq, r), rig) in sq.iter_mut().zip(&references).zip(&world.rigs) {
+                let e = r.at(t - period_s) - rig.angle_rad();
+                *sq += e * e;
+            }
             n += 1;
             world.advance(period_s).map_err(|e| e.to_string())
         },
     );
     drop(log);
-    let rms = (n > 0).then(|| (sq / n as f64).sqrt());
-    let (psu_b, psu_r) = {
-        let d = smartjoint::hw::pty::lock(world.psu.device());
-        (d.outputs[0].on, d.outputs[1].on)
-    };
+    let per_joint: Vec<f64> = sq.iter().map(|s| (s / n.max(1) as f64).sqrt()).collect();
+    let rms = (n > 0).then(|| (sq.iter().sum::<f64>() / (n * joints) as f64).sqrt());
+    let outputs_on: Vec<bool> = world
+        .psus
+        .iter()
+        .flat_map(|p| {
+            let d = smartjoint::hw::pty::lock(p.device());
+            [d.outputs[0].on, d.outputs[1].on]
+        })
+        .collect();
     finish(
         &args.scenario,
         &report,
         &log_path,
-        serde_json::json!({"speed": args.speed, "rms_error_rad": rms, "emulated_outputs_on": [psu_b, psu_r]}),
+        serde_json::json!({
+            "speed": args.speed,
+            "rms_error_rad": rms,
+            "joints_rms_error_rad": (n > 0).then_some(per_joint),
+            "emulated_outputs_on": outputs_on,
+        }),
     )
 }
 
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
-    let (sc, reference, duration_s) = bench_scenario(&args.scenario)?;
-    let (mut controller, period_s) = bench_controller(&sc)?;
+    let (sc, references, duration_s) = bench_scenario(&args.scenario)?;
+    let (controller, period_s) = bench_controller(&sc)?;
     let config = LoopConfig {
         period_s,
         speed: 1.0,
         duration_s,
         deadline: Some(args.deadline.policy()),
     };
-    let axis = args
-        .axis
-        .as_deref()
-        .map(crate::axis_cmd::read_axis)
-        .transpose()?;
-    let (mut psu, tracker) = connect(&args.psu, &args.tracker)?;
-    let handles = tracker.handles().to_vec();
-    let [base, tip, ..] = handles.as_slice() else {
-        return Err(CliError::Failed(format!(
-            "the tracker reports {} enabled sensors; a joint needs a base and a tip",
-            handles.len()
-        )));
-    };
-    let (joint_axis, zero_rad) = match axis {
-        Some(a) => (a.joint_axis, a.zero_rad),
+    let joints = references.len();
+    // The bench: a bench file for any number of joints, or one supply and one tracker.
+    // Every file is read and checked before any device is opened.
+    let (supply_ports, wires, tracker_port, chain, axes) = match &args.bench {
+        Some(path) => {
+            let b = crate::bench_file::read(path)?;
+            if b.joints() != joints {
+                return Err(CliError::Usage(format!(
+                    "{}: {} joints, but `{}` has {joints}",
+                    path.display(),
+                    b.joints(),
+                    args.scenario
+                )));
+            }
+            let axes = b.axes()?;
+            (
+                b.supplies.clone(),
+                b.wires(),
+                b.tracker.clone(),
+                Some(b.chain.clone()),
+                axes,
+            )
+        }
         None => {
-            warn("no --axis: the joint axis is taken as the tracker's x axis (`smartjoint calibrate-axis` fits it)");
-            ([1.0, 0.0, 0.0], 0.0)
+            let (Some(psu), Some(tracker)) = (&args.psu, &args.tracker) else {
+                return Err(CliError::Usage(
+                    "`run` needs --bench FILE, or --psu and --tracker".into(),
+                ));
+            };
+            if joints != 1 {
+                return Err(CliError::Usage(format!(
+                    "`{}` has {joints} joints: describe the bench's supplies in a --bench file",
+                    args.scenario
+                )));
+            }
+            let axis = args
+                .axis
+                .as_deref()
+                .map(crate::axis_cmd::read_axis)
+                .transpose()?;
+            let wires =
+                vec![[Output::One, Output::Two].map(|output| WireOutput { supply: 0, output })];
+            (vec![psu.clone()], wires, tracker.clone(), None, vec![axis])
         }
     };
-    let mut sensor = bench::EmtJoint::new(tracker, *base, *tip, joint_axis).with_zero_rad(zero_rad);
+    let mut supplies = Vec::with_capacity(supply_ports.len());
+    for port in &supply_ports {
+        supplies.push(connect_supply(port)?);
+    }
+    let mut bank = SupplyBank::new(supplies, wires).map_err(CliError::Usage)?;
+    let tracker = connect_tracker(&tracker_port)?;
+    let chain = match chain {
+        Some(c) => c,
+        None => {
+            let handles = tracker.handles().to_vec();
+            if handles.len() < 2 {
+                return Err(CliError::Failed(format!(
+                    "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+                    handles.len()
+                )));
+            }
+            handles[..2].to_vec()
+        }
+    };
+    if axes.iter().any(Option::is_none) {
+        warn("no --axis: the joint axis is taken as the tracker's x axis (`smartjoint calibrate-axis` fits it)");
+    }
+    let (joint_axes, zeros): (Vec<_>, Vec<_>) = axes
+        .iter()
+        .map(|a| a.map_or(([1.0, 0.0, 0.0], 0.0), |a| (a.joint_axis, a.zero_rad)))
+        .unzip();
+    let mut sensor = EmtChainReader::new(tracker, chain, joint_axes)
+        .and_then(|c| c.with_zeros_rad(zeros))
+        .map_err(|e| CliError::Usage(e.to_string()))?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
+    let mut controllers = vec![controller; joints];
+    let mut setpoints: Vec<_> = references.iter().map(|r| r.setpoints(period_s)).collect();
     let report = bench::run(
-        &mut controller,
-        &mut reference.setpoints(period_s),
-        &mut psu,
+        &mut controllers,
+        &mut setpoints,
+        &mut bank,
         &mut sensor,
         config,
         &mut log,

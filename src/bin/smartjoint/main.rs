@@ -8,6 +8,7 @@
 
 mod axis_cmd;
 mod bench;
+mod bench_file;
 mod calibration_cmd;
 mod emulate;
 mod error;
