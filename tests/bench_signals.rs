@@ -513,3 +513,66 @@ fn a_bad_bench_file_is_refused_naming_the_field() {
         assert!(stderr.contains(says) && stderr.contains("bench.toml"), "{stderr}");
     }
 }
+
+/// `calibrate-axis` on real ports (the emulators, whose coils do not move):
+/// the sweep heats, finds no bend, says so, and leaves both outputs off.
+#[test]
+fn calibrate_axis_on_a_joint_that_does_not_move_says_so_with_outputs_off() {
+    let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let psu = Emulator::start(&["psu"]);
+    let tracker = Emulator::start(&["aurora", "--sensors", "3"]);
+    let out = scratch("axis-still");
+    let sweep = |coils: &str| {
+        bin()
+            .args([
+                "calibrate-axis",
+                "--psu",
+                &psu.path,
+                "--tracker",
+                &tracker.path,
+            ])
+            .args([
+                "--coils",
+                coils,
+                "--bend-s",
+                "0.5",
+                "--reset-s",
+                "0.5",
+                "--out",
+            ])
+            .arg(out.join("axis.toml"))
+            .output()
+            .expect("runs")
+    };
+    let o = sweep("0B,0C");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("bent only 0.0°") && stderr.contains("outputs confirmed off"),
+        "{stderr}"
+    );
+    assert!(
+        psu.log
+            .lock()
+            .expect("log")
+            .iter()
+            .any(|l| l.contains("OP1 1")),
+        "it heated"
+    );
+    assert_eq!(
+        (psu.query("OP1?").as_str(), psu.query("OP2?").as_str()),
+        ("0", "0")
+    );
+    assert!(
+        !out.join("axis.toml").exists(),
+        "no axis file from a failed sweep"
+    );
+    // A handle the tracker does not report is a usage error, before any current.
+    let o = sweep("0A,0F");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

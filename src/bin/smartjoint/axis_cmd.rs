@@ -23,6 +23,10 @@ pub struct Args {
     /// The tracker's serial port.
     #[arg(long, required_unless_present = "virtual_rig")]
     tracker: Option<String>,
+    /// The base and tip coils' port handles, hex (e.g. `0B,0C` for the second
+    /// joint of a chain); default the tracker's first two.
+    #[arg(long, value_delimiter = ',', conflicts_with = "virtual_rig")]
+    coils: Option<Vec<String>>,
     /// Sweep the emulated bench instead (the rig's physics at 200× speed).
     #[arg(long = "virtual", conflicts_with_all = ["psu", "tracker"])]
     virtual_rig: bool,
@@ -135,13 +139,31 @@ pub fn run(args: Args) -> Result<(), CliError> {
         );
         let (mut psu, mut tracker) = connect(&psu, &tracker)?;
         let handles = tracker.handles().to_vec();
-        let [base, tip, ..] = handles.as_slice() else {
-            return Err(CliError::Failed(format!(
-                "the tracker reports {} enabled sensors; a joint needs a base and a tip",
-                handles.len()
-            )));
+        let (base, tip) = match &args.coils {
+            Some(c) => {
+                let hex = |h: &String| u8::from_str_radix(h.trim(), 16).ok();
+                match c.as_slice() {
+                    [b, t] => match (hex(b), hex(t)) {
+                        (Some(b), Some(t)) if b != t && handles.contains(&b) && handles.contains(&t) => (b, t),
+                        _ => {
+                            return Err(CliError::Usage(format!(
+                                "--coils {c:?}: two different hex handles the tracker reports ({handles:02X?})"
+                            )))
+                        }
+                    },
+                    _ => return Err(CliError::Usage("--coils takes BASE,TIP (hex handles)".into())),
+                }
+            }
+            None => match handles.as_slice() {
+                [base, tip, ..] => (*base, *tip),
+                _ => {
+                    return Err(CliError::Failed(format!(
+                        "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+                        handles.len()
+                    )))
+                }
+            },
         };
-        let (base, tip) = (*base, *tip);
         (
             bench::sweep_axis(&mut psu, &mut tracker, (base, tip), config, &stop, |_| {
                 Ok(())
