@@ -101,9 +101,9 @@ pub enum Failure {
     #[error("supply: {0}")]
     Supply(String),
     /// An output does not deliver what it was asked (a trip).
-    #[error("joint {joint}: the {wire} output delivers {got_a:.3} A of {asked_a:.3} A (tripped?)")]
+    #[error("joint {}: the {wire} output delivers {got_a:.3} A of {asked_a:.3} A (tripped?)", .joint + 1)]
     Trip {
-        /// Joint index, from 0.
+        /// Joint index, from 0 (the message counts from 1).
         joint: usize,
         /// "SMA_B" or "SMA_R".
         wire: &'static str,
@@ -113,7 +113,7 @@ pub enum Failure {
         got_a: f64,
     },
     /// A joint's controller latched a fault.
-    #[error("joint {joint}: controller fault: {reason}")]
+    #[error("joint {}: controller fault: {reason}", .joint + 1)]
     Controller {
         /// Joint index, from 0.
         joint: usize,
