@@ -124,6 +124,12 @@
 //! by stress-induced martensite within ≈ 2 s of SMA_R's heating; a stop near
 //! 10° would need SMA_B to stay near 70 °C for the whole reset, i.e. a slower
 //! cooling than Table 1 gives, for which the thesis has no open-loop figure.
+//! The lever inside the material is C_M (the stress SMA_B needs, per °C above
+//! M_s, to turn martensite under SMA_R's pull; every other figure above is
+//! unchanged by it): the hot reset stops at 0.8° / 1.5° / 4.6° / 8.4° / 14.4°
+//! for C_M = 8 / 10 / 13.8 / 16 / 20 MPa/°C (`smartjoint calibration
+//! --plant-params`). ≈ 10° needs ≈ 17 MPa/°C, above the published 4–14 MPa/°C
+//! (background §2.3), so the preset keeps the literature's 8 MPa/°C.
 //!
 //! ## Sensors ([`sensors`])
 //! The bench encoder rounds to 0.6°. The EMT chain (Aurora 5-DOF, 40 Hz) gives
