@@ -168,11 +168,12 @@ impl Joint {
     /// One unknown, SMA_B's stress σ_B, and no nested solve: for a trial σ_B
     /// SMA_B's kinetics give its strain and so θ, the balance then fixes σ_R,
     /// and SMA_R's kinetics give its strain; the residual is SMA_R's strain
-    /// mismatch ε_R(σ_R) − θ d/(2 l_c), increasing in σ_B. An elastic
-    /// predictor (ξ and ε_tr held, the balance linear) is tried first; a step
-    /// that transforms is bracketed from it and finished by Illinois false
-    /// position. Stresses converge to 1e-4 Pa (θ to ≈ 1e-13 rad), tighter
-    /// than [`Joint::balance_nested`], which it replaces.
+    /// mismatch ε_R(σ_R) − (θ − θ_R*) d/(2 l_c), increasing in σ_B. The first
+    /// guess is the elastic predictor (ξ and ε_tr held, the balance linear)
+    /// plus the last step's offset from it; a step that transforms then takes
+    /// Newton on a carried slope, secant steps to a bracket and Anderson–Björck
+    /// false position (see `solve_stress_b`). Stresses converge to 1e-4 Pa (θ
+    /// to ≈ 1e-13 rad); [`Joint::balance_nested`] is the slow reference.
     pub fn balance(
         &self,
         prev: &JointState,
