@@ -4,10 +4,8 @@
 //! stops all of them and every output is switched off, confirmed.
 
 use smartjoint::hw::aurora::AuroraTracker;
-use smartjoint::hw::bench::{
-    self, EmtChainReader, Ending, Failure, LoopConfig, SupplyBank, WireOutput,
-};
-use smartjoint::hw::cpx::{CpxSupply, Output};
+use smartjoint::hw::bench::{self, EmtChainReader, Ending, Failure, LoopConfig, SupplyBank};
+use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::hw::pty::lock;
 use smartjoint::model::PlantParams;
 use smartjoint::virtual_rig::{VirtualRig, FREEZE_TAG};
@@ -36,10 +34,7 @@ fn a_fault_on_the_second_joint_switches_every_output_off() {
         .iter()
         .map(|p| CpxSupply::connect(open(p.path()), 12.0, timeout).expect("supply"))
         .collect();
-    let wires = (0..2)
-        .map(|supply| [Output::One, Output::Two].map(|output| WireOutput { supply, output }))
-        .collect();
-    let mut bank = SupplyBank::new(supplies, wires).expect("a valid map");
+    let mut bank = SupplyBank::one_per_joint(supplies).expect("a valid map");
     let tracker =
         AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
     let axis = world.joint_axis();

@@ -64,36 +64,49 @@ pub struct SupplyBank<P> {
     wires: Vec<[WireOutput; 2]>,
 }
 
-impl<P: Read + Write> SupplyBank<P> {
-    /// `wires[j]` = (SMA_B, SMA_R) of joint j. Refused: no joint, a supply
-    /// index out of range, an output used twice.
-    pub fn new(supplies: Vec<CpxSupply<P>>, wires: Vec<[WireOutput; 2]>) -> Result<Self, String> {
-        if wires.is_empty() {
-            return Err("a bench needs at least one joint".into());
-        }
-        let mut used = Vec::new();
-        for (j, pair) in wires.iter().enumerate() {
-            for w in pair {
-                if w.supply >= supplies.len() {
-                    return Err(format!(
-                        "joint {}: supply {} does not exist ({} supplies)",
-                        j + 1,
-                        w.supply,
-                        supplies.len()
-                    ));
-                }
-                if used.contains(w) {
-                    return Err(format!(
-                        "joint {}: supply {} output {:?} drives another wire already",
-                        j + 1,
-                        w.supply,
-                        w.output
-                    ));
-                }
-                used.push(*w);
+/// Checks a map of joints' (SMA_B, SMA_R) wires onto `supplies` supplies:
+/// at least one joint, every supply index in range, no output driving two
+/// wires. [`SupplyBank::new`] applies it; a bench file can check its map
+/// with it before any port is opened.
+pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), String> {
+    if wires.is_empty() {
+        return Err("a bench needs at least one joint".into());
+    }
+    for (j, pair) in wires.iter().enumerate() {
+        for (k, w) in pair.iter().enumerate() {
+            if w.supply >= supplies {
+                return Err(format!(
+                    "joint {}: supply {} does not exist ({supplies} supplies)",
+                    j + 1,
+                    w.supply
+                ));
+            }
+            if wires.iter().flatten().take(2 * j + k).any(|e| e == w) {
+                return Err(format!(
+                    "joint {}: supply {} output {:?} already drives another wire",
+                    j + 1,
+                    w.supply,
+                    w.output
+                ));
             }
         }
+    }
+    Ok(())
+}
+
+impl<P: Read + Write> SupplyBank<P> {
+    /// `wires[j]` = (SMA_B, SMA_R) of joint j, checked by [`check_wire_map`].
+    pub fn new(supplies: Vec<CpxSupply<P>>, wires: Vec<[WireOutput; 2]>) -> Result<Self, String> {
+        check_wire_map(&wires, supplies.len())?;
         Ok(Self { supplies, wires })
+    }
+
+    /// One supply per joint: joint j's SMA_B on supply j's output 1, SMA_R on its output 2.
+    pub fn one_per_joint(supplies: Vec<CpxSupply<P>>) -> Result<Self, String> {
+        let wires = (0..supplies.len())
+            .map(|supply| [Output::One, Output::Two].map(|output| WireOutput { supply, output }))
+            .collect();
+        Self::new(supplies, wires)
     }
 }
 

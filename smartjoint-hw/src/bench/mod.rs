@@ -33,5 +33,7 @@ impl Default for DeviceSettings {
 }
 
 pub use axis_sweep::{sweep_axis, SweepConfig, SweepError, SweepReport};
-pub use io::{AngleSensor, CurrentSource, EmtChainReader, EmtJoint, SupplyBank, WireOutput};
+pub use io::{
+    check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, SupplyBank, WireOutput,
+};
 pub use realtime::{run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, LOG_HEADER};

@@ -310,10 +310,7 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     for psu in &world.psus {
         supplies.push(connect_supply(psu.path())?);
     }
-    let wires = (0..joints)
-        .map(|supply| [Output::One, Output::Two].map(|output| WireOutput { supply, output }))
-        .collect();
-    let mut bank = SupplyBank::new(supplies, wires).map_err(CliError::Failed)?;
+    let mut bank = SupplyBank::one_per_joint(supplies).map_err(CliError::Failed)?;
     let tracker = connect_tracker(world.tracker.path())?;
     // The chain's joints all bend about the setup's one axis (a planar tool).
     let (joint_axis, zero_rad) =

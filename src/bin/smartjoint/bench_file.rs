@@ -21,7 +21,7 @@
 use crate::axis_cmd::{read_axis, AxisFile};
 use crate::error::CliError;
 use serde::Deserialize;
-use smartjoint::hw::bench::WireOutput;
+use smartjoint::hw::bench::{check_wire_map, WireOutput};
 use smartjoint::hw::cpx::Output;
 use std::path::{Path, PathBuf};
 
@@ -141,20 +141,7 @@ pub fn read(path: &Path) -> Result<BenchFile, CliError> {
             }
         }
     }
-    // Two wires on one output: the bank refuses it too; say it with the file's name.
-    let wires = b.wires();
-    for (j, pair) in wires.iter().enumerate() {
-        for (k, w) in pair.iter().enumerate() {
-            let earlier = wires.iter().flatten().take(2 * j + k);
-            if earlier.clone().any(|e| e == w) {
-                return Err(bad(format!(
-                    "joint {}: supply {} output {:?} already drives another wire",
-                    j + 1,
-                    w.supply,
-                    w.output
-                )));
-            }
-        }
-    }
+    // The rules across wires are the supply bank's own, checked before any port opens.
+    check_wire_map(&b.wires(), b.supplies.len()).map_err(bad)?;
     Ok(b)
 }
