@@ -46,6 +46,14 @@ impl Frame {
             .find(|(h, _)| *h == handle)
             .map_or(Transform::Disabled, |(_, t)| *t)
     }
+
+    /// The coil axis of `handle` (unit, tracker coordinates), if it is seen.
+    pub fn coil_axis(&self, handle: u8) -> Option<super::geometry::Vec3> {
+        match self.get(handle) {
+            Transform::Valid { q, .. } => super::geometry::axis(q),
+            _ => None,
+        }
+    }
 }
 
 /// A fixed-width signed decimal field: sign + digits, scaled.

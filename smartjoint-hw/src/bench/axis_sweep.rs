@@ -6,8 +6,7 @@
 use super::guard::SafeOff;
 use super::io::CurrentSource;
 use crate::aurora::driver::AuroraTracker;
-use crate::aurora::geometry::{axis, fit_joint_axis, AxisFit, AxisFitError, Vec3};
-use crate::aurora::Transform;
+use crate::aurora::geometry::{fit_joint_axis, AxisFit, AxisFitError, Vec3};
 use std::io::{Read, Write};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -157,11 +156,7 @@ fn record<S: CurrentSource, P: Read + Write>(
         let frame = tracker
             .frame()
             .map_err(|e| SweepError::Tracker(e.to_string()))?;
-        let coil = |h: u8| match frame.get(h) {
-            Transform::Valid { q, .. } => axis(q),
-            _ => None,
-        };
-        if let (Some(b), Some(t)) = (coil(base), coil(tip)) {
+        if let (Some(b), Some(t)) = (frame.coil_axis(base), frame.coil_axis(tip)) {
             samples.push((b, t));
         }
         if k == periods {

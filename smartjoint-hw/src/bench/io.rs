@@ -3,8 +3,7 @@
 //! angles (a chain of Aurora 5-DOF sensors).
 
 use crate::aurora::driver::AuroraTracker;
-use crate::aurora::geometry::{axis, bend_angle, Vec3};
-use crate::aurora::Transform;
+use crate::aurora::geometry::{bend_angle, Vec3};
 use crate::cpx::driver::CpxSupply;
 use crate::cpx::Output;
 use crate::transport::DriverError;
@@ -157,57 +156,41 @@ pub trait AngleSensor {
 }
 
 /// The joint angle from two 5-DOF sensors on the tracker: base and tip, about
-/// a calibrated joint axis (see [`crate::aurora::geometry`]).
+/// a calibrated joint axis (see [`crate::aurora::geometry`]): the one-joint
+/// case of [`EmtChainReader`].
 pub struct EmtJoint<P> {
-    tracker: AuroraTracker<P>,
-    base: u8,
-    tip: u8,
-    joint_axis: Vec3,
-    zero_rad: f64,
+    chain: EmtChainReader<P>,
 }
 
 impl<P: Read + Write> EmtJoint<P> {
     /// Base and tip handles and the joint axis (unit) in tracker coordinates.
     pub fn new(tracker: AuroraTracker<P>, base: u8, tip: u8, joint_axis: Vec3) -> Self {
         Self {
-            tracker,
-            base,
-            tip,
-            joint_axis,
-            zero_rad: 0.0,
+            chain: EmtChainReader {
+                tracker,
+                chain: vec![base, tip],
+                joint_axes: vec![joint_axis],
+                zeros_rad: vec![0.0],
+            },
         }
     }
 
     /// The bend the coils show with the joint straight, rad (subtracted from
     /// every reading; [`crate::aurora::geometry::AxisFit::zero_rad`]).
     pub fn with_zero_rad(mut self, zero_rad: f64) -> Self {
-        self.zero_rad = zero_rad;
+        self.chain.zeros_rad = vec![zero_rad];
         self
+    }
+
+    /// The joint's angle, rad (`None` when either coil is not seen).
+    pub fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
+        Ok(self.chain.read_angles()?.first().copied().flatten())
     }
 }
 
 impl<P: Read + Write> AngleSensor for EmtJoint<P> {
     fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
-        Ok(vec![self.read_angle()?])
-    }
-}
-
-impl<P: Read + Write> EmtJoint<P> {
-    /// The joint's angle, rad (`None` when either coil is not seen).
-    pub fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
-        let f = self.tracker.frame()?;
-        let axis_of = |t: Transform| match t {
-            Transform::Valid { q, .. } => axis(q),
-            _ => None,
-        };
-        Ok(
-            match (axis_of(f.get(self.base)), axis_of(f.get(self.tip))) {
-                (Some(b), Some(t)) => {
-                    bend_angle(b, t, self.joint_axis).map(|th| th - self.zero_rad)
-                }
-                _ => None,
-            },
-        )
+        self.chain.read_angles()
     }
 }
 
@@ -262,14 +245,7 @@ impl<P: Read + Write> AngleSensor for EmtChainReader<P> {
     /// Every joint's angle, rad (`None` where either of its sensors is not seen).
     fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
         let f = self.tracker.frame()?;
-        let axes: Vec<Option<Vec3>> = self
-            .chain
-            .iter()
-            .map(|h| match f.get(*h) {
-                Transform::Valid { q, .. } => axis(q),
-                _ => None,
-            })
-            .collect();
+        let axes: Vec<Option<Vec3>> = self.chain.iter().map(|h| f.coil_axis(*h)).collect();
         Ok(axes
             .windows(2)
             .zip(self.joint_axes.iter().zip(&self.zeros_rad))
