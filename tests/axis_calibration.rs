@@ -3,7 +3,7 @@
 //! the real drivers over ptys; the fitted axis against the true one, and the
 //! control loop then measuring the true angle with it.
 
-use smartjoint::hw::aurora::geometry::{quat_about, Quat, Vec3};
+use smartjoint::hw::aurora::geometry::{angle_between, quat_about, Quat, Vec3};
 use smartjoint::hw::aurora::AuroraTracker;
 use smartjoint::hw::bench::{self, EmtJoint, SweepConfig};
 use smartjoint::hw::cpx::CpxSupply;
@@ -18,17 +18,6 @@ fn open(path: &str) -> serialport::TTYPort {
         .timeout(Duration::from_millis(20))
         .open_native()
         .expect("pty opens")
-}
-
-fn angle_deg(a: Vec3, b: Vec3) -> f64 {
-    let c = [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ];
-    let s = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-    s.atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-        .to_degrees()
 }
 
 fn unit(v: Vec3) -> Vec3 {
@@ -83,7 +72,7 @@ fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
             );
         }
         let fit = report.result.expect("an axis");
-        let err = angle_deg(fit.axis, world.joint_axis());
+        let err = angle_between(fit.axis, world.joint_axis()).to_degrees();
         println!(
             "{name}: fit error {err:.2e}°, plane residual {:.2e}°, max bend {:.1}°, {} samples",
             fit.plane_rms_deg, fit.max_bend_deg, fit.samples

@@ -76,18 +76,6 @@ fn unit3(v: [f64; 3]) -> Option<[f64; 3]> {
     (n > 0.2).then(|| v.map(|c| c / n))
 }
 
-/// atan2(|a × b|, a·b): accurate near 0, where acos is not.
-fn angle_between(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let c = [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ];
-    (c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
-        .sqrt()
-        .atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-}
-
 /// The coils' quaternions for a joint bent by `theta` about `k` (setup
 /// frame), the setup turned by `mount`; coils with their own mountings.
 fn coils(mount: Quat, k: [f64; 3], base_coil: Quat, tip_coil: Quat, theta: f64) -> (Quat, Quat) {

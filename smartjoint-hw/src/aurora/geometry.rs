@@ -51,6 +51,12 @@ pub fn axis(q: Quat) -> Option<Vec3> {
     ])
 }
 
+/// The angle between two vectors, rad: atan2(|a × b|, a·b), accurate near 0
+/// where acos is not.
+pub fn angle_between(a: Vec3, b: Vec3) -> f64 {
+    norm(cross(a, b)).atan2(dot(a, b))
+}
+
 /// The product a ⊗ b (b first, then a).
 pub fn quat_mul(a: Quat, b: Quat) -> Quat {
     [
@@ -175,18 +181,17 @@ pub fn fit_joint_axis(samples: &[(Vec3, Vec3)]) -> Result<AxisFit, AxisFitError>
     if usable.len() < 10 {
         return Err(AxisFitError::TooFewSamples(usable.len()));
     }
-    let angle = |a: Vec3, b: Vec3| dot(cross(a, b), cross(a, b)).sqrt().atan2(dot(a, b));
     let (b0, t0) = usable[0];
     let base_motion = usable
         .iter()
-        .map(|&(b, _)| angle(b0, b))
+        .map(|&(b, _)| angle_between(b0, b))
         .fold(0.0, f64::max);
     if base_motion > 1f64.to_radians() {
         return Err(AxisFitError::BaseMoved(base_motion.to_degrees()));
     }
     let spread = usable
         .iter()
-        .map(|&(_, t)| angle(t0, t))
+        .map(|&(_, t)| angle_between(t0, t))
         .fold(0.0, f64::max);
     if spread < 10f64.to_radians() {
         return Err(AxisFitError::TooLittleBend(spread.to_degrees()));
@@ -210,7 +215,7 @@ pub fn fit_joint_axis(samples: &[(Vec3, Vec3)]) -> Result<AxisFit, AxisFitError>
     // The bend from the first sample to the farthest one is positive.
     let far = usable
         .iter()
-        .max_by(|x, y| angle(t0, x.1).total_cmp(&angle(t0, y.1)))
+        .max_by(|x, y| angle_between(t0, x.1).total_cmp(&angle_between(t0, y.1)))
         .map_or(t0, |s| s.1);
     if dot(cross(t0, far), a) < 0.0 {
         a = a.map(|v| -v);

@@ -8,7 +8,7 @@ use crate::error::CliError;
 use crate::output::json;
 use crate::signals;
 use serde::{Deserialize, Serialize};
-use smartjoint::hw::aurora::geometry::{AxisFit, Vec3};
+use smartjoint::hw::aurora::geometry::{self, AxisFit, Vec3};
 use smartjoint::hw::bench::{self, SweepConfig, SweepReport};
 use smartjoint::model::PlantParams;
 use smartjoint::virtual_rig::{self, VirtualRig};
@@ -197,17 +197,7 @@ fn finish(report: SweepReport, truth: Option<Vec3>, out: &Path) -> Result<(), Cl
     let file = AxisFile::from(fit);
     let text = toml::to_string(&file).map_err(|e| CliError::Failed(format!("axis file: {e}")))?;
     smartjoint::model::files::write_atomic(out, text.as_bytes())?;
-    let error_deg = truth.map(|t| {
-        let a = file.joint_axis;
-        let c = [
-            a[1] * t[2] - a[2] * t[1],
-            a[2] * t[0] - a[0] * t[2],
-            a[0] * t[1] - a[1] * t[0],
-        ];
-        (c.iter().map(|v| v * v).sum::<f64>().sqrt())
-            .atan2(a.iter().zip(t).map(|(x, y)| x * y).sum::<f64>())
-            .to_degrees()
-    });
+    let error_deg = truth.map(|t| geometry::angle_between(file.joint_axis, t).to_degrees());
     json(&serde_json::json!({
         "axis_file": out.display().to_string(),
         "joint_axis": file.joint_axis,
