@@ -244,38 +244,53 @@ impl Joint {
 
     /// Both wires' states and the residual for a trial SMA_B stress (Pa).
     fn trial(&self, prev: &JointState, sigma_b: f64, temp_b: f64, temp_r: f64) -> Trial {
+        let w = &self.wire;
+        self.trial_with(
+            prev,
+            sigma_b,
+            temp_r,
+            |s| w.kinetics(&prev.wire_b, s, temp_b),
+            |s| w.kinetics(&prev.wire_r, s, temp_r),
+        )
+    }
+
+    /// [`Joint::trial`] with each wire's state at a stress given by `wire_b`
+    /// and `wire_r` (the kinetics, or the committed state held).
+    fn trial_with(
+        &self,
+        prev: &JointState,
+        sigma_b: f64,
+        temp_r: f64,
+        wire_b: impl Fn(f64) -> WireState,
+        wire_r: impl Fn(f64) -> WireState,
+    ) -> Trial {
         let (w, p) = (&self.wire, &self.params);
         let k = self.strain_per_rad;
-        let b = w.kinetics(&prev.wire_b, sigma_b, temp_b);
+        let b = wire_b(sigma_b);
         let theta = p.trained_bend_rad - (b.eps_tr + sigma_b / w.modulus_pa(b.xi)) / k;
         // The balance S σ_B − S σ_R − K_b θ − M = 0 gives σ_R.
         let sigma_r = sigma_b
             - (p.backbone_stiffness_nm_rad * theta + p.external_moment_nm)
                 / self.section_modulus_m3;
-        if p.resetting_wire {
-            let r = w.kinetics(&prev.wire_r, sigma_r, temp_r);
+        let (g, r) = if p.resetting_wire {
+            let r = wire_r(sigma_r);
             let g =
                 r.eps_tr + sigma_r / w.modulus_pa(r.xi) - (theta - p.reset_trained_bend_rad) * k;
-            Trial {
-                sigma_b,
-                g,
-                theta,
-                b,
-                r,
-            }
+            (g, r)
         } else {
             // No SMA_R: the residual is the net moment over S, in Pa.
             let r = WireState {
                 temp_c: temp_r,
                 ..prev.wire_r
             };
-            Trial {
-                sigma_b,
-                g: sigma_r,
-                theta,
-                b,
-                r,
-            }
+            (sigma_r, r)
+        };
+        Trial {
+            sigma_b,
+            g,
+            theta,
+            b,
+            r,
         }
     }
 
@@ -420,18 +435,18 @@ impl Joint {
 
     /// The residual at σ_B with both wires' ξ and ε_tr held as in `prev`.
     fn frozen_g(&self, prev: &JointState, sigma_b: f64) -> f64 {
-        let (w, p) = (&self.wire, &self.params);
-        let k = self.strain_per_rad;
-        let (b, r) = (&prev.wire_b, &prev.wire_r);
-        let theta = p.trained_bend_rad - (b.eps_tr + sigma_b / w.modulus_pa(b.xi)) / k;
-        let sigma_r = sigma_b
-            - (p.backbone_stiffness_nm_rad * theta + p.external_moment_nm)
-                / self.section_modulus_m3;
-        if p.resetting_wire {
-            r.eps_tr + sigma_r / w.modulus_pa(r.xi) - (theta - p.reset_trained_bend_rad) * k
-        } else {
-            sigma_r
-        }
+        let held = |state: &WireState, stress_pa: f64| WireState {
+            stress_pa,
+            ..*state
+        };
+        self.trial_with(
+            prev,
+            sigma_b,
+            prev.wire_r.temp_c,
+            |s| held(&prev.wire_b, s),
+            |s| held(&prev.wire_r, s),
+        )
+        .g
     }
 
     /// Net moment at θ given both wires' temperatures, from the committed state.
