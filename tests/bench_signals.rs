@@ -421,13 +421,15 @@ fn the_virtual_rig_stops_safely_on_sigterm() {
 }
 
 /// Two joints from a bench file (two supplies, one tracker with three coils)
-/// through the real binary: a stop switches all four outputs off, confirmed,
-/// and each supply says so; the log has one row per joint and sample.
+/// through the real binary: a stop while both supplies heat switches all four
+/// outputs off, confirmed, and each supply says so; the log has one row per
+/// joint and sample.
 #[test]
 fn two_joints_on_two_supplies_stop_with_every_output_off() {
     let _quiet = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let (psu1, psu2) = (Emulator::start(&["psu"]), Emulator::start(&["psu"]));
-    let tracker = Emulator::start(&["aurora", "--sensors", "3"]);
+    // Both joints read 10° while the reference holds 0°: each loop heats its SMA_R at once.
+    let tracker = Emulator::start(&["aurora", "--sensors", "3", "--bend-deg", "10"]);
     let out = scratch("two-joints");
     let bench = out.join("bench.toml");
     let axis = "joint_axis = [1.0, 0.0, 0.0]\nzero_rad = 0.0\nplane_rms_deg = 0.0\nmax_bend_deg = 40.0\nbase_motion_deg = 0.0\nsamples = 100\n";
@@ -451,9 +453,12 @@ fn two_joints_on_two_supplies_stop_with_every_output_off() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run starts");
-    // The scenario holds 0° for its first 25 s: a second of it, then the stop
-    // (the stop with heaters on, on any joint, is `tests/bench_joints.rs`).
-    std::thread::sleep(Duration::from_millis(1500));
+    let start = Instant::now();
+    while !(heater_on(&psu1.state()) && heater_on(&psu2.state())) {
+        assert!(start.elapsed() < Duration::from_secs(20), "both joints never heated");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(300));
     signal(&run, "TERM");
     let o = wait_exit(run);
     assert_eq!(o.status.code(), Some(128 + 15));
