@@ -106,12 +106,20 @@ impl VirtualRig {
             .collect()
     }
 
+    /// Every supply output's state as the emulators hold it (joint 1's SMA_B, SMA_R, joint 2's, …).
+    pub fn outputs_on(&self) -> Vec<bool> {
+        self.psus
+            .iter()
+            .flat_map(|p| {
+                let d = lock(p.device());
+                [d.outputs[0].on, d.outputs[1].on]
+            })
+            .collect()
+    }
+
     /// Whether any supply output is on, as the emulators hold it.
     pub fn any_output_on(&self) -> bool {
-        self.psus.iter().any(|p| {
-            let d = lock(p.device());
-            d.outputs.iter().any(|o| o.on)
-        })
+        self.outputs_on().contains(&true)
     }
 
     /// Advances the physics by `dt_s` with the currents the supplies deliver now.

@@ -455,7 +455,10 @@ fn two_joints_on_two_supplies_stop_with_every_output_off() {
         .expect("run starts");
     let start = Instant::now();
     while !(heater_on(&psu1.state()) && heater_on(&psu2.state())) {
-        assert!(start.elapsed() < Duration::from_secs(20), "both joints never heated");
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "both joints never heated"
+        );
         std::thread::sleep(Duration::from_millis(10));
     }
     std::thread::sleep(Duration::from_millis(300));

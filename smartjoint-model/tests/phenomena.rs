@@ -1,7 +1,9 @@
 //! The phenomena the rig must show on the frozen preset.
 
 use smartjoint_core::WireParams;
-use smartjoint_model::calibration::{experiment_current_a, joint_cycle, single_wire_heating};
+use smartjoint_model::calibration::{
+    cooling_time_constant_s, experiment_current_a, joint_cycle, single_wire_heating,
+};
 use smartjoint_model::{Joint, JointParams, Material, ModelError, PlantParams, Rig, Wire};
 
 #[test]
@@ -123,15 +125,7 @@ fn heating_and_cooling_paths_differ() {
 #[test]
 fn the_wire_cools_with_the_thermal_time_constant() {
     let p = PlantParams::thesis_single_wire();
-    let mut rig = Rig::new(p).expect("valid");
-    rig.step(0.9, 0.0, 6.0).expect("runs");
-    let t0 = rig.temperatures_c().0;
-    let ta = p.wire.ambient_c;
-    let mut elapsed = 0.0;
-    while rig.temperatures_c().0 - ta > (t0 - ta) / std::f64::consts::E {
-        rig.step(0.0, 0.0, 0.01).expect("runs");
-        elapsed += 0.01;
-    }
+    let elapsed = cooling_time_constant_s(p).expect("runs");
     let tau = p.wire.thermal_time_constant_s();
     println!("cooled to 1/e in {elapsed:.2} s; m c_p/(h A_c) = {tau:.2} s");
     assert!((elapsed - tau).abs() < 0.05 * tau);

@@ -344,14 +344,7 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     drop(log);
     let per_joint: Vec<f64> = sq.iter().map(|s| (s / n.max(1) as f64).sqrt()).collect();
     let rms = (n > 0).then(|| (sq.iter().sum::<f64>() / (n * joints) as f64).sqrt());
-    let outputs_on: Vec<bool> = world
-        .psus
-        .iter()
-        .flat_map(|p| {
-            let d = smartjoint::hw::pty::lock(p.device());
-            [d.outputs[0].on, d.outputs[1].on]
-        })
-        .collect();
+    let outputs_on = world.outputs_on();
     finish(
         &args.scenario,
         &report,
