@@ -1,5 +1,6 @@
 //! One controller sample: our `JointController::step` (DISMC + DOB + arbiter +
-//! two thermal estimators) in f64 and f32, the same joint controller with the
+//! two thermal estimators) in f64 and f32, with its preview window and the
+//! power reading (`step_preview` + `record_power`), the same joint controller with the
 //! PID law, the `pid` crate's bare PID step, and a hand-written P law — in the
 //! same run, so the ratios show what the robustness costs.
 
@@ -38,6 +39,24 @@ fn controller_step(c: &mut Criterion) {
         let mut theta = 0.0f64;
         b.iter(|| {
             let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
+            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
+            out
+        })
+    });
+    group.bench_function("dismc_preview_power_f64", |b| {
+        // The full sample the simulated rig and the bench run: a 200-sample
+        // preview window (a held reference: the preview reads it and finds
+        // no reversal) and the supply's power reading afterwards.
+        let window = cfg64.params().preview.map_or(1, |p| p.window_samples) as usize;
+        let ahead = vec![0.35f64; window];
+        let mut ctl = JointController::new(cfg64);
+        let mut theta = 0.0f64;
+        b.iter(|| {
+            let out = ctl.step_preview(black_box(0.35), black_box(&ahead), black_box(Some(theta)));
+            ctl.record_power(
+                Some(out.current_b_a * out.current_b_a * 0.85),
+                Some(out.current_r_a * out.current_r_a * 0.85),
+            );
             theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
             out
         })

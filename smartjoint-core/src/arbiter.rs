@@ -174,6 +174,18 @@ impl<T: RealField + Copy> Arbiter<T> {
         temp_r_c: T,
         thermal: &ThermalModel<T>,
     ) -> Decision<T> {
+        self.decide_per_wire(u_a2, temp_b_c, temp_r_c, [thermal, thermal])
+    }
+
+    /// [`Self::decide`] with each wire's own thermal model (SMA_B, SMA_R),
+    /// e.g. with its measured resistance ([`ThermalModel::with_resistance`]).
+    pub fn decide_per_wire(
+        &mut self,
+        u_a2: T,
+        temp_b_c: T,
+        temp_r_c: T,
+        [thermal_b, thermal_r]: [&ThermalModel<T>; 2],
+    ) -> Decision<T> {
         if !u_a2.is_finite() {
             return Decision::off(Selection::Idle);
         }
@@ -184,9 +196,9 @@ impl<T: RealField + Copy> Arbiter<T> {
         } else {
             Wire::Resetting
         };
-        let (own_c, antagonist_c) = match wire {
-            Wire::Bending => (temp_b_c, temp_r_c),
-            Wire::Resetting => (temp_r_c, temp_b_c),
+        let (own_c, antagonist_c, thermal) = match wire {
+            Wire::Bending => (temp_b_c, temp_r_c, thermal_b),
+            Wire::Resetting => (temp_r_c, temp_b_c, thermal_r),
         };
         let max_u = lim.max_current_a * lim.max_current_a;
         // A NaN estimate fails this test, so it also waits: off when in doubt.

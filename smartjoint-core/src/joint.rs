@@ -11,6 +11,7 @@ use crate::dismc::{Dismc, DismcConfig};
 use crate::error::{check, ConfigError};
 use crate::pid::{Pid, PidConfig};
 use crate::plant::LinearizedPlant;
+use crate::preview::PreviewParams;
 use crate::reference::Setpoint;
 use crate::thermal::ThermalModel;
 use crate::tuning::{ControlLaw, ControllerParams};
@@ -28,6 +29,7 @@ pub struct JointConfig<T> {
     thermal: ThermalModel<T>,
     limits: ArbiterLimits<T>,
     stall_samples: u32,
+    unreachable_samples: Option<u32>,
 }
 
 impl<T: RealField + Copy> JointConfig<T> {
@@ -35,7 +37,13 @@ impl<T: RealField + Copy> JointConfig<T> {
     pub fn try_new(wire: WireParams<T>, params: ControllerParams<T>) -> Result<Self, ConfigError> {
         wire.validate()?;
         params.validate(&wire)?;
-        let plant = LinearizedPlant::from_valid_wire(&wire, params.gain_form)?;
+        let plant = LinearizedPlant::from_valid_wire(&wire, params.gain_form)?
+            .with_latent_heat(&wire, params.latent_heat_j_kg);
+        check::normal(
+            plant.input_gain_rad_s_a2,
+            "input gain B, rad/(s·A²)",
+            "latent_heat_j_kg and the [wire] fields",
+        )?;
         // Thesis §3.3: A = 0, B = K R/(m c_p), C = 1.
         let discrete = zoh(
             &SMatrix::<T, 1, 1>::zeros(),
@@ -61,6 +69,21 @@ impl<T: RealField + Copy> JointConfig<T> {
         )?;
         // In 1..=1e6 by the check above, so the cast is exact.
         let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
+        let unreachable_samples = match params.unreachable_time_s {
+            Some(t) => {
+                let n = (t / params.sample_period_s).ceil();
+                check::within(
+                    n,
+                    T::one(),
+                    crate::c(1e6),
+                    false,
+                    "unreachable_time_s",
+                    "1 to 1e6 samples",
+                )?;
+                Some(nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as u32)
+            }
+            None => None,
+        };
         let thermal = ThermalModel::from_valid_wire(&wire, params.sample_period_s)?;
         let pid = match params.law {
             ControlLaw::Dismc => None,
@@ -83,6 +106,7 @@ impl<T: RealField + Copy> JointConfig<T> {
                 max_temperature_c: params.max_temperature_c,
             },
             stall_samples,
+            unreachable_samples,
         })
     }
 
@@ -153,6 +177,9 @@ pub enum Mode {
     Resetting,
     /// The named wire is wanted but its antagonist is above the interlock threshold.
     Waiting(Wire),
+    /// The preview calls for the named wire soon: the other one is off and
+    /// this one is held at the pre-heat temperature ([`crate::preview`]).
+    Preheating(Wire),
     /// This sample had no measurement: both outputs held at 0.
     MissingSample,
     /// Latched off until reset.
@@ -188,6 +215,8 @@ impl Mode {
             Self::Resetting => "resetting",
             Self::Waiting(Wire::Bending) => "waiting-bending",
             Self::Waiting(Wire::Resetting) => "waiting-resetting",
+            Self::Preheating(Wire::Bending) => "preheating-bending",
+            Self::Preheating(Wire::Resetting) => "preheating-resetting",
             Self::MissingSample => "missing-sample",
             Self::Fault(FaultReason::NonFiniteMeasurement) => "fault-non-finite-measurement",
             Self::Fault(FaultReason::MeasurementOutOfRange) => "fault-measurement-out-of-range",
@@ -241,7 +270,23 @@ pub struct JointController<T> {
     missing: u32,
     stall_count: u32,
     stall_anchor_rad: T,
+    /// Each wire's thermal model at its resistance as last measured (nominal until then).
+    thermal_b: ThermalModel<T>,
+    thermal_r: ThermalModel<T>,
+    /// The direction given up on and the angle reached there
+    /// (`unreachable_time_s`), until the reference comes back within reach.
+    unreachable: Option<(Wire, T)>,
+    /// Estimates at the start of the last sample and its currents, for
+    /// [`Self::record_power`] to redo that sample's update with the power.
+    before_b_c: T,
+    before_r_c: T,
+    last_current_b_a: T,
+    last_current_r_a: T,
 }
+
+/// Lowest and highest resistance a power reading may imply, × nominal: a
+/// reading outside is taken as a bad reading (the estimate keeps the model).
+const RESISTANCE_RANGE: (f64, f64) = (0.25, 4.0);
 
 impl<T: RealField + Copy> JointController<T> {
     /// A controller with both wires at ambient temperature.
@@ -259,8 +304,84 @@ impl<T: RealField + Copy> JointController<T> {
             missing: 0,
             stall_count: 0,
             stall_anchor_rad: T::zero(),
+            unreachable: None,
+            thermal_b: cfg.thermal,
+            thermal_r: cfg.thermal,
+            before_b_c: ambient,
+            before_r_c: ambient,
+            last_current_b_a: T::zero(),
+            last_current_r_a: T::zero(),
             cfg,
         }
+    }
+
+    /// The direction given up on and the angle reached there (rad), while a
+    /// moving reference is out of reach (`unreachable_time_s`).
+    pub fn unreachable(&self) -> Option<(Wire, T)> {
+        self.unreachable
+    }
+
+    /// Each wire's resistance the estimator uses (SMA_B, SMA_R), Ω: the
+    /// nominal one until [`Self::record_power`] has measured it.
+    pub fn resistances_ohm(&self) -> (T, T) {
+        (self.thermal_b.resistance_ohm, self.thermal_r.resistance_ohm)
+    }
+
+    /// The electrical power each wire took over the last sample, as the
+    /// supply reports it (W; `None` when there is no reading), called after
+    /// [`Self::step`] and before the next one. With `power_feedback` on, the
+    /// last sample's temperature update is redone with the measured power
+    /// instead of I² R_nominal, and P / I² becomes the wire's resistance for
+    /// the next samples' estimate and T_max cap. A reading that is not
+    /// finite, is negative, or implies a resistance outside 0.25–4× nominal
+    /// is ignored (the model's estimate stands).
+    pub fn record_power(&mut self, power_b_w: Option<T>, power_r_w: Option<T>) {
+        if !self.cfg.params.power_feedback {
+            return;
+        }
+        let nominal = self.cfg.wire.resistance_ohm;
+        let (lo, hi) = (
+            nominal * crate::c(RESISTANCE_RANGE.0),
+            nominal * crate::c(RESISTANCE_RANGE.1),
+        );
+        let thermal = self.cfg.thermal;
+        let update =
+            |power: Option<T>, current: T, before: T, temp: &mut T, model: &mut ThermalModel<T>| {
+                let Some(p) = power.filter(|p| p.is_finite() && *p >= T::zero()) else {
+                    return;
+                };
+                let i2 = current * current;
+                if i2 > crate::c(1e-6) {
+                    let measured = p / i2;
+                    if !(measured >= lo && measured <= hi) {
+                        return;
+                    }
+                    *model = thermal.with_resistance(measured);
+                } else if p > nominal * crate::c(1e-6) {
+                    // Power with no current asked for: a reading to distrust.
+                    return;
+                }
+                *temp = thermal.next_with_power_c(before, p);
+            };
+        update(
+            power_b_w,
+            self.last_current_b_a,
+            self.before_b_c,
+            &mut self.temp_b_c,
+            &mut self.thermal_b,
+        );
+        update(
+            power_r_w,
+            self.last_current_r_a,
+            self.before_r_c,
+            &mut self.temp_r_c,
+            &mut self.thermal_r,
+        );
+    }
+
+    /// The thermal models of both wires at their resistances (SMA_B, SMA_R).
+    fn wire_thermals(&self) -> (ThermalModel<T>, ThermalModel<T>) {
+        (self.thermal_b, self.thermal_r)
     }
 
     /// A controller whose estimators start at the given temperatures (°C),
@@ -284,6 +405,8 @@ impl<T: RealField + Copy> JointController<T> {
         let mut c = Self::new(cfg);
         c.temp_b_c = temp_b_c;
         c.temp_r_c = temp_r_c;
+        c.before_b_c = temp_b_c;
+        c.before_r_c = temp_r_c;
         Ok(c)
     }
 
@@ -308,17 +431,36 @@ impl<T: RealField + Copy> JointController<T> {
         self.fault = None;
         self.missing = 0;
         self.stall_count = 0;
+        self.unreachable = None;
         self.law.reset();
         self.arbiter.reset();
     }
 
     /// One sample: the reference now and one sample ahead (rad) and the
-    /// measured angle (rad, `None` when the sensor gave nothing).
+    /// measured angle (rad, `None` when the sensor gave nothing). With a
+    /// preview configured, r_{k+1} is all it sees ahead: use
+    /// [`Self::step_preview`] to give it the window.
     pub fn step(&mut self, setpoint: Setpoint<T>, measured_rad: Option<T>) -> JointOutput<T> {
-        let (decision, u_requested, mode) = match self.decide(setpoint, measured_rad) {
-            Ok((d, u)) => {
+        self.step_preview(setpoint.now_rad, &[setpoint.next_rad], measured_rad)
+    }
+
+    /// One sample with a window of the reference ahead: r_k (`now_rad`) and
+    /// `ahead[i]` = r_{k+1+i}, rad (an empty window holds r_k). The law
+    /// tracks r_k → r_{k+1}; the preview ([`crate::preview`], when
+    /// configured) acts when the window holds at least its `window_samples`
+    /// and reads that many. Every value read must be finite and within
+    /// `angle_limit_rad`, or the reference is invalid (a latched fault).
+    pub fn step_preview(
+        &mut self,
+        now_rad: T,
+        ahead: &[T],
+        measured_rad: Option<T>,
+    ) -> JointOutput<T> {
+        let (decision, u_requested, mode) = match self.decide(now_rad, ahead, measured_rad) {
+            Ok((d, u, preheating)) => {
                 let mode = match d.selection {
                     Selection::Idle => Mode::Idle,
+                    Selection::Energized(wire) if preheating => Mode::Preheating(wire),
                     Selection::Energized(Wire::Bending) => Mode::Bending,
                     Selection::Energized(Wire::Resetting) => Mode::Resetting,
                     Selection::Waiting(wire) => Mode::Waiting(wire),
@@ -328,8 +470,13 @@ impl<T: RealField + Copy> JointController<T> {
             Err(mode) => (Decision::off(Selection::Idle), T::zero(), mode),
         };
         // The estimators always run, so cooling is tracked through faults too.
-        self.temp_b_c = self.cfg.thermal.next_c(self.temp_b_c, decision.current_b_a);
-        self.temp_r_c = self.cfg.thermal.next_c(self.temp_r_c, decision.current_r_a);
+        let (thermal_b, thermal_r) = self.wire_thermals();
+        self.before_b_c = self.temp_b_c;
+        self.before_r_c = self.temp_r_c;
+        self.last_current_b_a = decision.current_b_a;
+        self.last_current_r_a = decision.current_r_a;
+        self.temp_b_c = thermal_b.next_c(self.temp_b_c, decision.current_b_a);
+        self.temp_r_c = thermal_r.next_c(self.temp_r_c, decision.current_r_a);
         JointOutput {
             current_b_a: decision.current_b_a,
             current_r_a: decision.current_r_a,
@@ -343,21 +490,32 @@ impl<T: RealField + Copy> JointController<T> {
         }
     }
 
-    /// The arbiter's decision and the request, or the mode that keeps both off.
+    /// The arbiter's decision, the request and whether it pre-heats, or the
+    /// mode that keeps both off.
     fn decide(
         &mut self,
-        sp: Setpoint<T>,
+        now_rad: T,
+        ahead: &[T],
         measured_rad: Option<T>,
-    ) -> Result<(Decision<T>, T), Mode> {
+    ) -> Result<(Decision<T>, T, bool), Mode> {
         if let Some(reason) = self.fault {
             return Err(Mode::Fault(reason));
         }
         let p = &self.cfg.params;
         let limit = p.angle_limit_rad;
         let in_range = |v: T| v.is_finite() && v.abs() <= limit;
-        if !(in_range(sp.now_rad) && in_range(sp.next_rad)) {
+        // The preview runs only on the whole window it was configured for.
+        let preview = p
+            .preview
+            .filter(|pv| ahead.len() >= pv.window_samples as usize);
+        let read = preview.map_or(ahead.len().min(1), |pv| pv.window_samples as usize);
+        let window = ahead.get(..read).unwrap_or(&[]);
+        // Branch-free over the window (NaN and ±∞ fail `abs() <= limit`).
+        let window_ok = window.iter().fold(true, |ok, &v| ok & (v.abs() <= limit));
+        if !(in_range(now_rad) && window_ok) {
             return Err(self.latch(FaultReason::InvalidReference));
         }
+        let next_rad = window.first().copied().unwrap_or(now_rad);
         let Some(theta) = measured_rad else {
             self.missing = self.missing.saturating_add(1);
             self.stall_count = 0;
@@ -376,12 +534,67 @@ impl<T: RealField + Copy> JointController<T> {
         self.missing = 0;
         let stall_angle = p.stall_angle_rad;
         let stall_detection = p.stall_detection;
-        let Some(u_requested) = self.law.step(theta, sp.now_rad, sp.next_rad) else {
+        let (law_now, law_next) = self.reachable(now_rad, next_rad);
+        let (law_now, law_next) = match self.hold_aim(preview, theta, law_now, window) {
+            Some(aim) => (aim, aim),
+            None => (law_now, law_next),
+        };
+        let p = &self.cfg.params;
+        let Some(u_requested) = self.law.step(theta, law_now, law_next) else {
             return Err(self.latch(FaultReason::ControlOverflow));
         };
-        let decision =
-            self.arbiter
-                .decide(u_requested, self.temp_b_c, self.temp_r_c, &self.cfg.thermal);
+        let preheat = preview.and_then(|pv| {
+            let current = if u_requested.abs() <= p.deadband_a2 {
+                None
+            } else if u_requested > T::zero() {
+                Some(Wire::Bending)
+            } else {
+                Some(Wire::Resetting)
+            };
+            // The wire that would come: the other one than the law's (either when idle).
+            let (active_c, coming_c) = match current {
+                Some(Wire::Resetting) => (self.temp_r_c, self.temp_b_c),
+                Some(Wire::Bending) => (self.temp_b_c, self.temp_r_c),
+                None => (
+                    self.temp_b_c.max(self.temp_r_c),
+                    self.temp_b_c.min(self.temp_r_c),
+                ),
+            };
+            let lead = pv.lead_samples(
+                &self.cfg.thermal,
+                p.max_current_a,
+                active_c,
+                coming_c,
+                p.interlock_threshold_c,
+                self.cfg.wire.austenite_finish_c,
+            );
+            let wire = pv.coming_wire(theta, now_rad, window, lead, current)?;
+            Some((wire, pv.preheat_c))
+        });
+        // A wire already at its pre-heat target is left to the law: pre-heating
+        // only ever adds heat ahead of the law, it never holds a wire back.
+        let (request, preheating) = match preheat
+            .map(|(wire, target_c)| self.preheat_request(wire, target_c))
+            .filter(|u| u.abs() > p.deadband_a2)
+        {
+            Some(u) => (u, true),
+            None => (u_requested, false),
+        };
+        let (thermal_b, thermal_r) = self.wire_thermals();
+        let decision = self.arbiter.decide_per_wire(
+            request,
+            self.temp_b_c,
+            self.temp_r_c,
+            [&thermal_b, &thermal_r],
+        );
+        if preheating {
+            // Pre-heating stays below the band the law's model moves in: to
+            // the law nothing was applied, and it restarts from the error
+            // it sees when its own request calls for the new wire.
+            self.law.applied(T::zero(), T::zero());
+            self.stall_count = 0;
+            return Ok((decision, u_requested, true));
+        }
         self.law
             .applied(decision.u_applied_a2, decision.u_limited_a2);
         // Stall: samples at a hard limit while energized with the angle in the
@@ -397,10 +610,99 @@ impl<T: RealField + Copy> JointController<T> {
         } else if decision.limited {
             self.stall_count += 1;
         }
+        // A moving reference the joint cannot follow, or a held one just past
+        // the end of the stroke: give that direction up (before the stall
+        // fault, which stays for obstacles).
+        // Only at the T_max cap: at I_max from cold the angle also waits
+        // (the heating dead time) without the reference being out of reach.
+        if let (Some(n), Selection::Energized(wire), Some(t_max)) = (
+            self.cfg.unreachable_samples,
+            decision.selection,
+            p.max_temperature_c,
+        ) {
+            let own_c = match wire {
+                Wire::Bending => self.temp_b_c,
+                Wire::Resetting => self.temp_r_c,
+            };
+            // Held references: only the end of the stroke, a shortfall within
+            // the margin; farther is an obstacle (the stall fault below).
+            let moving = next_rad != now_rad;
+            let near = (now_rad - theta).abs() <= p.unreachable_margin_rad;
+            if own_c >= t_max - T::one() && self.stall_count >= n && (moving || near) {
+                self.unreachable = Some((wire, theta));
+                self.stall_count = 0;
+            }
+        }
         if stall_detection && self.stall_count >= self.cfg.stall_samples {
             return Err(self.latch(FaultReason::Stall));
         }
-        Ok((decision, u_requested))
+        Ok((decision, u_requested, false))
+    }
+
+    /// With the interlock and the preview: the level to aim at before a
+    /// scheduled wait ([`PreviewParams::hold_aim`]); the hotter wire is the
+    /// active one.
+    fn hold_aim(
+        &self,
+        preview: Option<PreviewParams<T>>,
+        theta: T,
+        now_rad: T,
+        window: &[T],
+    ) -> Option<T> {
+        let p = &self.cfg.params;
+        let pv = preview?;
+        p.interlock_threshold_c?;
+        let (active, hot_c, cold_c) = if self.temp_b_c >= self.temp_r_c {
+            (Wire::Bending, self.temp_b_c, self.temp_r_c)
+        } else {
+            (Wire::Resetting, self.temp_r_c, self.temp_b_c)
+        };
+        let lead = pv.lead_samples(
+            &self.cfg.thermal,
+            p.max_current_a,
+            hot_c,
+            cold_c,
+            p.interlock_threshold_c,
+            self.cfg.wire.austenite_finish_c,
+        );
+        pv.hold_aim(theta, now_rad, window, lead, active)
+    }
+
+    /// The reference the law tracks: within `reachable_range_rad`, and
+    /// clamped at the angle reached in a direction given up on (cleared once
+    /// the reference is back within reach).
+    fn reachable(&mut self, now_rad: T, next_rad: T) -> (T, T) {
+        let (mut now, mut next) = match self.cfg.params.reachable_range_rad {
+            Some([lo, hi]) => (now_rad.max(lo).min(hi), next_rad.max(lo).min(hi)),
+            None => (now_rad, next_rad),
+        };
+        match self.unreachable {
+            Some((Wire::Bending, reached)) if now < reached => self.unreachable = None,
+            Some((Wire::Resetting, reached)) if now > reached => self.unreachable = None,
+            Some((Wire::Bending, reached)) => (now, next) = (reached, next.min(reached)),
+            Some((Wire::Resetting, reached)) => (now, next) = (reached, next.max(reached)),
+            None => {}
+        }
+        (now, next)
+    }
+
+    /// The signed request (A²) that heats `wire` toward `target_c` on its
+    /// estimate (full current without a target), the arbiter's limits apart.
+    fn preheat_request(&self, wire: Wire, target_c: Option<T>) -> T {
+        let max_u = self.cfg.params.max_current_a * self.cfg.params.max_current_a;
+        let (thermal_b, thermal_r) = self.wire_thermals();
+        let (own_c, thermal) = match wire {
+            Wire::Bending => (self.temp_b_c, thermal_b),
+            Wire::Resetting => (self.temp_r_c, thermal_r),
+        };
+        let u = match target_c {
+            Some(t) => thermal.max_current_sq_a2(own_c, t).min(max_u),
+            None => max_u,
+        };
+        match wire {
+            Wire::Bending => u,
+            Wire::Resetting => -u,
+        }
     }
 
     fn latch(&mut self, reason: FaultReason) -> Mode {

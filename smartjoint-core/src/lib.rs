@@ -61,6 +61,7 @@ pub mod joint;
 pub mod observer;
 pub mod pid;
 pub mod plant;
+pub mod preview;
 pub mod reference;
 pub mod sliding;
 pub mod thermal;
@@ -75,10 +76,11 @@ pub use joint::{FaultReason, JointArray, JointConfig, JointController, JointOutp
 pub use observer::DisturbanceObserver;
 pub use pid::{Pid, PidConfig, PidGains};
 pub use plant::{simplified_angle_rad, GainForm, LinearizedPlant};
+pub use preview::{PreviewParams, MAX_PREVIEW_SAMPLES};
 pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};
 pub use sliding::IntegralSurface;
 pub use thermal::ThermalModel;
-pub use tuning::{ControlLaw, ControllerParams};
+pub use tuning::{ControlLaw, ControllerParams, FLEXINOL_LATENT_HEAT_J_KG};
 pub use wire::WireParams;
 
 pub use nalgebra;

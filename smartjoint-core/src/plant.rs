@@ -61,6 +61,24 @@ impl<T: RealField + Copy> LinearizedPlant<T> {
         Ok(plant)
     }
 
+    /// The same plant with the latent heat of the transformation (J/kg, ≥ 0)
+    /// in the heat capacity of the input gain: across the band the wire
+    /// absorbs ΔH dξ/dT per °C besides its sensible heat, so at T_o
+    /// B = K R / (m (c_p + ΔH dξ/dT)), with ξ(T) = (1 − cos a_A (T − A_s))/2
+    /// the phase fraction of Eq. 11 (dξ/dT = a_A/2 at T_o). 0 is the thesis'
+    /// model. The offset and slope of θ(T) are unchanged.
+    pub fn with_latent_heat(self, wire: &WireParams<T>, latent_heat_j_kg: T) -> Self {
+        let two = T::one() + T::one();
+        let phase = self.a_a_per_c * (self.linearization_temp_c - wire.austenite_start_c);
+        let dxi_dt = self.a_a_per_c / two * phase.sin();
+        let sensible = wire.specific_heat_j_kg_c;
+        Self {
+            input_gain_rad_s_a2: self.input_gain_rad_s_a2 * sensible
+                / (sensible + latent_heat_j_kg * dxi_dt),
+            ..self
+        }
+    }
+
     /// Linearizes a wire already validated (finite, A_s < A_f).
     pub(crate) fn new(wire: &WireParams<T>, form: GainForm) -> Self {
         let two = T::one() + T::one();

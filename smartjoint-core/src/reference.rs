@@ -291,15 +291,32 @@ impl<T: RealField + Copy> ReferenceGenerator<T> {
         &self.profile
     }
 
+    /// The preview of sample k without advancing: returns r_k and fills
+    /// `ahead[i]` with r_{k+1+i}, rad (the window's length is the caller's:
+    /// a `heapless::Vec` or an array on a small target). Pair with
+    /// [`crate::JointController::step_preview`], then [`Self::advance`].
+    pub fn preview(&self, ahead: &mut [T]) -> T {
+        let now = self.time_s();
+        let mut t = now;
+        for slot in ahead.iter_mut() {
+            t += self.period_s;
+            *slot = self.profile.value_at(t);
+        }
+        self.profile.value_at(now)
+    }
+
+    /// Moves on to the next sample (what [`Self::next_setpoint`] does after sampling).
+    pub fn advance(&mut self) {
+        self.k = self.k.saturating_add(1);
+    }
+
     /// The setpoint of sample k, then advances to k + 1.
     pub fn next_setpoint(&mut self) -> Setpoint<T> {
-        let now = self.time_s();
-        let sp = Setpoint {
-            now_rad: self.profile.value_at(now),
-            next_rad: self.profile.value_at(now + self.period_s),
-        };
-        self.k = self.k.saturating_add(1);
-        sp
+        let mut next = [T::zero()];
+        let now_rad = self.preview(&mut next);
+        self.advance();
+        let [next_rad] = next;
+        Setpoint { now_rad, next_rad }
     }
 }
 

@@ -16,8 +16,13 @@ pub struct ThermalModel<T> {
     pub ambient_c: T,
     /// e^{−τ/τ_th} (dimensionless).
     pub decay: T,
+    /// τ/τ_th = −ln(decay): the e-folds of one sample (precomputed for the
+    /// preview's cooling and heating times).
+    pub e_folds_per_sample: T,
     /// Temperature rise per A² held for one sample: R/(h A_c) (1 − e^{−τ/τ_th}), °C/A².
     pub rise_c_per_a2: T,
+    /// The resistance R the rise per A² is computed with, Ω.
+    pub resistance_ohm: T,
 }
 
 impl<T: RealField + Copy> ThermalModel<T> {
@@ -65,9 +70,32 @@ impl<T: RealField + Copy> ThermalModel<T> {
         Self {
             ambient_c: wire.ambient_c,
             decay,
+            e_folds_per_sample: sample_period_s / wire.thermal_time_constant_s(),
             rise_c_per_a2: wire.resistance_ohm / (wire.convection_w_m2_c * wire.surface_area_m2)
                 * (T::one() - decay),
+            resistance_ohm: wire.resistance_ohm,
         }
+    }
+
+    /// The same model for a wire of resistance `resistance_ohm` (Ω, > 0 and
+    /// finite; anything else leaves the model as it is).
+    pub fn with_resistance(self, resistance_ohm: T) -> Self {
+        if !(resistance_ohm.is_finite() && resistance_ohm > T::zero()) {
+            return self;
+        }
+        Self {
+            rise_c_per_a2: self.rise_c_per_a2 * (resistance_ohm / self.resistance_ohm),
+            resistance_ohm,
+            ..self
+        }
+    }
+
+    /// Temperature after one sample with `power_w` of electrical power
+    /// (W, held over the sample) from `temp_c`, °C.
+    pub fn next_with_power_c(&self, temp_c: T, power_w: T) -> T {
+        self.ambient_c
+            + (temp_c - self.ambient_c) * self.decay
+            + power_w * (self.rise_c_per_a2 / self.resistance_ohm)
     }
 
     /// Temperature after one sample at `current_a` from `temp_c`, °C.

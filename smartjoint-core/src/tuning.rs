@@ -7,6 +7,7 @@
 use crate::error::{check, ConfigError};
 use crate::pid::PidGains;
 use crate::plant::GainForm;
+use crate::preview::PreviewParams;
 use crate::wire::WireParams;
 use crate::{c, AntiWindup};
 use nalgebra::RealField;
@@ -41,6 +42,17 @@ pub struct ControllerParams<T> {
     /// Which linearization gain the model uses: the exact slope of θ(T) at T_o, or
     /// the thesis' printed Eq. 12 form (without the factor a_A; ≈ 9.5× larger).
     pub gain_form: GainForm,
+    /// Latent heat of the transformation the model's input gain includes,
+    /// J/kg ([`crate::LinearizedPlant::with_latent_heat`]; 0 to 1e6). 0 is
+    /// the thesis' model; the default is NiTi's published 24,200 J/kg
+    /// (Dynalloy, *Technical Characteristics of Flexinol*: 5.78 cal/g), which
+    /// makes the gain across the band ≈ 0.4× the sensible-heat one for
+    /// Table 1. The thermal estimator is unchanged by it.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "crate::tuning::flexinol_latent_heat")
+    )]
+    pub latent_heat_j_kg: T,
     /// Disturbance observer on (thesis Eq. 23) or off (thesis Fig. 10, "without DOB").
     pub dob_enabled: bool,
     /// First-order low-pass on d̂: d̂ ← β d̂ + (1 − β) d̂_raw, β in [0, 1).
@@ -76,6 +88,68 @@ pub struct ControllerParams<T> {
     pub max_missing_samples: u32,
     /// A measurement with |θ| above this is out of range (a fault), rad.
     pub angle_limit_rad: T,
+    /// Give up on a reference the joint cannot follow: the energized wire
+    /// at its T_max cap this long with the angle within `stall_angle_rad`
+    /// marks the reference unreachable in that direction; the law then
+    /// tracks it clamped at the angle reached (no more heat poured in, the
+    /// antagonist starts cold) until it comes back within reach, s. This
+    /// applies to a moving reference, and to a held one at most
+    /// `unreachable_margin_rad` away (the end of the stroke); a held
+    /// reference farther away is an obstacle (the stall fault). `None`
+    /// (`"off"`) disables it; default 1 s.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "crate::tuning::one_second", with = "crate::off_or_value")
+    )]
+    pub unreachable_time_s: Option<T>,
+    /// A held reference out of reach by at most this is the end of the
+    /// stroke (given up, see `unreachable_time_s`), by more an obstacle, rad
+    /// (default 0.1 rad ≈ 5.7°).
+    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::tenth"))]
+    pub unreachable_margin_rad: T,
+    /// References are clamped to [min, max] rad before the law sees them
+    /// (what the joint is known to reach); `None` (the default) clamps nothing.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub reachable_range_rad: Option<[T; 2]>,
+    /// Reference preview: pre-cool the active wire and pre-heat the next
+    /// one before a reversal ([`crate::preview`]); `None` (and a parameter
+    /// file without a `[preview]` table) is off. Its window is in samples of
+    /// `sample_period_s`: change both together.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub preview: Option<PreviewParams<T>>,
+    /// Use the electrical power the supply reports
+    /// ([`crate::JointController::record_power`]) in the thermal estimate and
+    /// the wire's measured resistance in the T_max cap (default on; without
+    /// readings the estimator runs on the nominal resistance either way).
+    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
+    pub power_feedback: bool,
+}
+
+/// NiTi's latent heat of transformation, J/kg (Dynalloy: 5.78 cal/g).
+pub const FLEXINOL_LATENT_HEAT_J_KG: f64 = 24_200.0;
+
+/// serde's default for `latent_heat_j_kg`.
+#[cfg(feature = "serde")]
+pub(crate) fn flexinol_latent_heat<T: RealField + Copy>() -> T {
+    c(FLEXINOL_LATENT_HEAT_J_KG)
+}
+
+/// serde's default for `unreachable_margin_rad`.
+#[cfg(feature = "serde")]
+pub(crate) fn tenth<T: RealField + Copy>() -> T {
+    c(0.1)
+}
+
+/// serde's default for `unreachable_time_s`.
+#[cfg(feature = "serde")]
+pub(crate) fn one_second<T: RealField + Copy>() -> Option<T> {
+    Some(c(1.0))
+}
+
+/// serde's default for a switch that is on unless a file says otherwise.
+#[cfg(feature = "serde")]
+pub(crate) fn yes() -> bool {
+    true
 }
 
 impl<T: RealField + Copy> ControllerParams<T> {
@@ -86,7 +160,9 @@ impl<T: RealField + Copy> ControllerParams<T> {
     /// 1.10 A for Table 1), interlock at 26 °C, deadband 0.005 A², switch
     /// threshold 0.3 A² (above the request noise of one 0.6° encoder step,
     /// 0.0105 rad / Γ ≈ 0.07 A²), stall after 4 s within 0.02 rad, fault after
-    /// 5 missing samples, |θ| ≤ π rad.
+    /// 5 missing samples, |θ| ≤ π rad, the preview of
+    /// [`PreviewParams::for_wire`] (a 15 s window: it acts only when the
+    /// caller gives that window, [`crate::JointController::step_preview`]).
     pub fn for_wire(wire: &WireParams<T>) -> Self {
         let t_max = wire.austenite_finish_c + c(25.0);
         let hold_t_max_a2 =
@@ -97,6 +173,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             sample_period_s: c(0.05),
             integral_gain: c(0.1),
             gain_form: GainForm::Exact,
+            latent_heat_j_kg: c(FLEXINOL_LATENT_HEAT_J_KG),
             dob_enabled: true,
             dob_filter: T::zero(),
             anti_windup: AntiWindup::BackCalculation,
@@ -110,11 +187,18 @@ impl<T: RealField + Copy> ControllerParams<T> {
             stall_angle_rad: c(0.02),
             max_missing_samples: 5,
             angle_limit_rad: T::pi(),
+            unreachable_time_s: Some(c(1.0)),
+            unreachable_margin_rad: c(0.1),
+            reachable_range_rad: None,
+            preview: Some(PreviewParams::for_wire(wire, c(0.05))),
+            power_feedback: true,
         }
     }
 
     /// The thesis' law exactly: fixed saturation, no anti-windup, no T_max
-    /// cap, no deadband or switch hysteresis, no stall detection (interlock
+    /// cap, no deadband or switch hysteresis, no stall detection, no preview,
+    /// no power feedback, no giving up on unreachable references, no latent
+    /// heat in the model (interlock
     /// left as given; the sensor faults stay, they only ever switch off).
     pub fn thesis_literal(self) -> Self {
         Self {
@@ -123,6 +207,11 @@ impl<T: RealField + Copy> ControllerParams<T> {
             deadband_a2: T::zero(),
             switch_threshold_a2: T::zero(),
             stall_detection: false,
+            latent_heat_j_kg: T::zero(),
+            unreachable_time_s: None,
+            reachable_range_rad: None,
+            preview: None,
+            power_feedback: false,
             ..self
         }
     }
@@ -157,6 +246,14 @@ impl<T: RealField + Copy> ControllerParams<T> {
             "integral_gain",
             "0 < G < 2",
         )?;
+        check::within(
+            self.latent_heat_j_kg,
+            T::zero(),
+            c(1e6),
+            false,
+            "latent_heat_j_kg",
+            "0 to 1e6 J/kg",
+        )?;
         check::finite(self.dob_filter, "dob_filter")?;
         if !(self.dob_filter >= T::zero() && self.dob_filter < T::one()) {
             return Err(ConfigError::OutOfRange {
@@ -187,6 +284,23 @@ impl<T: RealField + Copy> ControllerParams<T> {
         check::positive(self.stall_time_s, "stall_time_s")?;
         check::positive(self.stall_angle_rad, "stall_angle_rad")?;
         check::positive(self.angle_limit_rad, "angle_limit_rad")?;
+        if let Some(t) = self.unreachable_time_s {
+            check::positive(t, "unreachable_time_s")?;
+        }
+        check::non_negative(self.unreachable_margin_rad, "unreachable_margin_rad")?;
+        if let Some([lo, hi]) = self.reachable_range_rad {
+            check::finite(lo, "reachable_range_rad")?;
+            check::finite(hi, "reachable_range_rad")?;
+            if lo >= hi {
+                return Err(ConfigError::OutOfRange {
+                    field: "reachable_range_rad",
+                    expected: "[min, max] with min < max",
+                });
+            }
+        }
+        if let Some(preview) = &self.preview {
+            preview.validate()?;
+        }
         Ok(())
     }
 }

@@ -65,6 +65,32 @@ fn construct_and_step_10000_times_without_allocating() {
         final_angle.abs() < 0.05,
         "the loop really ran: θ = {final_angle}"
     );
+    // The full sample with the preview window (a caller-owned array) and the
+    // supply's power readings: no allocation either.
+    let mut reached = 0.0;
+    let n = allocations(|| {
+        let cfg = JointConfig::<f64>::thesis_default().expect("valid preset");
+        let mut ctl = JointController::new(cfg);
+        let profile =
+            Profile::sine(0.35, 0.35, 0.04, -core::f64::consts::FRAC_PI_2).expect("valid");
+        let mut reference = ReferenceGenerator::new(profile, 0.05).expect("valid");
+        let mut window = [0.0f64; smartjoint_core::MAX_PREVIEW_SAMPLES as usize];
+        let gamma = cfg.dismc().plant().gamma.x;
+        let mut theta = 0.0;
+        for _ in 0..10_000u32 {
+            let now = reference.preview(&mut window);
+            reference.advance();
+            let out = ctl.step_preview(now, &window, Some(theta));
+            ctl.record_power(
+                Some(out.current_b_a * out.current_b_a * 0.85),
+                Some(out.current_r_a * out.current_r_a * 0.85),
+            );
+            theta += gamma * out.u_applied_a2 - 0.002 * theta;
+            reached = f64::max(reached, theta);
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations with the preview");
+    assert!(reached > 0.3, "the loop really ran: max θ = {reached}");
     // The counter itself works: a Vec allocates once.
     assert_eq!(
         allocations(|| drop(std::hint::black_box(Vec::<u8>::with_capacity(8)))),

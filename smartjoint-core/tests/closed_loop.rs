@@ -240,6 +240,8 @@ fn back_calculation_prevents_windup_during_a_long_interlock_wait() {
         let params = ControllerParams {
             anti_windup,
             angle_limit_rad: 100.0, // let the naive law's overshoot show in full
+            // The thesis' gain: the 2 I_max² bound below is stated on it.
+            latent_heat_j_kg: 0.0,
             ..ControllerParams::for_wire(&wire)
         };
         let cfg = JointConfig::try_new(wire, params).expect("valid");

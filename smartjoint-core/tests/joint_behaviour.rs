@@ -301,7 +301,14 @@ fn joint_array_steps_each_joint_independently() {
 
 #[test]
 fn pid_baseline_runs_on_the_same_arbiter_and_tracks_the_nominal_plant() {
-    let mut c = controller(|p| p.pid(PidGains::baseline()));
+    // The thesis' gain (no latent heat): the baseline gains are tuned on it.
+    let mut c = controller(|p| {
+        ControllerParams {
+            latent_heat_j_kg: 0.0,
+            ..p
+        }
+        .pid(PidGains::baseline())
+    });
     let gamma = c.config().dismc().plant().gamma.x;
     let mut theta = 0.0;
     let mut both_on = false;
@@ -336,5 +343,323 @@ fn pid_baseline_runs_on_the_same_arbiter_and_tracks_the_nominal_plant() {
     assert_eq!(
         JointConfig::try_new(wire, bad).unwrap_err().field(),
         "kp_a2_per_rad"
+    );
+}
+
+/// A window that falls away ahead while the law still bends: SMA_B goes off
+/// and SMA_R is heated, up to the pre-heat temperature and no further; with
+/// the window cut short the same controller leaves SMA_R cold.
+#[test]
+fn a_coming_reversal_preheats_the_antagonist_and_stops_the_active_wire() {
+    let (wire, p) = table1();
+    let p = ControllerParams {
+        interlock_threshold_c: None,
+        ..p
+    };
+    let preview = p.preview.expect("the default previews");
+    let target = preview.preheat_c.expect("a pre-heat target");
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let theta = 0.60;
+    // r_k = 0.7 (above θ: the law bends), then a fall to 0.3 rad in 2 s.
+    let window: Vec<f64> = (1..=preview.window_samples)
+        .map(|i| 0.3f64.max(0.7 - 0.01 * f64::from(i)))
+        .collect();
+    let mut c = JointController::with_temperatures(cfg, 70.0, 20.0).expect("valid");
+    let mut heated = false;
+    for _ in 0..200 {
+        let out = c.step_preview(0.7, &window, Some(theta));
+        match out.mode {
+            Mode::Preheating(Wire::Resetting) => {
+                heated = true;
+                assert_eq!(out.current_b_a, 0.0, "{out:?}");
+                assert!(out.current_r_a > 0.0, "{out:?}");
+            }
+            // At the target the law takes over again.
+            Mode::Bending | Mode::Idle => assert!(heated, "pre-heats first: {out:?}"),
+            m => panic!("unexpected {m:?}"),
+        }
+        assert!(out.temp_r_c <= target + 1e-6, "{out:?}");
+    }
+    assert!(heated);
+    assert!(
+        c.temperatures_c().1 > target - 1.0,
+        "SMA_R reached its target"
+    );
+    let mut c = JointController::with_temperatures(cfg, 70.0, 20.0).expect("valid");
+    let short = &window[..window.len() - 1];
+    let out = c.step_preview(0.7, short, Some(theta));
+    assert!(
+        !matches!(out.mode, Mode::Preheating(_)) && out.current_r_a == 0.0,
+        "{out:?}"
+    );
+}
+
+/// A preview window with a NaN in it is an invalid reference: latched off.
+#[test]
+fn a_non_finite_preview_value_latches_invalid_reference() {
+    let mut c = controller(|p| p);
+    let n = c
+        .config()
+        .params()
+        .preview
+        .expect("previews")
+        .window_samples as usize;
+    let mut window = vec![0.2; n];
+    window[n - 1] = f64::NAN;
+    let out = c.step_preview(0.2, &window, Some(0.2));
+    assert_eq!(out.mode, Mode::Fault(FaultReason::InvalidReference));
+    assert!(off(&out));
+}
+
+/// The supply's power reading replaces I² R_nominal in the last sample's
+/// update, and P / I² becomes the resistance of the next samples' estimate
+/// and cap; readings that cannot be right are ignored.
+#[test]
+fn measured_power_corrects_the_estimate_and_the_resistance() {
+    let (wire, p) = table1();
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let thermal = *cfg.thermal();
+    let mut c = JointController::new(cfg);
+    let out = c.step(Setpoint::hold(0.6), Some(0.0));
+    assert_eq!(out.mode, Mode::Bending);
+    let i = out.current_b_a;
+    // The nominal estimate first …
+    assert!((out.temp_b_c - thermal.next_c(20.0, i)).abs() < 1e-12);
+    // … then the wire turns out to be 0.72 Ω: less heat than the model says.
+    c.record_power(Some(i * i * 0.72), Some(0.0));
+    let (temp_b, _) = c.temperatures_c();
+    assert!((temp_b - thermal.next_with_power_c(20.0, i * i * 0.72)).abs() < 1e-12);
+    assert!(temp_b < out.temp_b_c);
+    assert!((c.resistances_ohm().0 - 0.72).abs() < 1e-12);
+    assert_eq!(
+        c.resistances_ohm().1,
+        wire.resistance_ohm,
+        "SMA_R carried no current"
+    );
+    // The next sample predicts with 0.72 Ω.
+    let out = c.step(Setpoint::hold(0.6), Some(0.0));
+    let model = thermal.with_resistance(0.72);
+    assert!((out.temp_b_c - model.next_c(temp_b, out.current_b_a)).abs() < 1e-12);
+    // Readings that cannot be right leave the estimate and the resistance alone.
+    let before = (c.temperatures_c(), c.resistances_ohm());
+    let i = out.current_b_a;
+    for bad in [f64::NAN, -1.0, f64::INFINITY, i * i * 0.01, i * i * 50.0] {
+        c.record_power(Some(bad), None);
+        assert_eq!((c.temperatures_c(), c.resistances_ohm()), before, "{bad}");
+    }
+    // Power on a wire that was asked for no current: distrusted.
+    c.record_power(None, Some(0.5));
+    assert_eq!((c.temperatures_c(), c.resistances_ohm()), before);
+    // Switched off, the readings are ignored.
+    let cfg = JointConfig::try_new(
+        wire,
+        ControllerParams {
+            power_feedback: false,
+            ..p
+        },
+    )
+    .expect("valid");
+    let mut c = JointController::new(cfg);
+    let out = c.step(Setpoint::hold(0.6), Some(0.0));
+    c.record_power(Some(out.current_b_a * out.current_b_a * 0.72), None);
+    assert_eq!(c.temperatures_c().0, out.temp_b_c);
+}
+
+/// The T_max cap uses the measured resistance: a wire measured at 0.72 Ω may
+/// take more current before its estimate reaches the cap, one at 1.3 Ω less,
+/// and the estimate corrected by the readings stays at or below it.
+#[test]
+fn the_temperature_cap_uses_the_measured_resistance() {
+    let (wire, p) = table1();
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let t_max = p.max_temperature_c.expect("a cap");
+    let run = |r: Option<f64>| {
+        let mut c = JointController::with_temperatures(cfg, 89.0, 20.0).expect("valid");
+        let mut i_last = 0.0;
+        for k in 0..20 {
+            let out = c.step(Setpoint::hold(1.0), Some(0.0));
+            assert!(out.temp_b_c <= t_max, "{out:?}");
+            if let Some(r) = r {
+                c.record_power(Some(out.current_b_a * out.current_b_a * r), None);
+                // The first reading is the first news of the resistance: from
+                // the second sample on, the cap holds on the corrected estimate.
+                assert!(
+                    k == 0 || c.temperatures_c().0 <= t_max + 1e-6,
+                    "{:?}",
+                    c.temperatures_c()
+                );
+            }
+            i_last = out.current_b_a;
+        }
+        i_last
+    };
+    let nominal = run(None);
+    let measured = run(Some(0.72));
+    assert!(measured > nominal * 1.05, "{measured} vs {nominal}");
+    // A wire of more resistance than the model's: the cap keeps the
+    // corrected estimate at T_max (with the nominal R it would overshoot).
+    let hot = run(Some(1.3));
+    assert!(hot < nominal, "{hot} vs {nominal}");
+}
+
+/// A reference that keeps moving beyond what the joint reaches (the wire at
+/// its T_max cap, the angle still) is given up in that direction instead of
+/// tripping the stall fault, and taken up again once it comes back within
+/// reach; switched off, the same run trips the stall fault.
+#[test]
+fn a_moving_reference_out_of_reach_is_given_up_not_a_stall() {
+    let (wire, p) = table1();
+    let run = |p: ControllerParams<f64>| {
+        let cfg = JointConfig::try_new(wire, p).expect("valid");
+        let mut c = JointController::with_temperatures(cfg, 89.5, 20.0).expect("valid");
+        let mut given_up_at = None;
+        let mut released_at = None;
+        // Up from 0.7 rad for 10 s, then down below the stuck angle (0.2 rad).
+        for k in 0..400u32 {
+            let r = |k: u32| {
+                let k = f64::from(k);
+                if k < 200.0 {
+                    0.7 + 0.001 * k
+                } else {
+                    0.9 - 0.005 * (k - 200.0)
+                }
+            };
+            let out = c.step(
+                Setpoint {
+                    now_rad: r(k),
+                    next_rad: r(k + 1),
+                },
+                Some(0.2),
+            );
+            if let Mode::Fault(reason) = out.mode {
+                return (given_up_at, released_at, Some(reason));
+            }
+            match (c.unreachable(), given_up_at) {
+                (Some((w, reached)), None) => {
+                    assert_eq!((w, reached), (Wire::Bending, 0.2));
+                    given_up_at = Some(k);
+                }
+                (None, Some(_)) if released_at.is_none() => {
+                    assert!(r(k) < 0.2, "released at {}", r(k));
+                    released_at = Some(k);
+                }
+                _ => {}
+            }
+        }
+        (given_up_at, released_at, None)
+    };
+    let (given_up, released, fault) = run(p);
+    assert_eq!(fault, None);
+    // 1 s at the cap: 20 samples once the estimate has reached it.
+    assert!(
+        given_up.is_some_and(|k| (20..40).contains(&k)),
+        "{given_up:?}"
+    );
+    assert!(released.is_some(), "taken up again");
+    let (_, _, fault) = run(ControllerParams {
+        unreachable_time_s: None,
+        ..p
+    });
+    assert_eq!(fault, Some(FaultReason::Stall));
+}
+
+/// `reachable_range_rad` clamps the reference before the law sees it.
+#[test]
+fn the_reachable_range_clamps_the_reference() {
+    let clamped = controller(|p| ControllerParams {
+        reachable_range_rad: Some([0.05, 0.5]),
+        ..p
+    });
+    let plain = controller(|p| p);
+    for (r, seen) in [(0.9, 0.5), (-0.3, 0.05), (0.3, 0.3)] {
+        let (mut a, mut b) = (clamped, plain);
+        assert_eq!(
+            a.step(Setpoint::hold(r), Some(0.2)),
+            b.step(Setpoint::hold(seen), Some(0.2)),
+            "{r}"
+        );
+    }
+    let (wire, p) = table1();
+    for bad in [[0.5, 0.5], [0.6, 0.1], [f64::NAN, 1.0]] {
+        let e = JointConfig::try_new(
+            wire,
+            ControllerParams {
+                reachable_range_rad: Some(bad),
+                ..p
+            },
+        )
+        .expect_err("refused");
+        assert!(format!("{e}").contains("reachable_range_rad"), "{e}");
+    }
+}
+
+/// Before an interlock wait the law aims at the mean of the reference over
+/// the wait; nothing when no wait comes, when aiming is off or the window is
+/// too short.
+#[test]
+fn the_aim_before_a_wait_is_the_mean_over_the_wait() {
+    let (wire, p) = table1();
+    let pv = smartjoint_core::PreviewParams {
+        aim_samples: 10,
+        ..p.preview.expect("previews")
+    };
+    // A peak at 0.7 rad 15 samples ahead, then a fall below the angle (0.55).
+    let window: Vec<f64> = (1..=60)
+        .map(|i| 0.7 - 0.01 * (f64::from(i) - 15.0).abs())
+        .collect();
+    let lead = 30;
+    let aim = pv
+        .hold_aim(0.55, 0.55, &window, lead, Wire::Bending)
+        .expect("a wait 40 samples ahead");
+    let mean = window[10..40].iter().sum::<f64>() / 30.0;
+    assert!((aim - mean).abs() < 1e-12, "{aim} vs {mean}");
+    assert!(aim > 0.55);
+    // No wait coming in the resetting direction; aiming off; a short window.
+    assert_eq!(
+        pv.hold_aim(0.55, 0.55, &window, lead, Wire::Resetting),
+        None
+    );
+    let off = smartjoint_core::PreviewParams {
+        aim_samples: 0,
+        ..pv
+    };
+    assert_eq!(off.hold_aim(0.55, 0.55, &window, lead, Wire::Bending), None);
+    assert_eq!(
+        pv.hold_aim(0.55, 0.55, &window[..39], lead, Wire::Bending),
+        None
+    );
+    // A configuration that aims beyond its own window is refused.
+    let bad = ControllerParams {
+        preview: Some(smartjoint_core::PreviewParams {
+            aim_samples: pv.window_samples,
+            ..pv
+        }),
+        ..p
+    };
+    let e = JointConfig::try_new(wire, bad).expect_err("refused");
+    assert!(format!("{e}").contains("preview.aim_samples"), "{e}");
+}
+
+/// A held reference just past where the joint stops (the end of its stroke,
+/// within `unreachable_margin_rad`) is given up, not a stall; one farther
+/// away is an obstacle and trips the stall fault.
+#[test]
+fn a_held_reference_just_past_the_stroke_is_given_up_an_obstacle_is_a_stall() {
+    let (wire, p) = table1();
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let run = |reference: f64| {
+        let mut c = JointController::with_temperatures(cfg, 89.5, 20.0).expect("valid");
+        for _ in 0..400 {
+            let out = c.step(Setpoint::hold(reference), Some(0.9));
+            if let Mode::Fault(reason) = out.mode {
+                return (Some(reason), c.unreachable());
+            }
+        }
+        (None, c.unreachable())
+    };
+    assert_eq!(run(0.95), (None, Some((Wire::Bending, 0.9))));
+    assert_eq!(
+        run(0.9 + p.unreachable_margin_rad + 0.05).0,
+        Some(FaultReason::Stall)
     );
 }

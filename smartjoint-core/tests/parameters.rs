@@ -381,3 +381,47 @@ fn public_constructors_validate() {
         "after_rad"
     );
 }
+
+/// The latent heat enters the input gain as extra heat capacity across the
+/// band: at T_o, c_p + ΔH a_A/2 (Table 1 with 24.2 J/g: 837.2 + 1,267 J/kg°C,
+/// B × 0.398); 0 leaves the thesis' gain; the default controller uses it, the
+/// thesis-literal one does not; a bad value is refused by name.
+#[test]
+fn latent_heat_lowers_the_input_gain_across_the_band() {
+    let w = WireParams::<f64>::thesis_table1();
+    let plain = LinearizedPlant::try_new(&w, GainForm::Exact).expect("valid");
+    let latent = plain.with_latent_heat(&w, smartjoint_core::FLEXINOL_LATENT_HEAT_J_KG);
+    let extra = 24_200.0 * std::f64::consts::PI / 60.0;
+    assert_relative_eq!(
+        latent.input_gain_rad_s_a2 / plain.input_gain_rad_s_a2,
+        837.2 / (837.2 + extra),
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        latent.input_gain_rad_s_a2 / plain.input_gain_rad_s_a2,
+        0.398,
+        max_relative = 2e-3
+    );
+    assert_eq!(plain.with_latent_heat(&w, 0.0), plain);
+    assert_eq!(latent.slope_rad_per_c, plain.slope_rad_per_c);
+    let p = ControllerParams::for_wire(&w);
+    assert_eq!(p.latent_heat_j_kg, 24_200.0);
+    assert_eq!(p.thesis_literal().latent_heat_j_kg, 0.0);
+    let cfg = smartjoint_core::JointConfig::try_new(w, p).expect("valid");
+    assert_relative_eq!(
+        cfg.plant().input_gain_rad_s_a2,
+        latent.input_gain_rad_s_a2,
+        max_relative = 1e-12
+    );
+    for bad in [-1.0, f64::NAN, 2e6] {
+        let e = smartjoint_core::JointConfig::try_new(
+            w,
+            ControllerParams {
+                latent_heat_j_kg: bad,
+                ..p
+            },
+        )
+        .expect_err("refused");
+        assert!(format!("{e}").contains("latent_heat_j_kg"), "{e}");
+    }
+}

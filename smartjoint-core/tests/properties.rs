@@ -6,7 +6,7 @@ use nalgebra::{RealField, SMatrix, Vector1};
 use proptest::prelude::*;
 use smartjoint_core::{
     AntiWindup, ControllerParams, Dismc, DismcConfig, GainForm, JointConfig, JointController, Mode,
-    PidGains, Setpoint, ThermalModel, WireParams,
+    PidGains, PreviewParams, Setpoint, ThermalModel, Wire, WireParams,
 };
 
 fn config() -> ProptestConfig {
@@ -60,7 +60,24 @@ struct Case {
     start_b: f64,
     start_r: f64,
     pid: Option<(f64, f64, f64, bool)>,
+    /// (window samples, reversal band rad, pre-heat °C above ambient); the
+    /// window each sample gets is the drawn future of `now`.
+    preview: Option<(u32, f64, Option<f64>)>,
     steps: Vec<(f64, f64, Option<f64>, bool)>,
+    /// Per step, the power readings after it as × I² R_nominal (any value,
+    /// NaN and negative included); empty: no readings at all.
+    power: Vec<Option<(f64, f64)>>,
+}
+
+/// A power reading factor: mostly plausible, sometimes absurd.
+fn power_factor() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        10 => 0.5f64..1.5,
+        1 => Just(f64::NAN),
+        1 => Just(-1.0),
+        1 => Just(f64::INFINITY),
+        1 => 0.0f64..20.0,
+    ]
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -86,6 +103,7 @@ fn case() -> impl Strategy<Value = Case> {
             0.0f64..1.0,
         ),
         proptest::option::of((0.0f64..20.0, 0.0f64..10.0, 0.0f64..1.0, any::<bool>())),
+        proptest::option::of((1u32..40, 0.0f64..0.05, proptest::option::of(0.0f64..80.0))),
         proptest::collection::vec(
             (
                 reference_value(),
@@ -95,8 +113,12 @@ fn case() -> impl Strategy<Value = Case> {
             ),
             1..300,
         ),
+        prop_oneof![
+            Just(Vec::new()),
+            proptest::collection::vec(proptest::option::of((power_factor(), power_factor())), 300),
+        ],
     )
-        .prop_map(|(w, l, lim, gates, pid, steps)| Case {
+        .prop_map(|(w, l, lim, gates, pid, preview, steps, power)| Case {
             convection: w.0,
             resistance: w.1,
             a_s: w.2,
@@ -115,7 +137,9 @@ fn case() -> impl Strategy<Value = Case> {
             start_b: gates.3,
             start_r: gates.4,
             pid,
+            preview,
             steps,
+            power,
         })
 }
 
@@ -155,6 +179,13 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
         deadband_a2: cv(case.deadband),
         switch_threshold_a2: cv(case.deadband + case.switch_extra),
         stall_time_s: cv(case.stall_time),
+        preview: case.preview.map(|(window, band, preheat)| PreviewParams {
+            window_samples: window,
+            reversal_band_rad: cv(band),
+            preheat_c: preheat.map(|dt| wire.ambient_c + cv(dt)),
+            // Drawn from the band too: 0 (off) up to half the window.
+            aim_samples: (band * 1e3) as u32 % (window / 2 + 1),
+        }),
         ..ControllerParams::for_wire(&wire)
     };
     let params = match case.pid {
@@ -178,16 +209,51 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
 fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseError> {
     let (mut ctl, i_max, t_max, threshold) = build::<T>(case);
     let (mut prev_b, mut prev_r) = ctl.temperatures_c();
-    for &(now, next, meas, reset) in &case.steps {
+    let preheat_c = ctl.config().params().preview.and_then(|p| p.preheat_c);
+    let mut ahead: Vec<T> = Vec::new();
+    for (k, &(now, next, meas, reset)) in case.steps.iter().enumerate() {
         if reset {
             ctl.reset();
         }
-        let sp = Setpoint {
-            now_rad: cv::<T>(now),
-            next_rad: cv::<T>(next),
+        let out = match case.preview {
+            // r_{k+1} is the drawn `next`, the rest the drawn future (short near the end).
+            Some((window, ..)) => {
+                ahead.clear();
+                ahead.push(cv::<T>(next));
+                let future = case.steps.iter().skip(k + 2).take(window as usize - 1);
+                ahead.extend(future.map(|s| cv::<T>(s.0)));
+                ctl.step_preview(cv::<T>(now), &ahead, meas.map(cv::<T>))
+            }
+            None => {
+                let sp = Setpoint {
+                    now_rad: cv::<T>(now),
+                    next_rad: cv::<T>(next),
+                };
+                ctl.step(sp, meas.map(cv::<T>))
+            }
         };
-        let out = ctl.step(sp, meas.map(cv::<T>));
         let zero = T::zero();
+        // Pre-heating drives only its wire, and only up to its target.
+        if let Mode::Preheating(wire) = out.mode {
+            let (own, other, before) = match wire {
+                Wire::Bending => (out.temp_b_c, out.current_r_a, prev_b),
+                Wire::Resetting => (out.temp_r_c, out.current_b_a, prev_r),
+            };
+            prop_assert!(
+                other == zero,
+                "pre-heating drives the other wire: {:?}",
+                out
+            );
+            if let Some(target) = preheat_c {
+                let slack = (target.abs() + T::one()) * cv(1e-4);
+                prop_assert!(
+                    own <= target.max(before) + slack,
+                    "pre-heated past {:?}: {:?}",
+                    target,
+                    out
+                );
+            }
+        }
         // Never both wires energized.
         prop_assert!(
             out.current_b_a == zero || out.current_r_a == zero,
@@ -222,13 +288,35 @@ fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseErro
                 prop_assert!(prev_b <= th, "SMA_R on with SMA_B at {:?}", prev_b);
             }
         }
-        // Estimated temperature never above T_max.
+        // Estimated temperature never above T_max; with power readings a
+        // reading may reveal it above (more resistance than assumed), and
+        // then no sample heats that wire while its estimate ends above.
         if let Some(cap) = t_max {
-            prop_assert!(
-                out.temp_b_c <= cap && out.temp_r_c <= cap,
-                "over T_max: {:?}",
-                out
-            );
+            if case.power.is_empty() {
+                prop_assert!(
+                    out.temp_b_c <= cap && out.temp_r_c <= cap,
+                    "over T_max: {:?}",
+                    out
+                );
+            }
+            if out.temp_b_c > cap {
+                prop_assert!(
+                    out.current_b_a == zero,
+                    "SMA_B heated past T_max {:?}: {:?} from {:?} R {:?} k {}",
+                    cap,
+                    out,
+                    prev_b,
+                    ctl.resistances_ohm(),
+                    k
+                );
+            }
+            if out.temp_r_c > cap {
+                prop_assert!(
+                    out.current_r_a == zero,
+                    "SMA_R heated past T_max: {:?}",
+                    out
+                );
+            }
         }
         // Off whenever the controller is not sure.
         if matches!(
@@ -237,8 +325,15 @@ fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseErro
         ) {
             prop_assert!(out.current_b_a == zero && out.current_r_a == zero);
         }
-        prev_b = out.temp_b_c;
-        prev_r = out.temp_r_c;
+        if let Some(Some((fb, fr))) = case.power.get(k) {
+            let r = ctl.config().wire().resistance_ohm;
+            let p = |i: T, f: f64| i * i * r * cv::<T>(f);
+            ctl.record_power(Some(p(out.current_b_a, *fb)), Some(p(out.current_r_a, *fr)));
+        }
+        let (b, r) = ctl.temperatures_c();
+        prop_assert!(b.is_finite() && r.is_finite(), "non-finite estimate");
+        prev_b = b;
+        prev_r = r;
     }
     Ok(())
 }
@@ -254,6 +349,24 @@ proptest! {
     #[test]
     fn joint_invariants_hold_for_any_input_f32(case in case()) {
         check_invariants::<f32>(&case)?;
+    }
+
+    /// A window shorter than the preview's leaves the controller exactly the
+    /// one-step controller: the preview never guesses beyond what it is given.
+    #[test]
+    fn a_short_window_runs_without_the_preview(case in case()) {
+        let mut case = case;
+        let window = case.preview.map_or(2, |p| p.0.max(2));
+        case.preview = Some((window, case.preview.map_or(0.01, |p| p.1), Some(30.0)));
+        let (mut with, ..) = build::<f64>(&case);
+        let mut plain = with;
+        for (k, &(now, next, meas, _)) in case.steps.iter().enumerate() {
+            let mut ahead = vec![next];
+            ahead.extend(case.steps.iter().skip(k + 2).take(window as usize - 2).map(|s| s.0));
+            let a = with.step_preview(now, &ahead, meas);
+            let b = plain.step(Setpoint { now_rad: now, next_rad: next }, meas);
+            prop_assert_eq!(a, b);
+        }
     }
 
     /// DOB recovers a constant disturbance exactly one sample after it starts.
