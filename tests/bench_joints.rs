@@ -23,6 +23,8 @@ fn open(path: &str) -> serialport::TTYPort {
         .expect("pty opens")
 }
 
+mod support;
+
 #[test]
 fn a_fault_on_the_second_joint_switches_every_output_off() {
     let plant = PlantParams::thesis_joint();
@@ -125,8 +127,12 @@ fn two_joints_on_the_virtual_bench_track_as_in_simulation() {
         bench["emulated_outputs_on"],
         serde_json::json!([false, false, false, false])
     );
+    // The same loop in simulation: the EMT the virtual bench emulates.
+    let plant = support::ideal_emt_plant(bin, &out);
     let o = Command::new(bin)
-        .args(["simulate", "two-joints", "--out"])
+        .args(["simulate", "two-joints", "--plant-params"])
+        .arg(&plant)
+        .arg("--out")
         .arg(&out)
         .output()
         .expect("runs");
@@ -143,7 +149,7 @@ fn two_joints_on_the_virtual_bench_track_as_in_simulation() {
             j + 1,
             100.0 * (b / s - 1.0)
         );
-        assert!((b / s - 1.0).abs() <= 0.25, "joint {}: {b} vs {s}", j + 1);
+        assert!((b / s - 1.0).abs() <= 0.05, "joint {}: {b} vs {s}", j + 1);
     }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+mod support;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_smartjoint"))
 }
@@ -127,8 +129,20 @@ fn the_virtual_rig_matches_the_simulation() {
         serde_json::json!([false, false])
     );
     assert_eq!(rig["samples"], 2000);
+    // The same loop in simulation: the EMT the virtual bench emulates.
+    let plant = support::ideal_emt_plant(env!("CARGO_BIN_EXE_smartjoint"), &out);
     let sim = bin()
-        .args(["simulate", "sine-0.04", "--seed", "1", "--out"])
+        .args([
+            "simulate",
+            "sine-0.04",
+            "--seed",
+            "1",
+            "--sensor",
+            "emt",
+            "--plant-params",
+        ])
+        .arg(&plant)
+        .arg("--out")
         .arg(&out)
         .output()
         .expect("runs");
@@ -138,9 +152,16 @@ fn the_virtual_rig_matches_the_simulation() {
         sim["rms_error_rad"].as_f64().expect("number"),
     );
     println!("virtual rig RMS {r:.4} rad, simulation {s:.4} rad");
-    assert!((r - s).abs() <= 0.2 * s, "rig {r} vs simulation {s}");
+    assert!((r - s).abs() <= 0.05 * s, "rig {r} vs simulation {s}");
     let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");
     assert_eq!(log.lines().count(), 2001);
+    // The bench loop gives the controller its preview window: it pre-heats
+    // ahead of the reversals there as in simulation.
+    let preheating = log
+        .lines()
+        .filter(|l| l.ends_with(",preheating-resetting"))
+        .count();
+    assert!(preheating > 0, "no pre-heating on the virtual bench");
 }
 
 #[test]

@@ -4,9 +4,7 @@
 use crate::error::ModelError;
 use crate::rig::{PlantParams, Rig};
 use crate::sensors::{EmtChain, Encoder};
-use smartjoint_core::{
-    ControllerParams, JointConfig, JointController, Mode, Profile, Setpoint, WireParams,
-};
+use smartjoint_core::{ControllerParams, JointConfig, JointController, Mode, Profile, WireParams};
 
 /// Which position sensor closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,19 +31,25 @@ impl JointReference {
         self.profile.value_at((t_s - self.delay_s).max(0.0))
     }
 
-    /// The setpoint of sample k (r_k, r_{k+1}) at period `period_s`.
-    pub fn setpoint(&self, k: u32, period_s: f64) -> Setpoint<f64> {
-        let t = f64::from(k) * period_s;
-        Setpoint {
-            now_rad: self.at(t),
-            next_rad: self.at(t + period_s),
+    /// r_k of sample k at period `period_s`, filling `ahead[i]` with
+    /// r_{k+1+i} (the preview window), rad. Sample j is always at
+    /// t = j · period_s, so a window moved on by one sample
+    /// ([`Self::advance_preview`]) holds exactly the same values.
+    pub fn preview(&self, k: u32, period_s: f64, ahead: &mut [f64]) -> f64 {
+        for (i, slot) in ahead.iter_mut().enumerate() {
+            *slot = self.at((f64::from(k) + 1.0 + i as f64) * period_s);
         }
+        self.at(f64::from(k) * period_s)
     }
 
-    /// Every sample's setpoint from t = 0, for a loop that takes an iterator
-    /// (the bench loop).
-    pub fn setpoints(&self, period_s: f64) -> impl Iterator<Item = Setpoint<f64>> + '_ {
-        (0u32..).map(move |k| self.setpoint(k, period_s))
+    /// [`Self::preview`] of sample k from the window of sample k − 1: one
+    /// new value instead of the whole window.
+    pub fn advance_preview(&self, k: u32, period_s: f64, ahead: &mut [f64]) -> f64 {
+        if let Some(last) = ahead.len().checked_sub(1) {
+            ahead.rotate_left(1);
+            ahead[last] = self.at((f64::from(k) + 1.0 + last as f64) * period_s);
+        }
+        self.at(f64::from(k) * period_s)
     }
 }
 
@@ -141,6 +145,12 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
     let steps = (spec.duration_s / tau).round() as usize;
     let mut samples = Vec::with_capacity(steps * joints);
     let mut truth = vec![0.0; joints];
+    // The window the controllers read: the preview's lead, or r_{k+1} alone.
+    let window = spec
+        .controller
+        .preview
+        .map_or(1, |p| p.window_samples as usize);
+    let mut windows = vec![vec![0.0; window]; joints];
     for k in 0..steps {
         let k_u32 = u32::try_from(k).map_err(|_| ModelError::Parameter {
             field: "duration_s",
@@ -160,14 +170,19 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
             .zip(&spec.references)
             .enumerate()
         {
-            let setpoint = reference.setpoint(k_u32, tau);
+            let ahead = &mut windows[j];
+            let now_rad = if k == 0 {
+                reference.preview(k_u32, tau, ahead)
+            } else {
+                reference.advance_preview(k_u32, tau, ahead)
+            };
             let (est_b_c, est_r_c) = ctl.temperatures_c();
-            let out = ctl.step(setpoint, measured[j]);
+            let out = ctl.step_preview(now_rad, ahead, measured[j]);
             let (temp_b_c, temp_r_c) = rig.temperatures_c();
             samples.push(Sample {
                 time_s: t,
                 joint: j,
-                reference_rad: setpoint.now_rad,
+                reference_rad: now_rad,
                 measured_rad: measured[j],
                 true_rad: truth[j],
                 current_b_a: out.current_b_a,
@@ -178,7 +193,18 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
                 est_r_c,
                 mode: out.mode,
             });
+            // What the supply's voltage and current readback gives right after
+            // the currents are set (as on the bench): P = I² R(ξ) of the wire it
+            // drives (none through the open SMA_R output of the single-wire bench).
+            let (r_b, mut r_r) = rig.resistances_ohm();
+            if !rig.params().joint.resetting_wire {
+                r_r = 0.0;
+            }
             rig.step(out.current_b_a, out.current_r_a, tau)?;
+            ctl.record_power(
+                Some(out.current_b_a * out.current_b_a * r_b),
+                Some(out.current_r_a * out.current_r_a * r_r),
+            );
         }
     }
     Ok(Trace {

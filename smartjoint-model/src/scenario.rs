@@ -16,13 +16,23 @@ pub enum ControllerKind {
     /// Exactly the thesis' law: fixed saturation, no anti-windup, no T_max
     /// cap, no deadband or switch hysteresis.
     DismcThesis,
-    /// PID with model feed-forward on the same arbiter.
+    /// PID with model feed-forward on the same arbiter, without the preview.
     Pid,
+    /// The same PID with the DISMC's preview (pre-cooling, pre-heating,
+    /// interlock scheduling): what the sliding surface and observer add on
+    /// their own is `dismc` against this.
+    PidPreview,
 }
 
 impl ControllerKind {
     /// Every kind, in report order.
-    pub const ALL: [Self; 4] = [Self::Dismc, Self::DismcNoDob, Self::DismcThesis, Self::Pid];
+    pub const ALL: [Self; 5] = [
+        Self::Dismc,
+        Self::DismcNoDob,
+        Self::DismcThesis,
+        Self::Pid,
+        Self::PidPreview,
+    ];
 
     /// The name used on the command line and in file names.
     pub fn name(self) -> &'static str {
@@ -31,6 +41,7 @@ impl ControllerKind {
             Self::DismcNoDob => "dismc-no-dob",
             Self::DismcThesis => "dismc-thesis",
             Self::Pid => "pid",
+            Self::PidPreview => "pid-preview",
         }
     }
 
@@ -49,7 +60,11 @@ impl ControllerKind {
                 ..base
             },
             Self::DismcThesis => base.thesis_literal(),
-            Self::Pid => base.pid(PidGains::baseline()),
+            Self::Pid => ControllerParams {
+                preview: None,
+                ..base.pid(PidGains::baseline())
+            },
+            Self::PidPreview => base.pid(PidGains::baseline()),
         }
     }
 }
@@ -85,6 +100,10 @@ pub struct Scenario {
     pub sensor: SensorKind,
     /// The 26 °C interlock on or off.
     pub interlock: bool,
+    /// Whether the controller's preview may act: off on the single-wire
+    /// bench, which has no antagonist to hold the joint while a wire is
+    /// pre-heated (and no reversal to prepare).
+    pub preview: bool,
     /// Consecutive parts, each from rest.
     pub segments: Vec<Segment>,
     /// The thesis' figure number.
@@ -96,9 +115,10 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// `params` with the scenario's interlock: off, or on at the given
-    /// threshold (the default one when `params` has none).
-    pub fn with_interlock(&self, params: ControllerParams<f64>) -> ControllerParams<f64> {
+    /// `params` with the scenario's interlock — off, or on at the given
+    /// threshold (the default one when `params` has none) — and without the
+    /// preview where the scenario has no antagonist.
+    pub fn with_settings(&self, params: ControllerParams<f64>) -> ControllerParams<f64> {
         let default = ControllerParams::for_wire(&self.controller_model).interlock_threshold_c;
         ControllerParams {
             interlock_threshold_c: if self.interlock {
@@ -106,14 +126,15 @@ impl Scenario {
             } else {
                 None
             },
+            preview: params.preview.filter(|_| self.preview),
             ..params
         }
     }
 
     /// The controller the bench runs for this scenario: the default tuning on
-    /// the controller's own model, with the scenario's interlock.
+    /// the controller's own model, with the scenario's interlock (and preview).
     pub fn bench_controller(&self) -> Result<smartjoint_core::JointConfig<f64>, ModelError> {
-        let params = self.with_interlock(ControllerParams::for_wire(&self.controller_model));
+        let params = self.with_settings(ControllerParams::for_wire(&self.controller_model));
         Ok(smartjoint_core::JointConfig::try_new(
             self.controller_model,
             params,
@@ -181,6 +202,7 @@ pub fn all() -> Result<Vec<Scenario>, ModelError> {
         joints: 1,
         sensor: SensorKind::Encoder,
         interlock,
+        preview: true,
         segments,
         thesis_figure: None,
         thesis_value_rad: None,
@@ -189,6 +211,7 @@ pub fn all() -> Result<Vec<Scenario>, ModelError> {
     let mut out = Vec::new();
     out.push(Scenario {
         plant: PlantParams::thesis_single_wire(),
+        preview: false,
         thesis_figure: Some("Fig. 10"),
         ..base(
             "single-staircase",
@@ -348,7 +371,7 @@ pub fn run(
     controller: ControllerParams<f64>,
     seed: u64,
 ) -> Result<ScenarioRun, ModelError> {
-    let controller = scenario.with_interlock(controller);
+    let controller = scenario.with_settings(controller);
     let mut out = ScenarioRun {
         samples: Vec::new(),
         joints: scenario.joints,

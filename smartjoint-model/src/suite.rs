@@ -26,16 +26,31 @@ pub enum Ablation {
     NoSwitchHysteresis,
     /// No disturbance observer.
     NoObserver,
+    /// No reference preview (pre-cooling, pre-heating, interlock scheduling).
+    NoPreview,
+    /// The estimator on the nominal resistance, whatever the supply reports.
+    NoPowerFeedback,
+    /// No giving up on a moving reference out of reach.
+    NoUnreachable,
+    /// The preview without aiming over the interlock waits.
+    NoAim,
+    /// The thesis' input gain: no latent heat in the model's heat capacity.
+    NoLatentHeat,
 }
 
 impl Ablation {
     /// Every variant, in table order.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 10] = [
         Self::Full,
         Self::NoAntiWindup,
         Self::NoTemperatureCap,
         Self::NoSwitchHysteresis,
         Self::NoObserver,
+        Self::NoPreview,
+        Self::NoPowerFeedback,
+        Self::NoUnreachable,
+        Self::NoAim,
+        Self::NoLatentHeat,
     ];
 
     /// Row label.
@@ -46,6 +61,11 @@ impl Ablation {
             Self::NoTemperatureCap => "− T_max cap",
             Self::NoSwitchHysteresis => "− deadband and switch hysteresis",
             Self::NoObserver => "− disturbance observer",
+            Self::NoPreview => "− preview",
+            Self::NoPowerFeedback => "− power feedback",
+            Self::NoUnreachable => "− giving up unreachable references",
+            Self::NoAim => "− aiming over interlock waits",
+            Self::NoLatentHeat => "− latent heat in the gain",
         }
     }
 
@@ -68,6 +88,26 @@ impl Ablation {
             },
             Self::NoObserver => ControllerParams {
                 dob_enabled: false,
+                ..p
+            },
+            Self::NoPreview => ControllerParams { preview: None, ..p },
+            Self::NoPowerFeedback => ControllerParams {
+                power_feedback: false,
+                ..p
+            },
+            Self::NoUnreachable => ControllerParams {
+                unreachable_time_s: None,
+                ..p
+            },
+            Self::NoLatentHeat => ControllerParams {
+                latent_heat_j_kg: 0.0,
+                ..p
+            },
+            Self::NoAim => ControllerParams {
+                preview: p.preview.map(|v| smartjoint_core::PreviewParams {
+                    aim_samples: 0,
+                    ..v
+                }),
                 ..p
             },
         }

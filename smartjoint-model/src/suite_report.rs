@@ -49,8 +49,11 @@ pub(crate) fn markdown(
 (Liang-Rogers/Brinson wires, calibrated once to the thesis' open-loop figures, never to a closed-loop result). \
 Angles in rad; RMS of reference − true angle unless the thesis quotes a steady-state error (mean |e| over the last 5 s of each level).\n".into());
     w(&mut md, "## Every scenario\n".into());
-    w(&mut md, "| scenario | thesis | thesis value | metric | dismc | dismc-no-dob | dismc-thesis | pid | max T dismc (°C) | faults dismc |".into());
-    w(&mut md, "|---|---|---|---|---|---|---|---|---|---|".into());
+    w(&mut md, "| scenario | thesis | thesis value | metric | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview | max T dismc (°C) | faults dismc |".into());
+    w(
+        &mut md,
+        "|---|---|---|---|---|---|---|---|---|---|---|".into(),
+    );
     for s in scenarios {
         let cell =
             |k: ControllerKind| find(summary, &s.name, k.name()).and_then(|e| headline(s, e));
@@ -62,7 +65,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
         w(
             &mut md,
             format!(
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 s.name,
                 s.thesis_figure.unwrap_or("—"),
                 fmt_rad(s.thesis_value_rad),
@@ -71,6 +74,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
                 fmt_rad(cell(ControllerKind::DismcNoDob)),
                 fmt_rad(cell(ControllerKind::DismcThesis)),
                 fmt_rad(cell(ControllerKind::Pid)),
+                fmt_rad(cell(ControllerKind::PidPreview)),
                 d.map_or("—".into(), |e| format!("{:.1}", e.max_temperature_c)),
                 d.map_or("—".into(), |e| if e.faults.is_empty() {
                     "none".into()

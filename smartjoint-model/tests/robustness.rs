@@ -100,6 +100,9 @@ fn draws_spread_the_parameters_and_stay_valid() {
 /// The controller of a robustness draw is designed on its nominal model: its
 /// temperature estimate follows the nominal wire's thermal constants exactly,
 /// not the drawn plant's (which the estimate would follow if it knew the plant).
+/// With the power feedback off the whole estimate replays on the nominal
+/// model; with it on (the supply's power readings are measurements) the
+/// cooling of an unpowered wire still does.
 #[test]
 fn the_controller_never_sees_the_drawn_plant() {
     use smartjoint_core::ThermalModel;
@@ -111,11 +114,39 @@ fn the_controller_never_sees_the_drawn_plant() {
     assert_ne!(sc.plant.wire, nominal_sc.plant.wire, "a different plant");
     assert_eq!(sc.controller_model, nominal_sc.controller_model);
     sc.segments[0].duration_s = 30.0;
-    let params = smartjoint_core::ControllerParams::for_wire(&sc.controller_model);
+    let params = smartjoint_core::ControllerParams {
+        power_feedback: false,
+        ..smartjoint_core::ControllerParams::for_wire(&sc.controller_model)
+    };
     let run = scenario::run(&sc, params, 1).expect("runs");
     let tau = params.sample_period_s;
     let nominal = ThermalModel::try_new(&sc.controller_model, tau).expect("valid");
     let drawn = ThermalModel::try_new(&sc.plant.wire, tau).expect("valid");
+    let with_power = scenario::run(
+        &sc,
+        smartjoint_core::ControllerParams {
+            power_feedback: true,
+            ..params
+        },
+        1,
+    )
+    .expect("runs");
+    let (mut cooling_nominal, mut cooling_drawn) = (0.0f64, 0.0f64);
+    for w in with_power.samples.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        for (est, next, current) in [
+            (a.est_b_c, b.est_b_c, a.current_b_a),
+            (a.est_r_c, b.est_r_c, a.current_r_a),
+        ] {
+            if current == 0.0 {
+                cooling_nominal = cooling_nominal.max((nominal.next_c(est, 0.0) - next).abs());
+                cooling_drawn = cooling_drawn.max((drawn.next_c(est, 0.0) - next).abs());
+            }
+        }
+    }
+    println!("cooling replay error with power feedback: nominal {cooling_nominal:.2e} °C, drawn {cooling_drawn:.2e} °C");
+    assert!(cooling_nominal < 1e-9, "{cooling_nominal}");
+    assert!(cooling_drawn > 1e-3, "{cooling_drawn}");
     let (mut worst_nominal, mut worst_drawn) = (0.0f64, 0.0f64);
     for w in run.samples.windows(2) {
         let (a, b) = (&w[0], &w[1]);

@@ -14,10 +14,38 @@ pub trait CurrentSource {
     /// How many joints it drives.
     fn joints(&self) -> usize;
     /// Drives each joint's (SMA_B, SMA_R) currents (A), one pair per joint, and
-    /// returns the currents measured at the outputs (A), in the same order.
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, DriverError>;
+    /// returns what the outputs measure, [SMA_B, SMA_R] per joint in the same order.
+    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError>;
     /// Every output off, confirmed by readback.
     fn all_off(&mut self) -> Result<(), DriverError>;
+}
+
+/// One output's readback: voltage and current at the output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    /// Output voltage, V.
+    pub volts: f64,
+    /// Output current, A.
+    pub amps: f64,
+}
+
+impl Reading {
+    /// The electrical power into the wire, W (V · I; 0 for a reading that is not finite).
+    pub fn power_w(&self) -> f64 {
+        let p = self.volts * self.amps;
+        if p.is_finite() {
+            p
+        } else {
+            0.0
+        }
+    }
+}
+
+impl From<(f64, f64)> for Reading {
+    /// From the driver's (V, A) pair.
+    fn from((volts, amps): (f64, f64)) -> Self {
+        Self { volts, amps }
+    }
 }
 
 fn wrong_count(what: &str, expected: usize, got: usize) -> DriverError {
@@ -31,16 +59,16 @@ impl<P: Read + Write> CurrentSource for CpxSupply<P> {
     fn joints(&self) -> usize {
         1
     }
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, DriverError> {
+    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError> {
         let [(b, r)] = currents_a else {
             return Err(wrong_count("a CPX200DP", 1, currents_a.len()));
         };
         self.set_current(Output::One, *b)?;
         self.set_current(Output::Two, *r)?;
-        Ok(vec![(
-            self.measured(Output::One)?.1,
-            self.measured(Output::Two)?.1,
-        )])
+        Ok(vec![[
+            self.measured(Output::One)?.into(),
+            self.measured(Output::Two)?.into(),
+        ]])
     }
     fn all_off(&mut self) -> Result<(), DriverError> {
         CpxSupply::all_off(self)
@@ -113,7 +141,7 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
     fn joints(&self) -> usize {
         self.wires.len()
     }
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, DriverError> {
+    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError> {
         if currents_a.len() != self.wires.len() {
             return Err(wrong_count(
                 "the supply bank",
@@ -129,8 +157,12 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
         }
         let mut measured = Vec::with_capacity(self.wires.len());
         for pair in &self.wires {
-            let mut read = |w: WireOutput| self.supplies[w.supply].measured(w.output).map(|m| m.1);
-            measured.push((read(pair[0])?, read(pair[1])?));
+            let mut read = |w: WireOutput| {
+                self.supplies[w.supply]
+                    .measured(w.output)
+                    .map(Reading::from)
+            };
+            measured.push([read(pair[0])?, read(pair[1])?]);
         }
         Ok(measured)
     }

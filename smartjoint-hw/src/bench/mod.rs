@@ -34,6 +34,10 @@ impl Default for DeviceSettings {
 
 pub use axis_sweep::{sweep_axis, SweepConfig, SweepError, SweepReport};
 pub use io::{
-    check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, SupplyBank, WireOutput,
+    check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, Reading, SupplyBank,
+    WireOutput,
 };
-pub use realtime::{run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, LOG_HEADER};
+pub use realtime::{
+    run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, Previewed, ReferenceSource,
+    LOG_HEADER,
+};

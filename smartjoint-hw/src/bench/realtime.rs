@@ -174,12 +174,64 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i.min(sorted.len() - 1)]
 }
 
+/// Where the loop takes one joint's reference from, sample by sample.
+pub trait ReferenceSource {
+    /// r_k of the next sample (rad), with `ahead` refilled with r_{k+1}, …
+    /// as far as this source sees, at most `window` values; `None` when the
+    /// reference has ended (the run completes).
+    fn next_reference(&mut self, window: usize, ahead: &mut Vec<f64>) -> Option<f64>;
+}
+
+/// Any iterator of setpoints (a core [`smartjoint_core::ReferenceGenerator`]):
+/// r_k and r_{k+1} only, so a controller's preview does not act.
+impl<I: Iterator<Item = Setpoint<f64>>> ReferenceSource for I {
+    fn next_reference(&mut self, _window: usize, ahead: &mut Vec<f64>) -> Option<f64> {
+        let sp = self.next()?;
+        ahead.clear();
+        ahead.push(sp.next_rad);
+        Some(sp.now_rad)
+    }
+}
+
+/// A reference known as a function of time (rad at t s), sampled every
+/// `period_s`: it previews as far as the controller asks, so the
+/// controller's preview ([`smartjoint_core::preview`]) acts on the bench as
+/// in simulation. It never ends: the run's duration does.
+#[derive(Debug, Clone)]
+pub struct Previewed<F> {
+    reference: F,
+    period_s: f64,
+    k: u64,
+}
+
+impl<F: FnMut(f64) -> f64> Previewed<F> {
+    /// `reference(t_s)` sampled every `period_s` from t = 0.
+    pub fn new(reference: F, period_s: f64) -> Self {
+        Self {
+            reference,
+            period_s,
+            k: 0,
+        }
+    }
+}
+
+impl<F: FnMut(f64) -> f64> ReferenceSource for Previewed<F> {
+    fn next_reference(&mut self, window: usize, ahead: &mut Vec<f64>) -> Option<f64> {
+        let t = self.k as f64 * self.period_s;
+        self.k += 1;
+        ahead.clear();
+        ahead.extend((1..=window.max(1)).map(|i| (self.reference)(t + i as f64 * self.period_s)));
+        Some((self.reference)(t))
+    }
+}
+
 /// The log's header; one row per joint and sample follows.
 pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode";
 
 /// Runs one or more joints for `config.duration_s`, or until a joint's
-/// `setpoints` (r_k, r_{k+1} each period, e.g. a core
-/// [`smartjoint_core::ReferenceGenerator`]) run out: `controllers[j]` drives
+/// `setpoints` run out (a [`ReferenceSource`]: an iterator of r_k, r_{k+1},
+/// e.g. a core [`smartjoint_core::ReferenceGenerator`], or a [`Previewed`]
+/// reference that also gives the controller's preview window): `controllers[j]` drives
 /// joint j from `setpoints[j]` and the sensor's angle j, all in one period
 /// with one deadline. `after_period(t)` is called after each period's
 /// currents are set (the virtual rig advances its physics there; no-op on
@@ -189,7 +241,7 @@ pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,cur
 /// that value. Any fault of any joint ends the run for all; on every exit
 /// every output is switched off and confirmed by readback before this returns.
 #[allow(clippy::too_many_arguments)]
-pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Setpoint<f64>>>(
+pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
     controllers: &mut [JointController<f64>],
     setpoints: &mut [I],
     source: &mut S,
@@ -262,7 +314,7 @@ fn log_row<W: Write>(log: &mut W, row: std::fmt::Arguments<'_>) -> Result<(), Fa
 
 /// The periods of one run; returns how it ended (outputs still as last set).
 #[allow(clippy::too_many_arguments)]
-fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Setpoint<f64>>>(
+fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
     (controllers, setpoints): (&mut [JointController<f64>], &mut [I]),
     source: &mut S,
     sensor: &mut A,
@@ -278,6 +330,17 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Se
         return Ending::Failed(f);
     }
     let joints = controllers.len();
+    // Each joint's window: as far as its controller's preview reads.
+    let window_len: Vec<usize> = controllers
+        .iter()
+        .map(|c| {
+            c.config()
+                .params()
+                .preview
+                .map_or(1, |p| p.window_samples as usize)
+        })
+        .collect();
+    let mut windows: Vec<Vec<f64>> = window_len.iter().map(|&n| Vec::with_capacity(n)).collect();
     let mut consecutive_overruns = 0;
     let t0 = Instant::now();
     for k in 0..steps {
@@ -306,11 +369,15 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Se
         starts.push(start);
         let t = k as f64 * config.period_s;
         let mut sps = Vec::with_capacity(joints);
-        for g in setpoints.iter_mut() {
-            let Some(sp) = g.next() else {
+        for ((g, ahead), window) in setpoints
+            .iter_mut()
+            .zip(windows.iter_mut())
+            .zip(&window_len)
+        {
+            let Some(now) = g.next_reference(*window, ahead) else {
                 return Ending::Completed;
             };
-            sps.push(sp);
+            sps.push(now);
         }
         let measured = match sensor.read_angles() {
             Ok(m) if m.len() == joints => m,
@@ -324,9 +391,9 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Se
         };
         let outs: Vec<_> = controllers
             .iter_mut()
-            .zip(&sps)
+            .zip(sps.iter().zip(&windows))
             .zip(&measured)
-            .map(|((c, sp), m)| c.step(*sp, *m))
+            .map(|((c, (now, ahead)), m)| c.step_preview(*now, ahead, *m))
             .collect();
         let asked: Vec<(f64, f64)> = outs
             .iter()
@@ -353,12 +420,12 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Se
                 format_args!(
                     "{t:.3},{:.3},{j},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{}",
                     start.duration_since(t0).as_secs_f64(),
-                    sp.now_rad,
+                    sp,
                     m.map_or(String::new(), |m| format!("{m:.6}")),
                     out.current_b_a,
                     out.current_r_a,
-                    got.0,
-                    got.1,
+                    got[0].amps,
+                    got[1].amps,
                     out.temp_b_c,
                     out.temp_r_c,
                     out.mode.as_str(),
@@ -369,11 +436,16 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Se
             }
         }
         *samples += 1;
-        for (j, (out, got)) in outs.iter().zip(&applied).enumerate() {
+        for (j, ((out, got), controller)) in outs
+            .iter()
+            .zip(&applied)
+            .zip(controllers.iter_mut())
+            .enumerate()
+        {
             // A supply that does not deliver what it was asked (a trip) is a fault.
             for (asked_a, got_a, wire) in [
-                (out.current_b_a, got.0, "SMA_B"),
-                (out.current_r_a, got.1, "SMA_R"),
+                (out.current_b_a, got[0].amps, "SMA_B"),
+                (out.current_r_a, got[1].amps, "SMA_R"),
             ] {
                 if asked_a > 0.05 && got_a < 0.5 * asked_a {
                     return Ending::Failed(Failure::Trip {
@@ -387,6 +459,9 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: Iterator<Item = Se
             if let Mode::Fault(reason) = out.mode {
                 return Ending::Failed(Failure::Controller { joint: j, reason });
             }
+            // The readback is the power of the period just started: the
+            // estimator's resistance feedback (ignored if implausible).
+            controller.record_power(Some(got[0].power_w()), Some(got[1].power_w()));
         }
         if let Err(e) = after_period(t + config.period_s) {
             return Ending::Failed(Failure::Plant(e));

@@ -322,7 +322,11 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     let mut sq = vec![0.0; joints];
     let mut n = 0usize;
     let mut controllers = vec![controller; joints];
-    let mut setpoints: Vec<_> = references.iter().map(|r| r.setpoints(period_s)).collect();
+    // Known as functions of time: the controller's preview sees its whole window.
+    let mut setpoints: Vec<_> = references
+        .iter()
+        .map(|r| bench::Previewed::new(|t| r.at(t), period_s))
+        .collect();
     let report = bench::run(
         &mut controllers,
         &mut setpoints,
@@ -444,7 +448,11 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Usage(e.to_string()))?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
     let mut controllers = vec![controller; joints];
-    let mut setpoints: Vec<_> = references.iter().map(|r| r.setpoints(period_s)).collect();
+    // Known as functions of time: the controller's preview sees its whole window.
+    let mut setpoints: Vec<_> = references
+        .iter()
+        .map(|r| bench::Previewed::new(|t| r.at(t), period_s))
+        .collect();
     let report = bench::run(
         &mut controllers,
         &mut setpoints,

@@ -4,6 +4,7 @@ use crate::error::CliError;
 use crate::output::{json, say};
 use indicatif::ProgressBar;
 use smartjoint::core::ControllerParams;
+use smartjoint::model::run::SensorKind;
 use smartjoint::model::scenario::{self, ControllerKind};
 use smartjoint::model::{config, files, metrics, report};
 use std::path::PathBuf;
@@ -20,6 +21,14 @@ pub struct Args {
     /// Override the scenario's interlock.
     #[arg(long, value_enum)]
     interlock: Option<OnOff>,
+    /// Override the scenario's position sensor: the 0.6° encoder, or the EMT
+    /// chain (40 Hz, noise, lost frames) that `rig --virtual` emulates.
+    #[arg(long, value_enum)]
+    sensor: Option<Sensor>,
+    /// Switch the controller's reference preview off (`off`), or on where the
+    /// scenario has it off (`on`; the controller parameters must have one).
+    #[arg(long, value_enum)]
+    preview: Option<OnOff>,
     /// Plant parameter file (TOML; `smartjoint params plant` prints one).
     #[arg(long)]
     plant_params: Option<PathBuf>,
@@ -44,6 +53,7 @@ enum Controller {
     DismcNoDob,
     DismcThesis,
     Pid,
+    PidPreview,
 }
 
 impl Controller {
@@ -53,8 +63,15 @@ impl Controller {
             Self::DismcNoDob => ControllerKind::DismcNoDob,
             Self::DismcThesis => ControllerKind::DismcThesis,
             Self::Pid => ControllerKind::Pid,
+            Self::PidPreview => ControllerKind::PidPreview,
         }
     }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Sensor {
+    Encoder,
+    Emt,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -91,6 +108,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     if let Some(i) = args.interlock {
         sc.interlock = matches!(i, OnOff::On);
+    }
+    if let Some(sensor) = args.sensor {
+        sc.sensor = match sensor {
+            Sensor::Encoder => SensorKind::Encoder,
+            Sensor::Emt => SensorKind::Emt,
+        };
+    }
+    if let Some(p) = args.preview {
+        sc.preview = matches!(p, OnOff::On);
     }
     // The controller keeps its own model whatever the plant file says.
     if let Some(path) = &args.controller_model {
