@@ -175,7 +175,9 @@ impl Rig {
         })
     }
 
-    /// Holds the currents (A) for `duration_s`, integrating with the internal step.
+    /// Holds the currents (A) for `duration_s`, integrating with the internal
+    /// step. On the single-wire bench the SMA_R output is open: whatever is
+    /// asked of it, no current flows (SMA_R neither heats nor counts in the energy).
     pub fn step(
         &mut self,
         current_b_a: f64,
@@ -190,6 +192,11 @@ impl Rig {
                 return Err(ModelError::NonFinite(name));
             }
         }
+        let current_r_a = if self.params.joint.resetting_wire {
+            current_r_a
+        } else {
+            0.0
+        };
         let dt = self.params.internal_step_s;
         let steps = (duration_s / dt).round().max(1.0) as u64;
         let wire = self.joint.wire;

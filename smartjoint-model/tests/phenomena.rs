@@ -280,3 +280,25 @@ fn latent_heat_slows_the_transformation_without_stalling_it() {
         "half transformed at {half_latent} s vs {half_plain} s"
     );
 }
+
+#[test]
+fn the_single_wire_bench_has_no_current_through_its_open_sma_r_output() {
+    // The bench of thesis §3.5 has SMA_B alone: a current asked of SMA_R flows nowhere.
+    let p = PlantParams::thesis_single_wire();
+    let ambient = p.wire.ambient_c;
+    let (mut driven, mut alone) = (
+        Rig::new(p.clone()).expect("valid"),
+        Rig::new(p).expect("valid"),
+    );
+    for _ in 0..100 {
+        driven.step(0.8, 1.0, 0.05).expect("runs");
+        alone.step(0.8, 0.0, 0.05).expect("runs");
+    }
+    assert_eq!(driven.temperatures_c().1, ambient, "SMA_R heated");
+    assert_eq!(
+        driven.energy_j(),
+        alone.energy_j(),
+        "SMA_R's current counted"
+    );
+    assert_eq!(driven.angle_rad(), alone.angle_rad());
+}
