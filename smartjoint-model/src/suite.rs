@@ -133,6 +133,14 @@ enum Job<'a> {
     Ablation(&'a Scenario, Ablation),
 }
 
+impl<'a> Job<'a> {
+    fn scenario(&self) -> &'a Scenario {
+        match self {
+            Self::Main(s, _) | Self::Ablation(s, _) => s,
+        }
+    }
+}
+
 /// Runs the whole suite into `out_dir`; `progress(done, total)` is called after each run.
 pub fn run_suite(
     out_dir: &Path,
@@ -161,45 +169,62 @@ pub fn run_suite(
             jobs.push(Job::Ablation(s, a));
         }
     }
-    let total = jobs.len();
+    // An ablation variant whose parameters are those of a main run on the
+    // same scenario (every safeguard = `dismc`, − observer = `dismc-no-dob`)
+    // is that run: its metrics are taken from it instead of running it again.
+    let params = |job: &Job| match job {
+        Job::Main(s, k) => k.params(ControllerParams::for_wire(&s.controller_model)),
+        Job::Ablation(s, a) => a.apply(ControllerParams::for_wire(&s.controller_model)),
+    };
+    let same_as: Vec<Option<usize>> = jobs
+        .iter()
+        .map(|job| match job {
+            Job::Main(..) => None,
+            Job::Ablation(s, _) => {
+                let own = params(job);
+                jobs.iter().position(|other| {
+                    matches!(other, Job::Main(o, _) if o.name == s.name) && params(other) == own
+                })
+            }
+        })
+        .collect();
+    let total = same_as.iter().filter(|alias| alias.is_none()).count();
     let done = AtomicUsize::new(0);
-    let results = jobs
+    let metrics_of = jobs
         .par_iter()
-        .map(|job| {
-            let out = match job {
-                Job::Main(s, k) => {
-                    let params = k.params(ControllerParams::for_wire(&s.controller_model));
-                    let run = scenario::run(s, params, seed)?;
-                    let stem = format!("{}-{}", s.name, k.name());
-                    write_csv(&dir_ref.path(&format!("{stem}.csv")), &run)?;
-                    write_svg(
-                        &dir_ref.path(&format!("{stem}.svg")),
-                        &format!("{} — {}", s.name, k.name()),
-                        &run,
-                    )
-                    .map_err(|e| ModelError::Io(format!("{stem}.svg: {e}")))?;
-                    (*s, Err(*k), metrics(&run))
-                }
-                Job::Ablation(s, a) => {
-                    let params = a.apply(ControllerParams::for_wire(&s.controller_model));
-                    let run = scenario::run(s, params, seed)?;
-                    (*s, Ok(*a), metrics(&run))
-                }
-            };
+        .zip(same_as.par_iter())
+        .map(|(job, alias)| {
+            if alias.is_some() {
+                return Ok(None);
+            }
+            let run = scenario::run(job.scenario(), params(job), seed)?;
+            if let Job::Main(s, k) = job {
+                let stem = format!("{}-{}", s.name, k.name());
+                write_csv(&dir_ref.path(&format!("{stem}.csv")), &run)?;
+                write_svg(
+                    &dir_ref.path(&format!("{stem}.svg")),
+                    &format!("{} — {}", s.name, k.name()),
+                    &run,
+                )
+                .map_err(|e| ModelError::Io(format!("{stem}.svg: {e}")))?;
+            }
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            Ok(out)
+            Ok(Some(metrics(&run)))
         })
         .collect::<Result<Vec<_>, ModelError>>()?;
     let mut summary = Summary {
         scenarios: Vec::new(),
     };
     let mut ablation = Vec::new();
-    for (s, kind, m) in results {
-        match kind {
-            Err(k) => summary
+    for (i, job) in jobs.iter().enumerate() {
+        let Some(m) = metrics_of[same_as[i].unwrap_or(i)].clone() else {
+            return Err(ModelError::Io("a suite run left no metrics".into()));
+        };
+        match job {
+            Job::Main(s, k) => summary
                 .scenarios
                 .push(ScenarioSummary::new(s, k.name(), &m)),
-            Ok(a) => ablation.push((s.name.clone(), a, m)),
+            Job::Ablation(s, a) => ablation.push((s.name.clone(), *a, m)),
         }
     }
     let report_md = crate::suite_report::markdown(&scenarios, &summary, &ablation)?;
