@@ -568,7 +568,14 @@ impl<T: RealField + Copy> JointController<T> {
                 p.interlock_threshold_c,
                 self.cfg.wire.austenite_finish_c,
             );
-            let wire = pv.coming_wire(theta, now_rad, window, lead, current)?;
+            let wire = pv.coming_wire(
+                theta,
+                now_rad,
+                window,
+                lead,
+                current,
+                p.interlock_threshold_c.is_some(),
+            )?;
             Some((wire, pv.preheat_c))
         });
         // A wire already at its pre-heat target is left to the law: pre-heating

@@ -10,7 +10,9 @@
 //! the controller's own thermal model — and compares the reference there
 //! with the angle and with r_k. When that calls for the other wire, the active wire is
 //! switched off (pre-cooling) and the other one is heated to `preheat_c` on
-//! its estimate (pre-heating), or waits for the interlock. The law resumes
+//! its estimate (pre-heating), or waits for the interlock — a wait the joint
+//! is held through, so it starts at the sample where holding errs least over
+//! it ([`PreviewParams::worth_waiting`]), not centred on the reversal. The law resumes
 //! when its own error asks for the new wire. No plant knowledge is used:
 //! the window, the angle and the controller's own estimates.
 
@@ -53,6 +55,13 @@ pub struct PreviewParams<T> {
     /// least while the joint is held), samples; 0 is off. Default 40 (2 s).
     #[cfg_attr(feature = "serde", serde(default = "crate::preview::aim_default"))]
     pub aim_samples: u32,
+    /// With the interlock, time each wait by least squares: the active wire
+    /// stops only once holding the angle over the coming wait errs no more
+    /// than tracking one sample longer and holding from there
+    /// ([`PreviewParams::worth_waiting`]). Off: the wait is centred on the
+    /// reversal. Default on.
+    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
+    pub least_squares_waits: bool,
 }
 
 /// serde's default for `aim_samples`.
@@ -81,6 +90,7 @@ impl<T: RealField + Copy> PreviewParams<T> {
             reversal_band_rad: crate::c(0.01),
             preheat_c: Some((wire.austenite_start_c + wire.austenite_finish_c) / crate::c(2.0)),
             aim_samples: 40,
+            least_squares_waits: true,
         }
     }
 
@@ -150,7 +160,10 @@ impl<T: RealField + Copy> PreviewParams<T> {
     /// idle): the reference there must leave both the angle and r_k
     /// (`now_rad`) by more than the band in that wire's direction, so a held
     /// reference never pre-heats. `ahead[i]` is r_{k+1+i}; a window shorter
-    /// than the lead gives `None` (no preview this sample).
+    /// than the lead gives `None` (no preview this sample). With `interlock`
+    /// (the switch starts a wait: the joint is held) and
+    /// `least_squares_waits`, an energized wire is stopped only when
+    /// [`Self::worth_waiting`].
     pub fn coming_wire(
         &self,
         theta_rad: T,
@@ -158,6 +171,7 @@ impl<T: RealField + Copy> PreviewParams<T> {
         ahead: &[T],
         lead: u32,
         current: Option<Wire>,
+        interlock: bool,
     ) -> Option<Wire> {
         let r = *ahead.get((lead as usize).checked_sub(1)?)?;
         let band = self.reversal_band_rad;
@@ -168,7 +182,37 @@ impl<T: RealField + Copy> PreviewParams<T> {
         } else {
             return None;
         };
-        (current != Some(wanted)).then_some(wanted)
+        if current == Some(wanted) {
+            return None;
+        }
+        if interlock && self.least_squares_waits && current.is_some() {
+            self.worth_waiting(theta_rad, ahead, lead).then_some(wanted)
+        } else {
+            Some(wanted)
+        }
+    }
+
+    /// Whether to start a wait of `lead` samples now rather than one sample
+    /// later: Σ (r_{k+i} − θ)² over i = 1…L (hold at the angle reached) is at
+    /// most Σ (r_{k+1+i} − r_{k+1})² over i = 1…L (track one more sample,
+    /// then hold). On a peak this stops later than a wait centred on it —
+    /// the held level nearer the mean of what it holds through (for a
+    /// parabola, 3/8 of the wait before the top instead of 1/2); before a
+    /// step (a held reference) it stops as early as the centred rule. `ahead`
+    /// as in [`Self::coming_wire`]; false when it is shorter than L + 1.
+    pub fn worth_waiting(&self, theta_rad: T, ahead: &[T], lead: u32) -> bool {
+        let l = lead as usize;
+        let (Some(now), Some(later), Some(&next)) =
+            (ahead.get(..l), ahead.get(1..=l), ahead.first())
+        else {
+            return false;
+        };
+        let held = |level: T, window: &[T]| {
+            window
+                .iter()
+                .fold(T::zero(), |sum, &r| sum + (r - level) * (r - level))
+        };
+        held(theta_rad, now) <= held(next, later)
     }
 
     /// With the interlock: when a wait for `active`'s antagonist will begin

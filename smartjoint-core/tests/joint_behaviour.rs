@@ -663,3 +663,58 @@ fn a_held_reference_just_past_the_stroke_is_given_up_an_obstacle_is_a_stall() {
         Some(FaultReason::Stall)
     );
 }
+
+/// With the interlock, a wait before a peak starts where holding errs least
+/// (3/8 of the wait before the top on a parabola), later than the centred
+/// rule; before a step both rules stop the wire at the same sample.
+#[test]
+fn interlock_waits_are_timed_by_least_squares() {
+    let (_, p) = table1();
+    let ls = p.preview.expect("previews");
+    assert!(ls.least_squares_waits, "on by default");
+    let centred = smartjoint_core::PreviewParams {
+        least_squares_waits: false,
+        ..ls
+    };
+    let lead = 40u32;
+    // r(t) = 0.7 − 1e-4 (t − 100)², samples; the joint tracks it until it stops.
+    let r = |t: f64| 0.7 - 1e-4 * (t - 100.0) * (t - 100.0);
+    let first_stop = |pv: &smartjoint_core::PreviewParams<f64>, step: bool| {
+        (0..200u32).find(|&k| {
+            let at = |t: f64| {
+                if step {
+                    if t < 100.0 {
+                        0.6
+                    } else {
+                        0.1
+                    }
+                } else {
+                    r(t)
+                }
+            };
+            let theta = at(f64::from(k));
+            let window: Vec<f64> = (1..=300).map(|i| at(f64::from(k + i))).collect();
+            pv.coming_wire(theta, theta, &window, lead, Some(Wire::Bending), true)
+                == Some(Wire::Resetting)
+        })
+    };
+    // Centred: r_{k+40} falls below r_k by the band at k ≈ 100 − 20 + 5 (the band).
+    let c = first_stop(&centred, false).expect("the centred rule stops");
+    let l = first_stop(&ls, false).expect("the least-squares rule stops");
+    assert!((75..=90).contains(&c), "centred stop at {c}");
+    assert!(l > c, "least squares {l} vs centred {c}");
+    assert!((83..=87).contains(&l), "3/8 of 40 before the top: {l}");
+    // Without the interlock the switch is no wait: the centred rule applies.
+    let k = c;
+    let theta = r(f64::from(k));
+    let window: Vec<f64> = (1..=300).map(|i| r(f64::from(k + i))).collect();
+    assert_eq!(
+        ls.coming_wire(theta, theta, &window, lead, Some(Wire::Bending), false),
+        Some(Wire::Resetting)
+    );
+    // Before a step down at 100: both stop at 100 − 40.
+    assert_eq!(first_stop(&centred, true), Some(60));
+    assert_eq!(first_stop(&ls, true), Some(60));
+    // A window too short for the comparison never starts a wait.
+    assert!(!ls.worth_waiting(theta, &window[..40], lead));
+}

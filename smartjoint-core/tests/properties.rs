@@ -185,6 +185,7 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
             preheat_c: preheat.map(|dt| wire.ambient_c + cv(dt)),
             // Drawn from the band too: 0 (off) up to half the window.
             aim_samples: (band * 1e3) as u32 % (window / 2 + 1),
+            least_squares_waits: window % 2 == 0,
         }),
         ..ControllerParams::for_wire(&wire)
     };

@@ -34,13 +34,15 @@ pub enum Ablation {
     NoUnreachable,
     /// The preview without aiming over the interlock waits.
     NoAim,
+    /// Interlock waits centred on the reversal instead of timed by least squares.
+    NoLeastSquaresWaits,
     /// The thesis' input gain: no latent heat in the model's heat capacity.
     NoLatentHeat,
 }
 
 impl Ablation {
     /// Every variant, in table order.
-    pub const ALL: [Self; 10] = [
+    pub const ALL: [Self; 11] = [
         Self::Full,
         Self::NoAntiWindup,
         Self::NoTemperatureCap,
@@ -50,6 +52,7 @@ impl Ablation {
         Self::NoPowerFeedback,
         Self::NoUnreachable,
         Self::NoAim,
+        Self::NoLeastSquaresWaits,
         Self::NoLatentHeat,
     ];
 
@@ -65,6 +68,7 @@ impl Ablation {
             Self::NoPowerFeedback => "− power feedback",
             Self::NoUnreachable => "− giving up unreachable references",
             Self::NoAim => "− aiming over interlock waits",
+            Self::NoLeastSquaresWaits => "− least-squares wait timing (centred waits)",
             Self::NoLatentHeat => "− latent heat in the gain",
         }
     }
@@ -106,6 +110,13 @@ impl Ablation {
             Self::NoAim => ControllerParams {
                 preview: p.preview.map(|v| smartjoint_core::PreviewParams {
                     aim_samples: 0,
+                    ..v
+                }),
+                ..p
+            },
+            Self::NoLeastSquaresWaits => ControllerParams {
+                preview: p.preview.map(|v| smartjoint_core::PreviewParams {
+                    least_squares_waits: false,
                     ..v
                 }),
                 ..p

@@ -286,10 +286,7 @@ fn the_single_wire_bench_has_no_current_through_its_open_sma_r_output() {
     // The bench of thesis §3.5 has SMA_B alone: a current asked of SMA_R flows nowhere.
     let p = PlantParams::thesis_single_wire();
     let ambient = p.wire.ambient_c;
-    let (mut driven, mut alone) = (
-        Rig::new(p.clone()).expect("valid"),
-        Rig::new(p).expect("valid"),
-    );
+    let (mut driven, mut alone) = (Rig::new(p).expect("valid"), Rig::new(p).expect("valid"));
     for _ in 0..100 {
         driven.step(0.8, 1.0, 0.05).expect("runs");
         alone.step(0.8, 0.0, 0.05).expect("runs");

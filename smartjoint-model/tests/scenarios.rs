@@ -250,22 +250,34 @@ fn a_window_moved_on_equals_one_computed_afresh() {
     }
 }
 
-/// With the interlock, aiming at the mean of the reference over each
-/// scheduled wait lowers the error of the continuous motion.
+/// With the interlock, timing each wait by least squares lowers the error of
+/// the continuous motion well below waits centred on the reversals; with
+/// centred waits, aiming at the mean of the reference over each wait is what
+/// lowers it (with least-squares timing the aim no longer matters: 0.093 vs
+/// 0.091 rad without it, within the round-off spread of these runs).
 #[test]
-fn aiming_over_the_interlock_waits_lowers_the_error() {
+fn least_squares_waits_and_aiming_lower_the_interlock_error() {
     let sc = named("continuous-interlock");
     let params = ControllerParams::for_wire(&sc.controller_model);
     let pv = params.preview.expect("previews");
-    let rms = |aim_samples: u32| {
+    let rms = |aim_samples: u32, least_squares_waits: bool| {
         let p = ControllerParams {
-            preview: Some(smartjoint_core::PreviewParams { aim_samples, ..pv }),
+            preview: Some(smartjoint_core::PreviewParams {
+                aim_samples,
+                least_squares_waits,
+                ..pv
+            }),
             ..params
         };
         metrics(&scenario::run(&sc, p, 1).expect("runs")).rms_error_rad
     };
-    let (with, without) = (rms(pv.aim_samples), rms(0));
-    assert!(with < 0.95 * without, "{with} vs {without}");
+    let (timed, centred) = (rms(pv.aim_samples, true), rms(pv.aim_samples, false));
+    assert!(timed < 0.8 * centred, "{timed} vs {centred}");
+    let centred_no_aim = rms(0, false);
+    assert!(
+        centred < 0.95 * centred_no_aim,
+        "{centred} vs {centred_no_aim}"
+    );
 }
 
 /// The 60° level of the large steps lies just past the joint's stroke (it
