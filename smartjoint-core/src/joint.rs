@@ -379,11 +379,6 @@ impl<T: RealField + Copy> JointController<T> {
         );
     }
 
-    /// The thermal models of both wires at their resistances (SMA_B, SMA_R).
-    fn wire_thermals(&self) -> (ThermalModel<T>, ThermalModel<T>) {
-        (self.thermal_b, self.thermal_r)
-    }
-
     /// A controller whose estimators start at the given temperatures (°C),
     /// e.g. when a wire is known to be warm. Each must be finite, at least
     /// ambient and at most T_max (when the cap is on).
@@ -470,7 +465,7 @@ impl<T: RealField + Copy> JointController<T> {
             Err(mode) => (Decision::off(Selection::Idle), T::zero(), mode),
         };
         // The estimators always run, so cooling is tracked through faults too.
-        let (thermal_b, thermal_r) = self.wire_thermals();
+        let (thermal_b, thermal_r) = (self.thermal_b, self.thermal_r);
         self.before_b_c = self.temp_b_c;
         self.before_r_c = self.temp_r_c;
         self.last_current_b_a = decision.current_b_a;
@@ -587,12 +582,11 @@ impl<T: RealField + Copy> JointController<T> {
             Some(u) => (u, true),
             None => (u_requested, false),
         };
-        let (thermal_b, thermal_r) = self.wire_thermals();
         let decision = self.arbiter.decide_per_wire(
             request,
             self.temp_b_c,
             self.temp_r_c,
-            [&thermal_b, &thermal_r],
+            [&self.thermal_b, &self.thermal_r],
         );
         if preheating {
             // Pre-heating stays below the band the law's model moves in: to
@@ -697,10 +691,9 @@ impl<T: RealField + Copy> JointController<T> {
     /// estimate (full current without a target), the arbiter's limits apart.
     fn preheat_request(&self, wire: Wire, target_c: Option<T>) -> T {
         let max_u = self.cfg.params.max_current_a * self.cfg.params.max_current_a;
-        let (thermal_b, thermal_r) = self.wire_thermals();
         let (own_c, thermal) = match wire {
-            Wire::Bending => (self.temp_b_c, thermal_b),
-            Wire::Resetting => (self.temp_r_c, thermal_r),
+            Wire::Bending => (self.temp_b_c, &self.thermal_b),
+            Wire::Resetting => (self.temp_r_c, &self.thermal_r),
         };
         let u = match target_c {
             Some(t) => thermal.max_current_sq_a2(own_c, t).min(max_u),

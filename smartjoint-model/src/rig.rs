@@ -192,11 +192,7 @@ impl Rig {
                 return Err(ModelError::NonFinite(name));
             }
         }
-        let current_r_a = if self.params.joint.resetting_wire {
-            current_r_a
-        } else {
-            0.0
-        };
+        let current_r_a = self.delivered_r_a(current_r_a);
         let dt = self.params.internal_step_s;
         let steps = (duration_s / dt).round().max(1.0) as u64;
         let wire = self.joint.wire;
@@ -270,6 +266,27 @@ impl Rig {
             w.resistance_ohm(self.state.wire_b.xi),
             w.resistance_ohm(self.state.wire_r.xi),
         )
+    }
+    /// The electrical power each output would put into its wire now at
+    /// these currents (SMA_B, SMA_R), W: I² R(ξ), and 0 through the open
+    /// SMA_R output of the single-wire bench (as [`Rig::step`] treats it).
+    /// What the supply's V·I readback gives right after the currents are set.
+    pub fn output_power_w(&self, current_b_a: f64, current_r_a: f64) -> (f64, f64) {
+        let (r_b, r_r) = self.resistances_ohm();
+        let current_r_a = self.delivered_r_a(current_r_a);
+        (
+            current_b_a * current_b_a * r_b,
+            current_r_a * current_r_a * r_r,
+        )
+    }
+    /// The current that flows through the SMA_R output when `asked_a` is
+    /// asked of it, A: none on the single-wire bench (an open output).
+    fn delivered_r_a(&self, asked_a: f64) -> f64 {
+        if self.params.joint.resetting_wire {
+            asked_a
+        } else {
+            0.0
+        }
     }
     /// The full mechanical and thermal state.
     pub fn state(&self) -> &JointState {

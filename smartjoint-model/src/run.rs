@@ -193,18 +193,10 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
                 est_r_c,
                 mode: out.mode,
             });
-            // What the supply's voltage and current readback gives right after
-            // the currents are set (as on the bench): P = I² R(ξ) of the wire it
-            // drives (none through the open SMA_R output of the single-wire bench).
-            let (r_b, mut r_r) = rig.resistances_ohm();
-            if !rig.params().joint.resetting_wire {
-                r_r = 0.0;
-            }
+            // The supply's V·I readback, taken right after the currents are set (as on the bench).
+            let (power_b_w, power_r_w) = rig.output_power_w(out.current_b_a, out.current_r_a);
             rig.step(out.current_b_a, out.current_r_a, tau)?;
-            ctl.record_power(
-                Some(out.current_b_a * out.current_b_a * r_b),
-                Some(out.current_r_a * out.current_r_a * r_r),
-            );
+            ctl.record_power(Some(power_b_w), Some(power_r_w));
         }
     }
     Ok(Trace {

@@ -9,7 +9,7 @@ use crate::metrics::{metrics, Metrics};
 use crate::report::{write_csv, write_svg, ScenarioSummary, Summary};
 use crate::scenario::{self, ControllerKind, Scenario};
 use rayon::prelude::*;
-use smartjoint_core::{AntiWindup, ControllerParams};
+use smartjoint_core::{AntiWindup, ControllerParams, PreviewParams};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -107,21 +107,26 @@ impl Ablation {
                 latent_heat_j_kg: 0.0,
                 ..p
             },
-            Self::NoAim => ControllerParams {
-                preview: p.preview.map(|v| smartjoint_core::PreviewParams {
-                    aim_samples: 0,
-                    ..v
-                }),
-                ..p
-            },
-            Self::NoLeastSquaresWaits => ControllerParams {
-                preview: p.preview.map(|v| smartjoint_core::PreviewParams {
-                    least_squares_waits: false,
-                    ..v
-                }),
-                ..p
-            },
+            Self::NoAim => with_preview(p, |v| PreviewParams {
+                aim_samples: 0,
+                ..v
+            }),
+            Self::NoLeastSquaresWaits => with_preview(p, |v| PreviewParams {
+                least_squares_waits: false,
+                ..v
+            }),
         }
+    }
+}
+
+/// `p` with its preview (if any) changed by `change`.
+fn with_preview(
+    p: ControllerParams<f64>,
+    change: impl FnOnce(PreviewParams<f64>) -> PreviewParams<f64>,
+) -> ControllerParams<f64> {
+    ControllerParams {
+        preview: p.preview.map(change),
+        ..p
     }
 }
 
