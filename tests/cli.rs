@@ -505,3 +505,61 @@ fn calibrate_axis_on_a_tilted_virtual_bench_and_run_with_the_file() {
         assert!(!dir.join("never.toml").exists());
     }
 }
+
+/// `robustness --controller-params` runs every draw from the file (recorded
+/// in robustness.json); a file with a bad field is refused before any draw,
+/// naming the field.
+#[test]
+fn robustness_takes_a_controller_parameter_file() {
+    let out = scratch("robust-params");
+    let params = bin().args(["params", "controller"]).output().expect("runs");
+    assert!(params.status.success());
+    let text = String::from_utf8(params.stdout).expect("UTF-8");
+    let good = out.join("bounded.toml");
+    std::fs::write(
+        &good,
+        format!("{text}\n[thermal_uncertainty]\nrelative = 0.2\nambient_margin_c = 2.0\n"),
+    )
+    .expect("write");
+    let robustness = |file: &std::path::Path| {
+        bin()
+            .args([
+                "robustness",
+                "--runs",
+                "1",
+                "--scenario",
+                "obstacle",
+                "--threads",
+                "1",
+            ])
+            .arg("--controller-params")
+            .arg(file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs")
+    };
+    let o = robustness(&good);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let study: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("robustness.json")).expect("written"))
+            .expect("JSON");
+    assert_eq!(
+        study["controller_params"]["thermal_uncertainty"]["relative"],
+        0.2
+    );
+    assert!(
+        study["stats"][0][1]["worst_temperature_c"].is_number(),
+        "{study}"
+    );
+    let bad = out.join("bad.toml");
+    std::fs::write(
+        &bad,
+        format!("{text}\n[thermal_uncertainty]\nrelative = 1.5\nambient_margin_c = 2.0\n"),
+    )
+    .expect("write");
+    let o = robustness(&bad);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("thermal_uncertainty.relative"), "{err}");
+}

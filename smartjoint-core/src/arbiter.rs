@@ -186,6 +186,25 @@ impl<T: RealField + Copy> Arbiter<T> {
         temp_r_c: T,
         [thermal_b, thermal_r]: [&ThermalModel<T>; 2],
     ) -> Decision<T> {
+        self.decide_with_cap(u_a2, temp_b_c, temp_r_c, |wire, t_max| {
+            let (own_c, thermal) = match wire {
+                Wire::Bending => (temp_b_c, thermal_b),
+                Wire::Resetting => (temp_r_c, thermal_r),
+            };
+            thermal.max_current_sq_a2(own_c, t_max)
+        })
+    }
+
+    /// [`Self::decide`] with the T_max cap given by `cap(wire, T_max)`: the
+    /// largest I² (A²) that keeps that wire at or below T_max (°C), e.g. on
+    /// an upper bound of its temperature ([`crate::ThermalBound`]).
+    pub fn decide_with_cap(
+        &mut self,
+        u_a2: T,
+        temp_b_c: T,
+        temp_r_c: T,
+        cap: impl Fn(Wire, T) -> T,
+    ) -> Decision<T> {
         if !u_a2.is_finite() {
             return Decision::off(Selection::Idle);
         }
@@ -196,9 +215,9 @@ impl<T: RealField + Copy> Arbiter<T> {
         } else {
             Wire::Resetting
         };
-        let (own_c, antagonist_c, thermal) = match wire {
-            Wire::Bending => (temp_b_c, temp_r_c, thermal_b),
-            Wire::Resetting => (temp_r_c, temp_b_c, thermal_r),
+        let antagonist_c = match wire {
+            Wire::Bending => temp_r_c,
+            Wire::Resetting => temp_b_c,
         };
         let max_u = lim.max_current_a * lim.max_current_a;
         // A NaN estimate fails this test, so it also waits: off when in doubt.
@@ -212,7 +231,13 @@ impl<T: RealField + Copy> Arbiter<T> {
             T::zero()
         };
         if let Some(t_max) = lim.max_temperature_c {
-            limited = limited.min(thermal.max_current_sq_a2(own_c, t_max));
+            // A NaN cap (never from finite estimates) denies the current.
+            let cap_a2 = cap(wire, t_max);
+            limited = if cap_a2 >= T::zero() {
+                limited.min(cap_a2)
+            } else {
+                T::zero()
+            };
         }
         let signed = |v: T| if wire == Wire::Bending { v } else { -v };
         let gated = Decision {

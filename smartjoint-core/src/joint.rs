@@ -13,7 +13,7 @@ use crate::pid::{Pid, PidConfig};
 use crate::plant::LinearizedPlant;
 use crate::preview::PreviewParams;
 use crate::reference::Setpoint;
-use crate::thermal::ThermalModel;
+use crate::thermal::{ThermalBound, ThermalModel};
 use crate::tuning::{ControlLaw, ControllerParams};
 use crate::wire::WireParams;
 use nalgebra::{RealField, SMatrix, Vector1};
@@ -27,6 +27,7 @@ pub struct JointConfig<T> {
     dismc: DismcConfig<T, 1, 1>,
     pid: Option<PidConfig<T>>,
     thermal: ThermalModel<T>,
+    thermal_bound: Option<ThermalBound<T>>,
     limits: ArbiterLimits<T>,
     stall_samples: u32,
     unreachable_samples: Option<u32>,
@@ -85,6 +86,10 @@ impl<T: RealField + Copy> JointConfig<T> {
             None => None,
         };
         let thermal = ThermalModel::from_valid_wire(&wire, params.sample_period_s)?;
+        let thermal_bound = params
+            .thermal_uncertainty
+            .map(|u| ThermalBound::try_new(&wire, params.sample_period_s, &u))
+            .transpose()?;
         let pid = match params.law {
             ControlLaw::Dismc => None,
             ControlLaw::Pid(gains) => {
@@ -98,6 +103,7 @@ impl<T: RealField + Copy> JointConfig<T> {
             dismc,
             pid,
             thermal,
+            thermal_bound,
             limits: ArbiterLimits {
                 max_current_a: params.max_current_a,
                 deadband_a2: params.deadband_a2,
@@ -136,6 +142,10 @@ impl<T: RealField + Copy> JointConfig<T> {
     /// The thermal estimator's constants.
     pub fn thermal(&self) -> &ThermalModel<T> {
         &self.thermal
+    }
+    /// The upper-bound estimator the T_max cap acts on (`thermal_uncertainty`).
+    pub fn thermal_bound(&self) -> Option<&ThermalBound<T>> {
+        self.thermal_bound.as_ref()
     }
     /// Stall window in samples.
     pub fn stall_samples(&self) -> u32 {
@@ -282,6 +292,46 @@ pub struct JointController<T> {
     before_r_c: T,
     last_current_b_a: T,
     last_current_r_a: T,
+    /// Each wire's upper bound of temperature, with `thermal_uncertainty`.
+    bound_b: Option<UpperBound<T>>,
+    bound_r: Option<UpperBound<T>>,
+}
+
+/// One wire's upper bound of temperature ([`ThermalBound`]): its models at
+/// the measured resistance, the bound now and at the start of the last sample, °C.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct UpperBound<T> {
+    model: ThermalBound<T>,
+    temp_c: T,
+    before_c: T,
+}
+
+impl<T: RealField + Copy> UpperBound<T> {
+    /// Starting from `temp_c` (°C), or the warmest ambient if that is warmer:
+    /// a wire at rest may be that warm.
+    fn new(model: ThermalBound<T>, temp_c: T) -> Self {
+        let temp_c = temp_c.max(model.heating.ambient_c);
+        Self {
+            model,
+            temp_c,
+            before_c: temp_c,
+        }
+    }
+
+    /// One sample at `current_a` (A).
+    fn advance(&mut self, current_a: T) {
+        self.before_c = self.temp_c;
+        self.temp_c = self.model.next_c(self.temp_c, current_a);
+    }
+
+    /// Redoes the last sample with the measured power (W) and, when a current
+    /// flowed, the resistance it implies (Ω).
+    fn redo(&mut self, power_w: T, resistance_ohm: Option<T>) {
+        if let Some(r) = resistance_ohm {
+            self.model = self.model.with_resistance(r);
+        }
+        self.temp_c = self.model.next_with_power_c(self.before_c, power_w);
+    }
 }
 
 /// Lowest and highest resistance a power reading may imply, × nominal: a
@@ -311,6 +361,8 @@ impl<T: RealField + Copy> JointController<T> {
             before_r_c: ambient,
             last_current_b_a: T::zero(),
             last_current_r_a: T::zero(),
+            bound_b: cfg.thermal_bound.map(|m| UpperBound::new(m, ambient)),
+            bound_r: cfg.thermal_bound.map(|m| UpperBound::new(m, ambient)),
             cfg,
         }
     }
@@ -345,30 +397,40 @@ impl<T: RealField + Copy> JointController<T> {
             nominal * crate::c(RESISTANCE_RANGE.1),
         );
         let thermal = self.cfg.thermal;
-        let update =
-            |power: Option<T>, current: T, before: T, temp: &mut T, model: &mut ThermalModel<T>| {
-                let Some(p) = power.filter(|p| p.is_finite() && *p >= T::zero()) else {
-                    return;
-                };
-                let i2 = current * current;
-                if i2 > crate::c(1e-6) {
-                    let measured = p / i2;
-                    if !(measured >= lo && measured <= hi) {
-                        return;
-                    }
-                    *model = thermal.with_resistance(measured);
-                } else if p > nominal * crate::c(1e-6) {
-                    // Power with no current asked for: a reading to distrust.
+        let update = |power: Option<T>,
+                      current: T,
+                      before: T,
+                      temp: &mut T,
+                      model: &mut ThermalModel<T>,
+                      bound: &mut Option<UpperBound<T>>| {
+            let Some(p) = power.filter(|p| p.is_finite() && *p >= T::zero()) else {
+                return;
+            };
+            let i2 = current * current;
+            let mut resistance = None;
+            if i2 > crate::c(1e-6) {
+                let measured = p / i2;
+                if !(measured >= lo && measured <= hi) {
                     return;
                 }
-                *temp = thermal.next_with_power_c(before, p);
-            };
+                *model = thermal.with_resistance(measured);
+                resistance = Some(measured);
+            } else if p > nominal * crate::c(1e-6) {
+                // Power with no current asked for: a reading to distrust.
+                return;
+            }
+            *temp = thermal.next_with_power_c(before, p);
+            if let Some(b) = bound {
+                b.redo(p, resistance);
+            }
+        };
         update(
             power_b_w,
             self.last_current_b_a,
             self.before_b_c,
             &mut self.temp_b_c,
             &mut self.thermal_b,
+            &mut self.bound_b,
         );
         update(
             power_r_w,
@@ -376,6 +438,7 @@ impl<T: RealField + Copy> JointController<T> {
             self.before_r_c,
             &mut self.temp_r_c,
             &mut self.thermal_r,
+            &mut self.bound_r,
         );
     }
 
@@ -402,6 +465,8 @@ impl<T: RealField + Copy> JointController<T> {
         c.temp_r_c = temp_r_c;
         c.before_b_c = temp_b_c;
         c.before_r_c = temp_r_c;
+        c.bound_b = cfg.thermal_bound.map(|m| UpperBound::new(m, temp_b_c));
+        c.bound_r = cfg.thermal_bound.map(|m| UpperBound::new(m, temp_r_c));
         Ok(c)
     }
 
@@ -418,6 +483,23 @@ impl<T: RealField + Copy> JointController<T> {
     /// Both estimated temperatures (SMA_B, SMA_R), °C.
     pub fn temperatures_c(&self) -> (T, T) {
         (self.temp_b_c, self.temp_r_c)
+    }
+
+    /// Both upper bounds of temperature (SMA_B, SMA_R), °C, with
+    /// `thermal_uncertainty` set (`None` without).
+    pub fn temperature_bounds_c(&self) -> Option<(T, T)> {
+        Some((self.bound_b?.temp_c, self.bound_r?.temp_c))
+    }
+
+    /// The temperature the T_max cap acts on for `wire`, °C: the upper bound
+    /// with `thermal_uncertainty`, else the estimate (the larger of the two,
+    /// should the bound ever start below it).
+    fn capped_temp_c(&self, wire: Wire) -> T {
+        let (estimate, bound) = match wire {
+            Wire::Bending => (self.temp_b_c, self.bound_b),
+            Wire::Resetting => (self.temp_r_c, self.bound_r),
+        };
+        bound.map_or(estimate, |b| b.temp_c.max(estimate))
     }
 
     /// Clears a latched fault and restarts the law (temperatures are kept:
@@ -472,6 +554,12 @@ impl<T: RealField + Copy> JointController<T> {
         self.last_current_r_a = decision.current_r_a;
         self.temp_b_c = thermal_b.next_c(self.temp_b_c, decision.current_b_a);
         self.temp_r_c = thermal_r.next_c(self.temp_r_c, decision.current_r_a);
+        if let Some(b) = &mut self.bound_b {
+            b.advance(decision.current_b_a);
+        }
+        if let Some(b) = &mut self.bound_r {
+            b.advance(decision.current_r_a);
+        }
         JointOutput {
             current_b_a: decision.current_b_a,
             current_r_a: decision.current_r_a,
@@ -582,12 +670,30 @@ impl<T: RealField + Copy> JointController<T> {
             Some(u) => (u, true),
             None => (u_requested, false),
         };
-        let decision = self.arbiter.decide_per_wire(
-            request,
-            self.temp_b_c,
-            self.temp_r_c,
-            [&self.thermal_b, &self.thermal_r],
-        );
+        let decision = match (self.bound_b, self.bound_r) {
+            (Some(bound_b), Some(bound_r)) => {
+                let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
+                let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);
+                self.arbiter
+                    .decide_with_cap(request, est_b, est_r, |wire, t_max| {
+                        let (estimate, model, bound) = match wire {
+                            Wire::Bending => (est_b, model_b, bound_b),
+                            Wire::Resetting => (est_r, model_r, bound_r),
+                        };
+                        // The bound's cap, and never looser than the estimate's.
+                        bound
+                            .model
+                            .max_current_sq_a2(bound.temp_c, t_max)
+                            .min(model.max_current_sq_a2(estimate, t_max))
+                    })
+            }
+            _ => self.arbiter.decide_per_wire(
+                request,
+                self.temp_b_c,
+                self.temp_r_c,
+                [&self.thermal_b, &self.thermal_r],
+            ),
+        };
         if preheating {
             // Pre-heating stays below the band the law's model moves in: to
             // the law nothing was applied, and it restarts from the error
@@ -621,10 +727,7 @@ impl<T: RealField + Copy> JointController<T> {
             decision.selection,
             p.max_temperature_c,
         ) {
-            let own_c = match wire {
-                Wire::Bending => self.temp_b_c,
-                Wire::Resetting => self.temp_r_c,
-            };
+            let own_c = self.capped_temp_c(wire);
             // Held references: only the end of the stroke, a shortfall within
             // the margin; farther is an obstacle (the stall fault below).
             let moving = next_rad != now_rad;

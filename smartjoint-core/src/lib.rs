@@ -17,7 +17,9 @@
 //! 5. The arbiter picks a wire, waits on the interlock, saturates at I_max²
 //!    and caps at T_max ([`arbiter`]); the law learns what was applied and
 //!    re-anchors η against windup.
-//! 6. Both temperature estimates advance with the applied currents ([`thermal`]).
+//! 6. Both temperature estimates advance with the applied currents
+//!    ([`thermal`]); with `thermal_uncertainty` so do their upper bounds
+//!    ([`ThermalBound`]), which the T_max cap then acts on.
 //!
 //! Configuration is validated once ([`JointConfig::try_new`], errors name the
 //! field) and holds every derived constant; stepping never re-validates.
@@ -79,7 +81,7 @@ pub use plant::{simplified_angle_rad, GainForm, LinearizedPlant};
 pub use preview::{PreviewParams, MAX_PREVIEW_SAMPLES};
 pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};
 pub use sliding::IntegralSurface;
-pub use thermal::ThermalModel;
+pub use thermal::{ThermalBound, ThermalModel, ThermalUncertainty};
 pub use tuning::{ControlLaw, ControllerParams, FLEXINOL_LATENT_HEAT_J_KG};
 pub use wire::WireParams;
 

@@ -8,6 +8,7 @@ use crate::error::{check, ConfigError};
 use crate::pid::PidGains;
 use crate::plant::GainForm;
 use crate::preview::PreviewParams;
+use crate::thermal::ThermalUncertainty;
 use crate::wire::WireParams;
 use crate::{c, AntiWindup};
 use nalgebra::RealField;
@@ -123,6 +124,13 @@ pub struct ControllerParams<T> {
     /// readings the estimator runs on the nominal resistance either way).
     #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
     pub power_feedback: bool,
+    /// The T_max cap on an upper bound of the temperature over this
+    /// uncertainty of the thermal model ([`crate::thermal::ThermalBound`]),
+    /// so it bounds the real wire's temperature when its h, c_p and ambient
+    /// are within it; `None` (no `[thermal_uncertainty]` table): the cap acts
+    /// on the nominal estimate.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub thermal_uncertainty: Option<ThermalUncertainty<T>>,
 }
 
 /// NiTi's latent heat of transformation, J/kg (Dynalloy: 5.78 cal/g).
@@ -192,6 +200,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             reachable_range_rad: None,
             preview: Some(PreviewParams::for_wire(wire, c(0.05))),
             power_feedback: true,
+            thermal_uncertainty: None,
         }
     }
 
@@ -212,6 +221,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             reachable_range_rad: None,
             preview: None,
             power_feedback: false,
+            thermal_uncertainty: None,
             ..self
         }
     }
@@ -300,6 +310,18 @@ impl<T: RealField + Copy> ControllerParams<T> {
         }
         if let Some(preview) = &self.preview {
             preview.validate()?;
+        }
+        if let Some(u) = &self.thermal_uncertainty {
+            u.validate()?;
+            if let Some(t_max) = self.max_temperature_c {
+                // A wire at rest may be this warm: the cap must leave room above it.
+                if wire.ambient_c + u.ambient_margin_c >= t_max {
+                    return Err(ConfigError::OutOfRange {
+                        field: "thermal_uncertainty.ambient_margin_c",
+                        expected: "ambient_c + margin below max_temperature_c",
+                    });
+                }
+            }
         }
         Ok(())
     }

@@ -3,7 +3,7 @@
 use approx::assert_relative_eq;
 use smartjoint_core::{
     simplified_angle_rad, ConfigError, ControllerParams, GainForm, JointConfig, JointController,
-    LinearizedPlant, WireParams,
+    LinearizedPlant, Setpoint, ThermalUncertainty, WireParams,
 };
 
 #[test]
@@ -424,4 +424,72 @@ fn latent_heat_lowers_the_input_gain_across_the_band() {
         .expect_err("refused");
         assert!(format!("{e}").contains("latent_heat_j_kg"), "{e}");
     }
+}
+
+#[test]
+fn a_bad_thermal_uncertainty_names_its_field() {
+    let bound = |relative: f64, ambient_margin_c: f64| {
+        move |p: &mut ControllerParams<f64>| {
+            p.thermal_uncertainty = Some(ThermalUncertainty {
+                relative,
+                ambient_margin_c,
+            });
+        }
+    };
+    for (relative, margin, field) in [
+        (1.0, 0.0, "thermal_uncertainty.relative"),
+        (-0.1, 0.0, "thermal_uncertainty.relative"),
+        (f64::NAN, 0.0, "thermal_uncertainty.relative"),
+        (0.2, -1.0, "thermal_uncertainty.ambient_margin_c"),
+        (0.2, f64::INFINITY, "thermal_uncertainty.ambient_margin_c"),
+        // A room that warm leaves the 90 °C cap no room at all.
+        (0.2, 80.0, "thermal_uncertainty.ambient_margin_c"),
+    ] {
+        assert_eq!(
+            params_error(bound(relative, margin)).field(),
+            field,
+            "{relative} {margin}"
+        );
+    }
+}
+
+/// The bound starts at the warmest ambient, sits above the nominal estimate
+/// and tightens the cap: at the same request the bounded controller gives
+/// less current once the wire is warm.
+#[test]
+fn the_thermal_bound_starts_at_the_warmest_ambient_and_caps_first() {
+    let w = WireParams::thesis_table1();
+    let plain = ControllerParams::for_wire(&w);
+    let bounded = ControllerParams {
+        thermal_uncertainty: Some(ThermalUncertainty {
+            relative: 0.2,
+            ambient_margin_c: 3.0,
+        }),
+        ..plain
+    };
+    let mut a = JointController::new(JointConfig::try_new(w, plain).expect("valid"));
+    let mut b = JointController::new(JointConfig::try_new(w, bounded).expect("valid"));
+    assert_eq!(a.temperature_bounds_c(), None);
+    assert_eq!(
+        b.temperature_bounds_c(),
+        Some((w.ambient_c + 3.0, w.ambient_c + 3.0))
+    );
+    let far = Setpoint {
+        now_rad: 1.0,
+        next_rad: 1.0,
+    };
+    let (mut first_less, mut sum_a, mut sum_b) = (None, 0.0, 0.0);
+    for k in 0..400 {
+        let (oa, ob) = (a.step(far, Some(0.0)), b.step(far, Some(0.0)));
+        let (est, (hi_b, _)) = (b.temperatures_c().0, b.temperature_bounds_c().expect("set"));
+        assert!(hi_b >= est, "sample {k}: bound {hi_b} below estimate {est}");
+        assert!(hi_b <= 90.0 + 1e-6, "sample {k}: bound {hi_b} past the cap");
+        if ob.current_b_a < oa.current_b_a && first_less.is_none() {
+            first_less = Some(k);
+        }
+        sum_a += oa.current_b_a * oa.current_b_a;
+        sum_b += ob.current_b_a * ob.current_b_a;
+    }
+    assert!(first_less.is_some(), "the bound never capped first");
+    assert!(sum_b < sum_a, "{sum_b} vs {sum_a}");
 }

@@ -6,7 +6,8 @@ use nalgebra::{RealField, SMatrix, Vector1};
 use proptest::prelude::*;
 use smartjoint_core::{
     AntiWindup, ControllerParams, Dismc, DismcConfig, GainForm, JointConfig, JointController, Mode,
-    PidGains, PreviewParams, Setpoint, ThermalModel, Wire, WireParams,
+    PidGains, PreviewParams, Setpoint, ThermalBound, ThermalModel, ThermalUncertainty, Wire,
+    WireParams,
 };
 
 fn config() -> ProptestConfig {
@@ -67,6 +68,8 @@ struct Case {
     /// Per step, the power readings after it as × I² R_nominal (any value,
     /// NaN and negative included); empty: no readings at all.
     power: Vec<Option<(f64, f64)>>,
+    /// (relative uncertainty of h and c_p, ambient margin °C) of the cap's bound.
+    thermal_uncertainty: Option<(f64, f64)>,
 }
 
 /// A power reading factor: mostly plausible, sometimes absurd.
@@ -117,30 +120,34 @@ fn case() -> impl Strategy<Value = Case> {
             Just(Vec::new()),
             proptest::collection::vec(proptest::option::of((power_factor(), power_factor())), 300),
         ],
+        proptest::option::of((0.0f64..0.9, 0.0f64..4.0)),
     )
-        .prop_map(|(w, l, lim, gates, pid, preview, steps, power)| Case {
-            convection: w.0,
-            resistance: w.1,
-            a_s: w.2,
-            span: w.3,
-            g: l.0,
-            dob: l.1,
-            filter: l.2,
-            back_calc: l.3,
-            thesis_gain: l.4,
-            i_max: lim.0,
-            t_max_above_af: lim.1,
-            interlock: lim.2,
-            deadband: gates.0,
-            switch_extra: gates.1,
-            stall_time: gates.2,
-            start_b: gates.3,
-            start_r: gates.4,
-            pid,
-            preview,
-            steps,
-            power,
-        })
+        .prop_map(
+            |(w, l, lim, gates, pid, preview, steps, power, thermal_uncertainty)| Case {
+                convection: w.0,
+                resistance: w.1,
+                a_s: w.2,
+                span: w.3,
+                g: l.0,
+                dob: l.1,
+                filter: l.2,
+                back_calc: l.3,
+                thesis_gain: l.4,
+                i_max: lim.0,
+                t_max_above_af: lim.1,
+                interlock: lim.2,
+                deadband: gates.0,
+                switch_extra: gates.1,
+                stall_time: gates.2,
+                start_b: gates.3,
+                start_r: gates.4,
+                pid,
+                preview,
+                steps,
+                power,
+                thermal_uncertainty,
+            },
+        )
 }
 
 fn cv<T: RealField + Copy>(x: f64) -> T {
@@ -187,6 +194,12 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
             aim_samples: (band * 1e3) as u32 % (window / 2 + 1),
             least_squares_waits: window % 2 == 0,
         }),
+        thermal_uncertainty: case
+            .thermal_uncertainty
+            .map(|(u, margin)| ThermalUncertainty {
+                relative: cv(u),
+                ambient_margin_c: cv(margin),
+            }),
         ..ControllerParams::for_wire(&wire)
     };
     let params = match case.pid {
@@ -317,6 +330,41 @@ fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseErro
                     "SMA_R heated past T_max: {:?}",
                     out
                 );
+            }
+        }
+        // With a thermal bound the cap acts on it: the bound never heats past
+        // T_max (without readings), never sits below the estimate, and a wire
+        // whose bound a reading revealed above T_max is not heated.
+        if let Some((bound_b, bound_r)) = ctl.temperature_bounds_c() {
+            prop_assert!(
+                bound_b.is_finite() && bound_r.is_finite(),
+                "non-finite bound"
+            );
+            let slack = |t: T| (t.abs() + T::one()) * cv(1e-5);
+            prop_assert!(
+                bound_b + slack(bound_b) >= out.temp_b_c
+                    && bound_r + slack(bound_r) >= out.temp_r_c,
+                "bound ({:?}, {:?}) below the estimate: {:?}",
+                bound_b,
+                bound_r,
+                out
+            );
+            if let Some(cap) = t_max {
+                if case.power.is_empty() {
+                    prop_assert!(
+                        bound_b <= cap + slack(cap) && bound_r <= cap + slack(cap),
+                        "bound ({:?}, {:?}) over T_max {:?}",
+                        bound_b,
+                        bound_r,
+                        cap
+                    );
+                }
+                if bound_b > cap + slack(cap) {
+                    prop_assert!(out.current_b_a == zero, "SMA_B heated past the bound's cap");
+                }
+                if bound_r > cap + slack(cap) {
+                    prop_assert!(out.current_r_a == zero, "SMA_R heated past the bound's cap");
+                }
             }
         }
         // Off whenever the controller is not sure.
@@ -482,6 +530,39 @@ proptest! {
             t64 += g64 * o64.u_applied_a2 - cooling * t64;
             t32 += g32 * o32.u_applied_a2 - cooling as f32 * t32;
             prop_assert!((t64 - f64::from(t32)).abs() < 2e-3, "k={} {} vs {}", k, t64, t32);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// The comparison principle: a wire whose h, c_p and ambient lie within
+    /// the uncertainty, heated by the same power, is never warmer than the
+    /// bound — whatever the powers (0 to far past I_max²R) and the period.
+    #[test]
+    fn the_thermal_bound_is_never_below_a_wire_within_its_uncertainty(
+        relative in 0.0f64..0.9,
+        margin in 0.0f64..10.0,
+        draw in (-1.0f64..1.0, -1.0f64..1.0, 0.0f64..1.0),
+        period in prop_oneof![Just(0.05f64), 0.001f64..2.0],
+        powers in proptest::collection::vec(prop_oneof![3 => Just(0.0f64), 5 => 0.0f64..3.0, 1 => 3.0f64..30.0], 1..400),
+    ) {
+        let nominal = WireParams::<f64>::thesis_table1();
+        let u = ThermalUncertainty { relative, ambient_margin_c: margin };
+        let bound = ThermalBound::try_new(&nominal, period, &u).expect("valid");
+        let real = WireParams {
+            convection_w_m2_c: nominal.convection_w_m2_c * (1.0 + relative * draw.0),
+            specific_heat_j_kg_c: nominal.specific_heat_j_kg_c * (1.0 + relative * draw.1),
+            ambient_c: nominal.ambient_c + margin * draw.2,
+            ..nominal
+        };
+        let real_model = ThermalModel::try_new(&real, period).expect("valid");
+        let (mut t, mut hi) = (real.ambient_c, nominal.ambient_c + margin);
+        for (k, &p) in powers.iter().enumerate() {
+            t = real_model.next_with_power_c(t, p);
+            hi = bound.next_with_power_c(hi, p);
+            prop_assert!(t <= hi + 1e-9 * (hi.abs() + 1.0), "sample {}: real {} > bound {}", k, t, hi);
         }
     }
 }

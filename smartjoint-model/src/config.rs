@@ -198,5 +198,21 @@ pub fn plant_toml(params: &PlantParams) -> String {
 
 /// The text of a controller file for `params`.
 pub fn controller_toml(params: &ControllerParams<f64>) -> String {
-    toml::to_string(params).unwrap_or_default()
+    let mut text = toml::to_string(params).unwrap_or_default();
+    if params.thermal_uncertainty.is_none() {
+        // An option that is off leaves no table: say how to switch it on.
+        text.push_str(THERMAL_UNCERTAINTY_HINT);
+    }
+    text
 }
+
+/// How to switch the thermal bound on, as comments of a parameter file.
+const THERMAL_UNCERTAINTY_HINT: &str = "
+# Optional: the T_max cap on an upper bound of the temperature over this
+# uncertainty of the thermal model (off without the table): h and c_p within
+# ±relative of the [wire] values, the room up to ambient_margin_c °C warmer.
+# It bounds the real wire when its parameters lie inside; it also caps sooner.
+# [thermal_uncertainty]
+# relative = 0.1
+# ambient_margin_c = 2.0
+";

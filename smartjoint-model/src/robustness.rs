@@ -61,6 +61,10 @@ pub struct DrawResult {
     pub rms_error_rad: Option<f64>,
     /// Faults that latched (or the plant error).
     pub faults: Vec<String>,
+    /// Highest true wire temperature of the run, °C (`None` if it failed,
+    /// or in a file from before it was recorded).
+    #[serde(default)]
+    pub max_temperature_c: Option<f64>,
 }
 
 /// Figures of one controller over the draws.
@@ -76,6 +80,9 @@ pub struct ControllerStats {
     pub worst_rms_rad: Option<f64>,
     /// Fraction of runs with a fault.
     pub fault_fraction: f64,
+    /// Highest true wire temperature over the runs, °C (`None` without one).
+    #[serde(default)]
+    pub worst_temperature_c: Option<f64>,
 }
 
 /// A study (or a shard of one): its settings and every draw.
@@ -89,6 +96,11 @@ pub struct Study {
     pub seed: u64,
     /// Total draws of the study (all shards).
     pub total_runs: u64,
+    /// The controller parameters every draw started from (the DISMC as
+    /// given, the PID baseline with the same limits), `None` for the
+    /// defaults on the nominal model.
+    #[serde(default)]
+    pub controller_params: Option<ControllerParams<f64>>,
     /// Every draw run here.
     pub draws: Vec<DrawResult>,
     /// Per controller, over `draws`.
@@ -130,15 +142,35 @@ pub fn stats(draws: &[DrawResult]) -> Vec<(String, ControllerStats)> {
                     } else {
                         faulted as f64 / mine.len() as f64
                     },
+                    worst_temperature_c: mine
+                        .iter()
+                        .filter_map(|d| d.max_temperature_c)
+                        .max_by(f64::total_cmp),
                 },
             )
         })
         .collect()
 }
 
-/// Runs draws `indices` of a study (in parallel on the current rayon pool).
+/// Runs draws `indices` of a study (in parallel on the current rayon pool)
+/// with the default controller parameters on the nominal model.
 pub fn run(
     scenario: &Scenario,
+    spread: f64,
+    seed: u64,
+    total_runs: u64,
+    indices: std::ops::Range<u64>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Study, ModelError> {
+    run_with(scenario, None, spread, seed, total_runs, indices, progress)
+}
+
+/// [`run`] from the controller parameters `controller` (`None`: the
+/// defaults on the scenario's nominal controller model). They are the
+/// controller's only knowledge: the same for every draw.
+pub fn run_with(
+    scenario: &Scenario,
+    controller: Option<ControllerParams<f64>>,
     spread: f64,
     seed: u64,
     total_runs: u64,
@@ -158,7 +190,8 @@ pub fn run(
         });
     }
     // The controller keeps the nominal wire whatever the draw.
-    let nominal_controller = ControllerParams::for_wire(&scenario.controller_model);
+    let nominal_controller =
+        controller.unwrap_or_else(|| ControllerParams::for_wire(&scenario.controller_model));
     let mut draws: Vec<DrawResult> = indices
         .into_par_iter()
         .flat_map_iter(|i| {
@@ -175,6 +208,7 @@ pub fn run(
                                 controller: k.name().into(),
                                 rms_error_rad: Some(m.rms_error_rad),
                                 faults: m.faults,
+                                max_temperature_c: Some(m.max_temperature_c),
                             }
                         }
                         Err(e) => DrawResult {
@@ -182,6 +216,7 @@ pub fn run(
                             controller: k.name().into(),
                             rms_error_rad: None,
                             faults: vec![format!("plant: {e}")],
+                            max_temperature_c: None,
                         },
                     }
                 })
@@ -196,6 +231,7 @@ pub fn run(
         spread,
         seed,
         total_runs,
+        controller_params: controller,
         stats: stats(&draws),
         draws,
     })
@@ -227,6 +263,20 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
         }
         if p.total_runs != first.total_runs {
             return Err(differs("total_runs", &p.total_runs, &first.total_runs));
+        }
+        if p.controller_params != first.controller_params {
+            let name = |c: &Option<ControllerParams<f64>>| {
+                if c.is_some() {
+                    "a parameter file's"
+                } else {
+                    "the defaults"
+                }
+            };
+            return Err(differs(
+                "controller_params",
+                &name(&p.controller_params),
+                &name(&first.controller_params),
+            ));
         }
         for d in &p.draws {
             if !CONTROLLERS.iter().any(|k| k.name() == d.controller) {

@@ -208,3 +208,30 @@ fn concurrent_writers_can_prepare_one_directory() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The shipped file's commented `[thermal_uncertainty]` table, uncommented,
+/// switches the bound on with the values it shows; a bound round-trips.
+#[test]
+fn the_thermal_uncertainty_hint_switches_the_bound_on() {
+    let wire = PlantParams::thesis_joint().wire;
+    let start = CONTROLLER
+        .find("# [thermal_uncertainty]")
+        .expect("the hint is in the shipped file");
+    let uncommented = format!(
+        "{}{}",
+        &CONTROLLER[..start],
+        CONTROLLER[start..].replace("# ", "")
+    );
+    let on = parse_controller("x", &uncommented, &wire).expect("valid");
+    assert_eq!(
+        on.thermal_uncertainty,
+        Some(smartjoint_core::ThermalUncertainty {
+            relative: 0.1,
+            ambient_margin_c: 2.0
+        })
+    );
+    assert_eq!(
+        parse_controller("x", &controller_toml(&on), &wire).expect("valid"),
+        on
+    );
+}

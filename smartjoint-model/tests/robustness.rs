@@ -181,3 +181,96 @@ fn the_controller_never_sees_the_drawn_plant() {
     assert_eq!(spec_gamma, nominal_gamma);
     assert_ne!(drawn_gamma.expect("the drawn wire is valid"), nominal_gamma);
 }
+
+/// A plant that sheds heat worse than the controller's model (h at 0.72×, a
+/// 5 °C warmer room, 20 % more resistance): the nominal estimate runs cold and the true wire passes
+/// the 90 °C cap. With `thermal_uncertainty` covering that (±30 %, 6 °C) the
+/// cap acts on the upper bound and the true wire stays within T_max + 1 °C,
+/// with no fault. The controller knows only the bound's width, never the
+/// plant. The price is tracking: the bound holds the wires well below what
+/// 40° needs (printed, not asserted).
+#[test]
+fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
+    use smartjoint_core::{ControllerParams, ThermalUncertainty};
+    use smartjoint_model::metrics::metrics;
+    let mut sc = scenario::by_name("sine-0.04")
+        .expect("builds")
+        .expect("exists");
+    sc.plant.wire.convection_w_m2_c *= 0.72;
+    sc.plant.wire.ambient_c += 5.0;
+    sc.plant.wire.resistance_ohm *= 1.2;
+    sc.plant.material.resistance_martensite_ohm *= 1.2;
+    sc.plant.material.resistance_austenite_ohm *= 1.2;
+    let nominal = ControllerParams::for_wire(&sc.controller_model);
+    let t_max = nominal.max_temperature_c.expect("capped by default");
+    let plain = metrics(&scenario::run(&sc, nominal, 1).expect("runs"));
+    let bounded = metrics(
+        &scenario::run(
+            &sc,
+            ControllerParams {
+                thermal_uncertainty: Some(ThermalUncertainty {
+                    relative: 0.3,
+                    ambient_margin_c: 6.0,
+                }),
+                ..nominal
+            },
+            1,
+        )
+        .expect("runs"),
+    );
+    println!(
+        "max true T: nominal estimate {:.1} °C (RMS {:.4} rad), bound {:.1} °C (RMS {:.4} rad)",
+        plain.max_temperature_c,
+        plain.rms_error_rad,
+        bounded.max_temperature_c,
+        bounded.rms_error_rad
+    );
+    assert!(plain.max_temperature_c > t_max + 5.0, "{plain:?}");
+    assert!(bounded.max_temperature_c <= t_max + 1.0, "{bounded:?}");
+    assert!(bounded.faults.is_empty(), "{bounded:?}");
+}
+
+/// A study from a parameter file records it, every draw records its highest
+/// true temperature (the worst per controller in the stats), and its shards
+/// do not merge with those of a study on the defaults.
+#[test]
+fn a_study_records_its_controller_parameters_and_temperatures() {
+    use smartjoint_core::{ControllerParams, ThermalUncertainty};
+    use smartjoint_model::robustness::run_with;
+    let sc = scenario::by_name("obstacle")
+        .expect("builds")
+        .expect("exists");
+    let bounded = ControllerParams {
+        thermal_uncertainty: Some(ThermalUncertainty {
+            relative: 0.2,
+            ambient_margin_c: 2.0,
+        }),
+        ..ControllerParams::for_wire(&sc.controller_model)
+    };
+    let with_file = run_with(&sc, Some(bounded), 0.2, 9, 4, 0..2, &|| {}).expect("runs");
+    let defaults = run(&sc, 0.2, 9, 4, 2..4, &|| {}).expect("runs");
+    assert_eq!(with_file.controller_params, Some(bounded));
+    assert_eq!(defaults.controller_params, None);
+    for d in with_file.draws.iter().chain(&defaults.draws) {
+        let t = d.max_temperature_c.expect("recorded");
+        assert!(t.is_finite() && t > sc.plant.wire.ambient_c - 10.0, "{d:?}");
+    }
+    for (name, s) in &with_file.stats {
+        let worst = with_file
+            .draws
+            .iter()
+            .filter(|d| &d.controller == name)
+            .filter_map(|d| d.max_temperature_c)
+            .fold(f64::MIN, f64::max);
+        assert_eq!(s.worst_temperature_c, Some(worst), "{name}");
+    }
+    let err = merge(vec![
+        ("a.json".into(), with_file),
+        ("b.json".into(), defaults),
+    ])
+    .unwrap_err();
+    assert!(
+        err.contains("b.json") && err.contains("controller_params"),
+        "{err}"
+    );
+}

@@ -4,7 +4,7 @@ use crate::error::CliError;
 use crate::output::{json, warn};
 use indicatif::ProgressBar;
 use smartjoint::model::robustness::{self, Study, MAX_RUNS};
-use smartjoint::model::{files, scenario};
+use smartjoint::model::{config, files, scenario};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -41,6 +41,10 @@ pub struct Args {
     /// The number of shards of a Kubernetes Indexed Job (its `completions`).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS))]
     shard_count: Option<u64>,
+    /// Controller parameter file (TOML; `smartjoint params controller` prints
+    /// one), the same for every draw; default: the defaults on the nominal model.
+    #[arg(long)]
+    controller_params: Option<PathBuf>,
     /// Output directory (robustness.json, robustness.svg).
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -143,6 +147,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.scenario
         ))
     })?;
+    let model = sc.controller_model;
+    let controller = args
+        .controller_params
+        .as_ref()
+        .map(|path| {
+            config::read(&path.to_string_lossy(), |p, t| {
+                config::parse_controller(p, t, &model)
+            })
+        })
+        .transpose()?;
     let shard = match &args.shard {
         Some(s) => Some(s.clone()),
         None => job_array_shard(&|name| std::env::var(name).ok(), args.shard_count)?,
@@ -170,9 +184,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let bar = ProgressBar::new(range.end - range.start);
     let start = Instant::now();
     let study = pool.install(|| {
-        robustness::run(&sc, args.spread, args.seed, args.runs, range, &|| {
-            bar.inc(1)
-        })
+        robustness::run_with(
+            &sc,
+            controller,
+            args.spread,
+            args.seed,
+            args.runs,
+            range,
+            &|| bar.inc(1),
+        )
     })?;
     bar.finish_and_clear();
     write_study(&study, &args.out, &stem)?;
