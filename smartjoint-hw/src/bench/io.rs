@@ -30,14 +30,12 @@ pub struct Reading {
 }
 
 impl Reading {
-    /// The electrical power into the wire, W (V · I; 0 for a reading that is not finite).
-    pub fn power_w(&self) -> f64 {
+    /// The electrical power into the wire, W (V · I); `None` for a reading
+    /// that is not finite — no reading, not "no power", so the estimator
+    /// keeps its model instead of believing a wire that may be hot is unpowered.
+    pub fn power_w(&self) -> Option<f64> {
         let p = self.volts * self.amps;
-        if p.is_finite() {
-            p
-        } else {
-            0.0
-        }
+        p.is_finite().then_some(p)
     }
 }
 
@@ -286,5 +284,19 @@ impl<P: Read + Write> AngleSensor for EmtChainReader<P> {
                 _ => None,
             })
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Reading;
+
+    #[test]
+    fn a_reading_that_is_not_a_number_is_no_reading() {
+        assert_eq!(Reading::from((2.0, 0.5)).power_w(), Some(1.0));
+        assert_eq!(Reading::from((0.0, 0.0)).power_w(), Some(0.0));
+        for (v, a) in [(f64::NAN, 1.0), (1.0, f64::INFINITY), (f64::MAX, 2.0)] {
+            assert_eq!(Reading::from((v, a)).power_w(), None, "{v} V {a} A");
+        }
     }
 }

@@ -447,7 +447,8 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
                 (out.current_b_a, got[0].amps, "SMA_B"),
                 (out.current_r_a, got[1].amps, "SMA_R"),
             ] {
-                if asked_a > 0.05 && got_a < 0.5 * asked_a {
+                // A readback that is not a number counts as not delivered.
+                if asked_a > 0.05 && (got_a.is_nan() || got_a < 0.5 * asked_a) {
                     return Ending::Failed(Failure::Trip {
                         joint: j,
                         wire,
@@ -461,7 +462,7 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
             }
             // The readback is the power of the period just started: the
             // estimator's resistance feedback (ignored if implausible).
-            controller.record_power(Some(got[0].power_w()), Some(got[1].power_w()));
+            controller.record_power(got[0].power_w(), got[1].power_w());
         }
         if let Err(e) = after_period(t + config.period_s) {
             return Ending::Failed(Failure::Plant(e));
