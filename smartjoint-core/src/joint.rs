@@ -336,7 +336,10 @@ impl<T: RealField + Copy> UpperBound<T> {
 
 /// Lowest and highest resistance a power reading may imply, × nominal: a
 /// reading outside is taken as a bad reading (the estimate keeps the model).
-const RESISTANCE_RANGE: (f64, f64) = (0.25, 4.0);
+/// R(ξ) spans ±11 % of its mean across the transformation and a wire may be
+/// ±30 % off its datasheet value; a reading at half the resistance would
+/// already make the estimate count half the heat, so no wider.
+const RESISTANCE_RANGE: (f64, f64) = (0.5, 2.0);
 
 impl<T: RealField + Copy> JointController<T> {
     /// A controller with both wires at ambient temperature.
@@ -385,7 +388,7 @@ impl<T: RealField + Copy> JointController<T> {
     /// last sample's temperature update is redone with the measured power
     /// instead of I² R_nominal, and P / I² becomes the wire's resistance for
     /// the next samples' estimate and T_max cap. A reading that is not
-    /// finite, is negative, or implies a resistance outside 0.25–4× nominal
+    /// finite, is negative, or implies a resistance outside 0.5–2× nominal
     /// is ignored (the model's estimate stands).
     pub fn record_power(&mut self, power_b_w: Option<T>, power_r_w: Option<T>) {
         if !self.cfg.params.power_feedback {

@@ -443,7 +443,16 @@ fn measured_power_corrects_the_estimate_and_the_resistance() {
     // Readings that cannot be right leave the estimate and the resistance alone.
     let before = (c.temperatures_c(), c.resistances_ohm());
     let i = out.current_b_a;
-    for bad in [f64::NAN, -1.0, f64::INFINITY, i * i * 0.01, i * i * 50.0] {
+    // 0.4 Ω and 2 Ω are under half and over twice the nominal 0.9 Ω.
+    for bad in [
+        f64::NAN,
+        -1.0,
+        f64::INFINITY,
+        i * i * 0.01,
+        i * i * 0.4,
+        i * i * 2.0,
+        i * i * 50.0,
+    ] {
         c.record_power(Some(bad), None);
         assert_eq!((c.temperatures_c(), c.resistances_ohm()), before, "{bad}");
     }
