@@ -65,8 +65,9 @@ pub struct ControllerParams<T> {
     pub anti_windup: AntiWindup,
     /// Current saturation I_max per wire, A.
     pub max_current_a: T,
-    /// Cap on each wire's estimated temperature, °C; `None` disables the cap
-    /// (thesis-literal law). Default A_f + 25 °C.
+    /// Cap on each wire's estimated temperature, °C (on its upper bound
+    /// with `thermal_uncertainty`); `None` disables the cap (thesis-literal
+    /// law). Default A_f + 25 °C.
     #[cfg_attr(feature = "serde", serde(with = "crate::off_or_value"))]
     pub max_temperature_c: Option<T>,
     /// Interlock threshold, °C: a wire is energized only while its
