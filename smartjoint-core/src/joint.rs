@@ -673,30 +673,20 @@ impl<T: RealField + Copy> JointController<T> {
             Some(u) => (u, true),
             None => (u_requested, false),
         };
-        let decision = match (self.bound_b, self.bound_r) {
-            (Some(bound_b), Some(bound_r)) => {
-                let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
-                let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);
-                self.arbiter
-                    .decide_with_cap(request, est_b, est_r, |wire, t_max| {
-                        let (estimate, model, bound) = match wire {
-                            Wire::Bending => (est_b, model_b, bound_b),
-                            Wire::Resetting => (est_r, model_r, bound_r),
-                        };
-                        // The bound's cap, and never looser than the estimate's.
-                        bound
-                            .model
-                            .max_current_sq_a2(bound.temp_c, t_max)
-                            .min(model.max_current_sq_a2(estimate, t_max))
-                    })
-            }
-            _ => self.arbiter.decide_per_wire(
-                request,
-                self.temp_b_c,
-                self.temp_r_c,
-                [&self.thermal_b, &self.thermal_r],
-            ),
-        };
+        let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
+        let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);
+        let (bound_b, bound_r) = (self.bound_b, self.bound_r);
+        let decision = self
+            .arbiter
+            .decide_with_cap(request, est_b, est_r, |wire, t_max| {
+                let (estimate, model, bound) = match wire {
+                    Wire::Bending => (est_b, model_b, bound_b),
+                    Wire::Resetting => (est_r, model_r, bound_r),
+                };
+                let cap = model.max_current_sq_a2(estimate, t_max);
+                // With the bound: its cap, never looser than the estimate's.
+                bound.map_or(cap, |b| b.model.max_current_sq_a2(b.temp_c, t_max).min(cap))
+            });
         if preheating {
             // Pre-heating stays below the band the law's model moves in: to
             // the law nothing was applied, and it restarts from the error

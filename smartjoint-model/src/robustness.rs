@@ -265,18 +265,12 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
             return Err(differs("total_runs", &p.total_runs, &first.total_runs));
         }
         if p.controller_params != first.controller_params {
-            let name = |c: &Option<ControllerParams<f64>>| {
-                if c.is_some() {
-                    "a parameter file's"
-                } else {
-                    "the defaults"
-                }
+            let (mine, theirs) = match (&p.controller_params, &first.controller_params) {
+                (Some(_), Some(_)) => ("a parameter file's", "another file's"),
+                (Some(_), None) => ("a parameter file's", "the defaults"),
+                (None, _) => ("the defaults", "a parameter file's"),
             };
-            return Err(differs(
-                "controller_params",
-                &name(&p.controller_params),
-                &name(&first.controller_params),
-            ));
+            return Err(differs("controller_params", &mine, &theirs));
         }
         for d in &p.draws {
             if !CONTROLLERS.iter().any(|k| k.name() == d.controller) {
