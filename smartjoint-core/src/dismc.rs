@@ -2,8 +2,11 @@
 //! general state-feedback form: N states, M inputs, M tracked outputs.
 //!
 //! λ_k = r_{k+1} − (I − G) e_k − C Φ x_k + η_k,
-//! u_k = (C Γ)⁻¹ (λ_k − C d̂_k),
-//! which sets η_{k+1} = C (d̂_k − d_k) ≈ 0 on the nominal plant.
+//! u_k = (C Γ)⁻¹ (λ_k − κ C d̂_k),
+//! which with κ = 1 (the thesis) sets η_{k+1} = C (d̂_k − d_k) ≈ 0 on the
+//! nominal plant. κ in [0, 1] ([`DismcConfig::with_dob_weight`]) compensates
+//! part of the estimate: d̂ differences two samples, so with a quantized
+//! sensor it carries a step of the quantum at every code change.
 
 use crate::discretize::Discrete;
 use crate::error::{check, ConfigError};
@@ -37,6 +40,7 @@ pub struct DismcConfig<T, const N: usize, const M: usize> {
     c_gamma_inv: SMatrix<T, M, M>,
     dob_enabled: bool,
     dob_filter: T,
+    dob_weight: T,
     anti_windup: AntiWindup,
 }
 
@@ -79,8 +83,23 @@ impl<T: RealField + Copy, const N: usize, const M: usize> DismcConfig<T, N, M> {
             c_gamma_inv,
             dob_enabled,
             dob_filter,
+            dob_weight: T::one(),
             anti_windup,
         })
+    }
+
+    /// The same law compensating κ d̂ instead of d̂ (κ in [0, 1]; 1 is the
+    /// thesis' law, 0 ignores the estimate as if the observer were off).
+    pub fn with_dob_weight(self, dob_weight: T) -> Result<Self, ConfigError> {
+        check::within(
+            dob_weight,
+            T::zero(),
+            T::one(),
+            false,
+            "dob_weight",
+            "0 to 1",
+        )?;
+        Ok(Self { dob_weight, ..self })
     }
 
     /// The discrete plant the law was designed on.
@@ -167,7 +186,8 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
             SVector::zeros()
         };
         let eta = surface.advance(&cfg.g, &e);
-        let lambda_rest = r_next - cfg.i_minus_g * e - cfg.c_phi * x - cfg.c * d_hat;
+        let lambda_rest =
+            r_next - cfg.i_minus_g * e - cfg.c_phi * x - cfg.c * d_hat * cfg.dob_weight;
         let u = cfg.c_gamma_inv * (lambda_rest + eta);
         if !u.iter().chain(eta.iter()).all(|v| v.is_finite()) {
             return Err(StepError::NonFiniteOutput);

@@ -58,7 +58,8 @@ impl<T: RealField + Copy> JointConfig<T> {
             params.dob_enabled,
             params.dob_filter,
             params.anti_windup,
-        )?;
+        )?
+        .with_dob_weight(params.dob_weight)?;
         let samples = (params.stall_time_s / params.sample_period_s).ceil();
         check::within(
             samples,

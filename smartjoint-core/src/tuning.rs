@@ -35,8 +35,9 @@ pub struct ControllerParams<T> {
     pub sample_period_s: T,
     /// Integral gain G of the sliding surface, in (0, 2); the error pole is 1 − G.
     ///
-    /// With the observer on, the linear loop stays stable only while the true
-    /// input gain over the model's lies in about (0.9 G, 1.3): a small G
+    /// With the observer on in full (`dob_weight` 1), the linear loop stays
+    /// stable only while the true input gain over the model's lies in about
+    /// (0.9 G, 1.3): a small G
     /// tolerates a model that over-estimates the gain (the thesis' Eq. 12
     /// form is 0.105 of the truth, so it needs G ≲ 0.1).
     pub integral_gain: T,
@@ -61,6 +62,17 @@ pub struct ControllerParams<T> {
     /// disturbance estimate for less amplified sensor noise (d̂ differences two
     /// samples, so noise grows as σ/τ).
     pub dob_filter: T,
+    /// Share κ of the disturbance estimate the law compensates, in [0, 1]:
+    /// u = (C Γ)⁻¹ (λ − κ C d̂). 1 is the thesis' law. d̂ differences two
+    /// samples, so a quantized encoder (0.6° here) puts a step of one code
+    /// into it at every code change, and the law answers each with a kick
+    /// of the input; a smaller κ keeps the rejection of slow disturbances
+    /// partly and the kicks small. Default 0.85 (chosen on the simulated
+    /// rig from 0.25–1: slow sines about 1.6× better, the fastest ≈ 15 %
+    /// worse; BENCHMARKS.md has the sweep). A file without it gets 1, the
+    /// law such a file was written for.
+    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::one"))]
+    pub dob_weight: T,
     /// What the sliding state does while the applied input differs from the request.
     pub anti_windup: AntiWindup,
     /// Current saturation I_max per wire, A.
@@ -155,6 +167,12 @@ pub(crate) fn one_second<T: RealField + Copy>() -> Option<T> {
     Some(c(1.0))
 }
 
+/// serde's default for `dob_weight`: the thesis' full compensation.
+#[cfg(feature = "serde")]
+pub(crate) fn one<T: RealField + Copy>() -> T {
+    T::one()
+}
+
 /// serde's default for a switch that is on unless a file says otherwise.
 #[cfg(feature = "serde")]
 pub(crate) fn yes() -> bool {
@@ -185,6 +203,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             latent_heat_j_kg: c(FLEXINOL_LATENT_HEAT_J_KG),
             dob_enabled: true,
             dob_filter: T::zero(),
+            dob_weight: c(0.85),
             anti_windup: AntiWindup::BackCalculation,
             max_current_a: hold_t_max_a2.sqrt() * c(1.25),
             max_temperature_c: Some(t_max),
@@ -212,6 +231,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
     /// left as given; the sensor faults stay, they only ever switch off).
     pub fn thesis_literal(self) -> Self {
         Self {
+            dob_weight: T::one(),
             anti_windup: AntiWindup::None,
             max_temperature_c: None,
             deadband_a2: T::zero(),
@@ -272,6 +292,14 @@ impl<T: RealField + Copy> ControllerParams<T> {
                 expected: "0 <= β < 1",
             });
         }
+        check::within(
+            self.dob_weight,
+            T::zero(),
+            T::one(),
+            false,
+            "dob_weight",
+            "0 to 1",
+        )?;
         crate::ArbiterLimits {
             max_current_a: self.max_current_a,
             deadband_a2: self.deadband_a2,

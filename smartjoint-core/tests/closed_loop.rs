@@ -10,6 +10,11 @@ use smartjoint_core::{
 const TAU: f64 = 0.05;
 
 fn siso(g: f64, dob: bool) -> (Dismc<f64, 1, 1>, f64) {
+    siso_weighted(g, dob, 1.0)
+}
+
+/// [`siso`] compensating κ d̂ (`weight`).
+fn siso_weighted(g: f64, dob: bool, weight: f64) -> (Dismc<f64, 1, 1>, f64) {
     let cfg = JointConfig::<f64>::thesis_default().expect("preset");
     let plant = *cfg.dismc().plant();
     let law = DismcConfig::try_new(
@@ -20,6 +25,7 @@ fn siso(g: f64, dob: bool) -> (Dismc<f64, 1, 1>, f64) {
         0.0,
         AntiWindup::BackCalculation,
     )
+    .and_then(|l| l.with_dob_weight(weight))
     .expect("valid");
     (Dismc::new(law), plant.gamma.x)
 }
@@ -195,6 +201,9 @@ fn thesis_gain_error_still_converges_with_dob() {
             ControllerParams {
                 gain_form: GainForm::ThesisEq12,
                 integral_gain: g,
+                // The thesis' full compensation: κ < 1 widens the range (at
+                // κ = 0.85, G = 0.3 ends within 7 mrad).
+                dob_weight: 1.0,
                 deadband_a2: 0.0,
                 switch_threshold_a2: 0.0,
                 ..ControllerParams::for_wire(&wire)
@@ -463,4 +472,75 @@ fn dob_low_pass_trades_noise_for_speed() {
     println!("noise std(u): raw {std_raw:.4} A², β=0.8 {std_filtered:.4} A²; d̂ within 5 %: {settle_raw} vs {settle_filtered} samples");
     assert!(std_filtered < 0.7 * std_raw, "{std_filtered} vs {std_raw}");
     assert!(settle_raw <= 2 && settle_filtered > 5 * settle_raw);
+}
+
+/// κ scales what the law compensates, nothing else: κ = 0 is the law
+/// without the observer sample for sample, and under a drifting
+/// disturbance the steady-state error is (1 − κ) times the observer-less
+/// −a/G (the uncompensated share of the drift).
+#[test]
+fn the_observer_weight_compensates_that_share_of_the_disturbance() {
+    let (g, a) = (0.3, -0.003);
+    let drift = |k: usize| a * k as f64;
+    let reference = |k: usize| 0.5 + 0.1 * (0.05 * k as f64).sin();
+    let (mut zero, gamma) = siso_weighted(g, true, 0.0);
+    let (mut off, _) = siso(g, false);
+    let log_zero = run_siso(&mut zero, gamma, 300, reference, drift);
+    let log_off = run_siso(&mut off, gamma, 300, reference, drift);
+    for (z, o) in log_zero.iter().zip(&log_off) {
+        assert_eq!(z.0, o.0, "κ = 0 tracks as the law without observer");
+    }
+    for kappa in [0.25, 0.5, 0.85] {
+        let (mut law, gamma) = siso_weighted(g, true, kappa);
+        let log = run_siso(&mut law, gamma, 400, |_| 0.5, drift);
+        let e = log[399].0;
+        let expected = (1.0 - kappa) * (-a / g);
+        assert!(
+            (e - expected).abs() < 1e-9,
+            "κ = {kappa}: e_ss {e}, expected {expected}"
+        );
+    }
+}
+
+/// Why κ < 1 on the rig: with the full estimate the law is incremental
+/// (u_k = u_{k−1} + …), an integrator that over-drives a plant whose angle
+/// lags the input (the wire must heat before it moves); the uncompensated
+/// share leaks the input back by (1 − κ) per sample, which buys phase
+/// margin. Here the input passes a first-order lag before it moves the
+/// angle, read through a 0.6° encoder, on a slow sine: at a 50 ms lag the
+/// weighted law errs less; at 100 ms the full law diverges and κ = 0.5 does not.
+#[test]
+fn a_weighted_observer_tolerates_a_lagging_plant() {
+    let q = 0.6f64.to_radians();
+    let reference =
+        |k: usize| 0.35 * (1.0 - (2.0 * std::f64::consts::PI * 0.03 * k as f64 * TAU).cos());
+    let rms = |kappa: f64, lag_s: f64| {
+        let lag = (-TAU / lag_s).exp();
+        let (mut law, gamma) = siso_weighted(0.1, true, kappa);
+        let (mut x, mut lagged, mut sum) = (0.0, 0.0, 0.0);
+        let steps = 2000;
+        for k in 0..steps {
+            let measured = (x / q).round() * q;
+            let Ok(out) = law.step(
+                &Vector1::new(measured),
+                &Vector1::new(reference(k)),
+                &Vector1::new(reference(k + 1)),
+            ) else {
+                return f64::INFINITY;
+            };
+            lagged = lag * lagged + (1.0 - lag) * out.u.x;
+            x += gamma * lagged;
+            sum += (reference(k + 1) - x).powi(2);
+        }
+        (sum / steps as f64).sqrt()
+    };
+    let (full, weighted) = (rms(1.0, 0.05), rms(0.85, 0.05));
+    let (full_slow, half_slow) = (rms(1.0, 0.1), rms(0.5, 0.1));
+    println!("lag 50 ms: RMS κ = 1 {full:.4}, κ = 0.85 {weighted:.4} rad; lag 100 ms: κ = 1 {full_slow:e}, κ = 0.5 {half_slow:.4} rad");
+    assert!(weighted < 0.85 * full, "{weighted} vs {full}");
+    assert!(
+        full_slow.is_nan() || full_slow >= 1.0,
+        "the full law was expected to diverge: {full_slow}"
+    );
+    assert!(half_slow < 0.01, "{half_slow}");
 }

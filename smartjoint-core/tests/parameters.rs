@@ -190,6 +190,9 @@ fn bad_controller_parameters_name_the_field() {
         "integral_gain"
     );
     assert_eq!(params_error(|p| p.dob_filter = 1.0).field(), "dob_filter");
+    for bad in [-0.1, 1.5, f64::NAN, f64::INFINITY] {
+        assert_eq!(params_error(|p| p.dob_weight = bad).field(), "dob_weight");
+    }
     assert_eq!(
         params_error(|p| p.max_current_a = 0.0).field(),
         "max_current_a"

@@ -50,6 +50,8 @@ struct Case {
     g: f64,
     dob: bool,
     filter: f64,
+    /// κ, the share of d̂ the law compensates.
+    weight: f64,
     back_calc: bool,
     thesis_gain: bool,
     i_max: f64,
@@ -92,6 +94,7 @@ fn case() -> impl Strategy<Value = Case> {
             0.0f64..0.95,
             any::<bool>(),
             any::<bool>(),
+            0.0f64..=1.0,
         ),
         (
             0.3f64..4.0,
@@ -131,6 +134,7 @@ fn case() -> impl Strategy<Value = Case> {
                 g: l.0,
                 dob: l.1,
                 filter: l.2,
+                weight: l.5,
                 back_calc: l.3,
                 thesis_gain: l.4,
                 i_max: lim.0,
@@ -170,6 +174,7 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
         integral_gain: cv(case.g),
         dob_enabled: case.dob,
         dob_filter: cv(case.filter),
+        dob_weight: cv(case.weight),
         anti_windup: if case.back_calc {
             AntiWindup::BackCalculation
         } else {

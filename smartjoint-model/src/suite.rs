@@ -26,6 +26,8 @@ pub enum Ablation {
     NoSwitchHysteresis,
     /// No disturbance observer.
     NoObserver,
+    /// The observer's estimate compensated in full (κ = 1, the thesis' law).
+    FullObserverWeight,
     /// No reference preview (pre-cooling, pre-heating, interlock scheduling).
     NoPreview,
     /// The estimator on the nominal resistance, whatever the supply reports.
@@ -42,12 +44,13 @@ pub enum Ablation {
 
 impl Ablation {
     /// Every variant, in table order.
-    pub const ALL: [Self; 11] = [
+    pub const ALL: [Self; 12] = [
         Self::Full,
         Self::NoAntiWindup,
         Self::NoTemperatureCap,
         Self::NoSwitchHysteresis,
         Self::NoObserver,
+        Self::FullObserverWeight,
         Self::NoPreview,
         Self::NoPowerFeedback,
         Self::NoUnreachable,
@@ -64,6 +67,7 @@ impl Ablation {
             Self::NoTemperatureCap => "− T_max cap",
             Self::NoSwitchHysteresis => "− deadband and switch hysteresis",
             Self::NoObserver => "− disturbance observer",
+            Self::FullObserverWeight => "− observer weighting (κ = 1)",
             Self::NoPreview => "− preview",
             Self::NoPowerFeedback => "− power feedback",
             Self::NoUnreachable => "− giving up unreachable references",
@@ -92,6 +96,10 @@ impl Ablation {
             },
             Self::NoObserver => ControllerParams {
                 dob_enabled: false,
+                ..p
+            },
+            Self::FullObserverWeight => ControllerParams {
+                dob_weight: 1.0,
                 ..p
             },
             Self::NoPreview => ControllerParams { preview: None, ..p },

@@ -6,7 +6,7 @@ use smartjoint_model::{scenario, PlantParams};
 
 #[test]
 fn draws_are_independent_of_threads_and_shards() {
-    let sc = scenario::by_name("obstacle")
+    let sc = scenario::by_name("sine-0.08")
         .expect("builds")
         .expect("exists");
     let study = |threads: usize, range: std::ops::Range<u64>| {
@@ -85,7 +85,7 @@ fn draws_spread_the_parameters_and_stay_valid() {
     let max = u64::MAX;
     assert_eq!(shard_range(max, 2, 2), Some(max / 2..max));
     assert!(run(
-        &scenario::by_name("obstacle")
+        &scenario::by_name("sine-0.08")
             .expect("builds")
             .expect("exists"),
         0.1,
@@ -106,7 +106,7 @@ fn draws_spread_the_parameters_and_stay_valid() {
 #[test]
 fn the_controller_never_sees_the_drawn_plant() {
     use smartjoint_core::ThermalModel;
-    let nominal_sc = scenario::by_name("sine-0.04")
+    let nominal_sc = scenario::by_name("sine-0.08")
         .expect("builds")
         .expect("exists");
     let mut sc = nominal_sc.clone();
@@ -188,12 +188,13 @@ fn the_controller_never_sees_the_drawn_plant() {
 /// cap acts on the upper bound and the true wire stays within T_max + 1 °C,
 /// with no fault. The controller knows only the bound's width, never the
 /// plant. The price is tracking: the bound holds the wires well below what
-/// 40° needs (printed, not asserted).
+/// the levels need (printed, not asserted). On the joint's steps, whose
+/// levels hold a wire hot (today 111.5 → 76.8 °C).
 #[test]
 fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
     use smartjoint_core::{ControllerParams, ThermalUncertainty};
     use smartjoint_model::metrics::metrics;
-    let mut sc = scenario::by_name("sine-0.04")
+    let mut sc = scenario::by_name("joint-steps")
         .expect("builds")
         .expect("exists");
     sc.plant.wire.convection_w_m2_c *= 0.72;
@@ -237,7 +238,7 @@ fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
 fn a_study_records_its_controller_parameters_and_temperatures() {
     use smartjoint_core::{ControllerParams, ThermalUncertainty};
     use smartjoint_model::robustness::run_with;
-    let sc = scenario::by_name("obstacle")
+    let sc = scenario::by_name("sine-0.08")
         .expect("builds")
         .expect("exists");
     let bounded = ControllerParams {

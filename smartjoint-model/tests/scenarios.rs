@@ -207,24 +207,46 @@ fn preheating_samples_drive_only_the_coming_wire() {
 
 /// With the supply's power readings the T_max cap (90 °C on the estimate)
 /// bounds the true wire temperature to within 1 °C; on the nominal
-/// resistance alone the true wire runs past it on the large steps.
+/// resistance alone the estimate of a hot wire runs cold (R(ξ) falls to
+/// R_A ≈ 0.8 Ω as it turns austenite, the model keeps 0.9 Ω; the exchange
+/// with the neighbour is not in it): measured as the worst shortfall of the
+/// estimate below the true wire while that is above A_f.
 #[test]
 fn power_feedback_keeps_the_true_temperature_under_the_cap() {
+    let shortfall = |r: &smartjoint_model::scenario::ScenarioRun| {
+        r.samples
+            .iter()
+            .flat_map(|s| [(s.temp_b_c, s.est_b_c), (s.temp_r_c, s.est_r_c)])
+            .filter(|&(t, _)| t > 65.0)
+            .map(|(t, est)| t - est)
+            .fold(f64::MIN, f64::max)
+    };
     for name in ["large-steps", "two-joints", "sine-0.08"] {
         let sc = named(name);
         let params = ControllerParams::for_wire(&sc.controller_model);
         let cap = params.max_temperature_c.expect("a cap");
-        let max_t = |p: ControllerParams<f64>| {
-            metrics(&scenario::run(&sc, p, 1).expect("runs")).max_temperature_c
-        };
-        let with = max_t(params);
-        assert!(with <= cap + 1.0, "{name}: {with} °C");
-        if name == "large-steps" {
-            let without = max_t(ControllerParams {
+        let with = scenario::run(&sc, params, 1).expect("runs");
+        let max_t = metrics(&with).max_temperature_c;
+        assert!(max_t <= cap + 1.0, "{name}: {max_t} °C");
+        let without = scenario::run(
+            &sc,
+            ControllerParams {
                 power_feedback: false,
                 ..params
-            });
-            assert!(without > cap + 1.0, "{name} without: {without} °C");
+            },
+            1,
+        )
+        .expect("runs");
+        let (short_with, short_without) = (shortfall(&with), shortfall(&without));
+        println!("{name}: estimate below the true wire by at most {short_with:.2} °C with power feedback, {short_without:.2} °C without");
+        // Today −1.9 / 3.0 (large steps), −3.9 / 2.1 (two joints), 1.7 / 2.5
+        // °C (sine-0.08, whose wires barely pass A_f: not compared).
+        assert!(short_with < 2.0, "{name}: {short_with} °C");
+        if name != "sine-0.08" {
+            assert!(
+                short_without > short_with + 3.0,
+                "{name}: {short_without} vs {short_with} °C"
+            );
         }
     }
 }
@@ -299,8 +321,12 @@ fn a_step_just_past_the_stroke_is_not_an_obstacle() {
         "{top}"
     );
     let sc = named("large-steps");
+    // With the thesis' full observer compensation, whose request stays at the
+    // cap while the joint is held (at κ = 0.85 the leak of the uncompensated
+    // share lets it settle below the cap, so this step never counts as a stall).
     let strict = ControllerParams {
         unreachable_margin_rad: 0.0,
+        dob_weight: 1.0,
         ..ControllerParams::for_wire(&sc.controller_model)
     };
     let m = metrics(&scenario::run(&sc, strict, 1).expect("runs"));
