@@ -626,14 +626,16 @@ impl<T: RealField + Copy> JointController<T> {
             Some(aim) => (aim, aim),
             None => (law_now, law_next),
         };
-        let p = &self.cfg.params;
-        let Some(u_requested) = self.law.step(theta, law_now, law_next) else {
+        let Some(u_law) = self.law.step(theta, law_now, law_next) else {
             return Err(self.latch(FaultReason::ControlOverflow));
         };
+        let ff = self.feed_forward_a2(now_rad, window);
+        let u_requested = u_law + ff;
+        let p = &self.cfg.params;
         let preheat = preview.and_then(|pv| {
-            let current = if u_requested.abs() <= p.deadband_a2 {
+            let current = if u_law.abs() <= p.deadband_a2 {
                 None
-            } else if u_requested > T::zero() {
+            } else if u_law > T::zero() {
                 Some(Wire::Bending)
             } else {
                 Some(Wire::Resetting)
@@ -696,8 +698,11 @@ impl<T: RealField + Copy> JointController<T> {
             self.stall_count = 0;
             return Ok((decision, u_requested, true));
         }
+        // The law's share: what reached the wire beyond the feed-forward
+        // (a wait or the cap that holds SMA_B back takes the feed-forward first).
+        let own = |u: T| u - ff.min(u.max(T::zero()));
         self.law
-            .applied(decision.u_applied_a2, decision.u_limited_a2);
+            .applied(own(decision.u_applied_a2), own(decision.u_limited_a2));
         // Stall: samples at a hard limit while energized with the angle in the
         // band. A sample energized below the limit holds the count (the
         // observer re-settles for a few samples when the T_max cap engages);
@@ -782,6 +787,46 @@ impl<T: RealField + Copy> JointController<T> {
             None => {}
         }
         (now, next)
+    }
+
+    /// The feed-forward I² for SMA_B (A², ≥ 0; 0 when off): the reference
+    /// `feed_forward_s` ahead (or the last of `ahead` if shorter) as a
+    /// temperature on Eq. 11, and the constant I² that brings the estimate
+    /// there over that horizon on the thermal model.
+    fn feed_forward_a2(&self, now_rad: T, ahead: &[T]) -> T {
+        let p = &self.cfg.params;
+        let Some(horizon_s) = p.feed_forward_s else {
+            return T::zero();
+        };
+        let n = (horizon_s / p.sample_period_s).round().max(T::one());
+        let n_samples = nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as usize;
+        let Some(&target) = ahead
+            .get(..n_samples.min(ahead.len()))
+            .and_then(<[T]>::last)
+        else {
+            return T::zero();
+        };
+        let plant = &self.cfg.plant;
+        if !(target > T::zero() && target > now_rad) {
+            return T::zero();
+        }
+        let x = (T::one() - target / plant.stroke_rad)
+            .max(-T::one())
+            .min(T::one());
+        let wire = &self.cfg.wire;
+        let target_c = wire.austenite_start_c + x.acos() / plant.a_a_per_c;
+        let th = &self.thermal_b;
+        let n = T::from_subset(&(n_samples as f64));
+        let decay_n = (-th.e_folds_per_sample * n).exp();
+        let gain = th.rise_c_per_a2 * (T::one() - decay_n) / (T::one() - th.decay);
+        let free = decay_n * (self.temp_b_c - th.ambient_c);
+        let u = (target_c - th.ambient_c - free) / gain;
+        let max_u = p.max_current_a * p.max_current_a;
+        if u.is_finite() {
+            u.max(T::zero()).min(max_u)
+        } else {
+            T::zero()
+        }
     }
 
     /// The signed request (A²) that heats `wire` toward `target_c` on its

@@ -144,6 +144,17 @@ pub struct ControllerParams<T> {
     /// on the nominal estimate.
     #[cfg_attr(feature = "serde", serde(default))]
     pub thermal_uncertainty: Option<ThermalUncertainty<T>>,
+    /// Nonlinear feed-forward for the bending wire over this horizon, s:
+    /// the reference that far ahead (within the window given) is turned into
+    /// a temperature by inverting Eq. 11, and into the I² that brings SMA_B's
+    /// estimate there in that time on the thermal model; the law adds its
+    /// own request to it and its observer sees only its own share. `None`
+    /// (`"off"`, and a file without it) is off.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "crate::tuning::off", with = "crate::off_or_value")
+    )]
+    pub feed_forward_s: Option<T>,
 }
 
 /// NiTi's latent heat of transformation, J/kg (Dynalloy: 5.78 cal/g).
@@ -159,6 +170,12 @@ pub(crate) fn flexinol_latent_heat<T: RealField + Copy>() -> T {
 #[cfg(feature = "serde")]
 pub(crate) fn tenth<T: RealField + Copy>() -> T {
     c(0.1)
+}
+
+/// serde's default for settings that are off unless a file says otherwise.
+#[cfg(feature = "serde")]
+pub(crate) fn off<T>() -> Option<T> {
+    None
 }
 
 /// serde's default for `unreachable_time_s`.
@@ -221,6 +238,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             preview: Some(PreviewParams::for_wire(wire, c(0.05))),
             power_feedback: true,
             thermal_uncertainty: None,
+            feed_forward_s: None,
         }
     }
 
@@ -243,6 +261,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             preview: None,
             power_feedback: false,
             thermal_uncertainty: None,
+            feed_forward_s: None,
             ..self
         }
     }
@@ -300,6 +319,16 @@ impl<T: RealField + Copy> ControllerParams<T> {
             "dob_weight",
             "0 to 1",
         )?;
+        if let Some(h) = self.feed_forward_s {
+            check::within(
+                h,
+                self.sample_period_s,
+                c(20.0),
+                false,
+                "feed_forward_s",
+                "one sample period to 20 s",
+            )?;
+        }
         crate::ArbiterLimits {
             max_current_a: self.max_current_a,
             deadband_a2: self.deadband_a2,

@@ -727,3 +727,80 @@ fn interlock_waits_are_timed_by_least_squares() {
     // A window too short for the comparison never starts a wait.
     assert!(!ls.worth_waiting(theta, &window[..40], lead));
 }
+
+/// The nonlinear feed-forward adds, on a rising reference, the I² that brings
+/// SMA_B's estimate in `feed_forward_s` to the temperature Eq. 11 gives for
+/// the reference that far ahead; nothing on a falling one; and while a wait
+/// holds SMA_B back the law is told that its own share was what it applied
+/// (the wait took the feed-forward first), so its observer and surface run
+/// exactly as without the feed-forward.
+#[test]
+fn the_feed_forward_heats_toward_the_temperature_of_the_reference_ahead() {
+    let (wire, p) = table1();
+    let with_ff = ControllerParams {
+        feed_forward_s: Some(1.0),
+        ..p
+    };
+    let cfg = JointConfig::try_new(wire, with_ff).expect("valid");
+    let window = |from: f64, slope: f64| -> Vec<f64> {
+        (1..=400).map(|i| from + slope * f64::from(i)).collect()
+    };
+    // Rising 0.5 mrad per sample: 20 samples (1 s) ahead the reference is 0.01 rad up.
+    let rising = window(0.1, 5e-4);
+    let mut a = JointController::new(cfg);
+    let mut b = controller(|p| p);
+    let (oa, ob) = (
+        a.step_preview(0.1, &rising, Some(0.1)),
+        b.step_preview(0.1, &rising, Some(0.1)),
+    );
+    let plant = cfg.plant();
+    let th = cfg.thermal();
+    let target_c =
+        wire.austenite_start_c + (1.0 - rising[19] / plant.stroke_rad).acos() / plant.a_a_per_c;
+    let decay_20 = th.decay.powi(20);
+    let expected =
+        (target_c - th.ambient_c) / (th.rise_c_per_a2 * (1.0 - decay_20) / (1.0 - th.decay));
+    let added = oa.u_requested_a2 - ob.u_requested_a2;
+    assert!(expected > 0.01, "{expected} A²");
+    assert!(
+        (added - expected).abs() < 1e-9,
+        "added {added}, expected {expected} A²"
+    );
+    // Falling: none.
+    let falling = window(0.3, -5e-4);
+    let mut a = JointController::new(cfg);
+    let mut b = controller(|p| p);
+    let (oa, ob) = (
+        a.step_preview(0.3, &falling, Some(0.3)),
+        b.step_preview(0.3, &falling, Some(0.3)),
+    );
+    assert_eq!(oa.u_requested_a2, ob.u_requested_a2);
+    // A hot SMA_R: the interlock holds SMA_B back; the laws stay identical.
+    let cfg_plain = JointConfig::try_new(wire, p).expect("valid");
+    let mut a = JointController::with_temperatures(cfg, 20.0, 60.0).expect("valid");
+    let mut b = JointController::with_temperatures(cfg_plain, 20.0, 60.0).expect("valid");
+    let mut waited = 0;
+    for k in 0..400 {
+        let now = 0.1 + 5e-4 * f64::from(k);
+        let ahead = window(now, 5e-4);
+        let (oa, ob) = (
+            a.step_preview(now, &ahead, Some(0.1)),
+            b.step_preview(now, &ahead, Some(0.1)),
+        );
+        if oa.mode != Mode::Waiting(Wire::Bending) {
+            break;
+        }
+        assert!(off(&oa));
+        assert!(
+            oa.u_requested_a2 > ob.u_requested_a2,
+            "the feed-forward is asked for"
+        );
+        assert_eq!(
+            (oa.eta_rad, oa.d_hat_rad),
+            (ob.eta_rad, ob.d_hat_rad),
+            "sample {k}"
+        );
+        waited += 1;
+    }
+    assert!(waited > 20, "waited {waited} samples");
+}

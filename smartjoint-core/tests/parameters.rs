@@ -193,6 +193,12 @@ fn bad_controller_parameters_name_the_field() {
     for bad in [-0.1, 1.5, f64::NAN, f64::INFINITY] {
         assert_eq!(params_error(|p| p.dob_weight = bad).field(), "dob_weight");
     }
+    for bad in [0.0, 0.01, 25.0, f64::NAN] {
+        assert_eq!(
+            params_error(|p| p.feed_forward_s = Some(bad)).field(),
+            "feed_forward_s"
+        );
+    }
     assert_eq!(
         params_error(|p| p.max_current_a = 0.0).field(),
         "max_current_a"

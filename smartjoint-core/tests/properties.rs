@@ -72,6 +72,8 @@ struct Case {
     power: Vec<Option<(f64, f64)>>,
     /// (relative uncertainty of h and c_p, ambient margin °C) of the cap's bound.
     thermal_uncertainty: Option<(f64, f64)>,
+    /// Horizon of the nonlinear feed-forward, s.
+    feed_forward: Option<f64>,
 }
 
 /// A power reading factor: mostly plausible, sometimes absurd.
@@ -124,32 +126,36 @@ fn case() -> impl Strategy<Value = Case> {
             proptest::collection::vec(proptest::option::of((power_factor(), power_factor())), 300),
         ],
         proptest::option::of((0.0f64..0.9, 0.0f64..4.0)),
+        proptest::option::of(0.05f64..20.0),
     )
         .prop_map(
-            |(w, l, lim, gates, pid, preview, steps, power, thermal_uncertainty)| Case {
-                convection: w.0,
-                resistance: w.1,
-                a_s: w.2,
-                span: w.3,
-                g: l.0,
-                dob: l.1,
-                filter: l.2,
-                weight: l.5,
-                back_calc: l.3,
-                thesis_gain: l.4,
-                i_max: lim.0,
-                t_max_above_af: lim.1,
-                interlock: lim.2,
-                deadband: gates.0,
-                switch_extra: gates.1,
-                stall_time: gates.2,
-                start_b: gates.3,
-                start_r: gates.4,
-                pid,
-                preview,
-                steps,
-                power,
-                thermal_uncertainty,
+            |(w, l, lim, gates, pid, preview, steps, power, thermal_uncertainty, feed_forward)| {
+                Case {
+                    convection: w.0,
+                    resistance: w.1,
+                    a_s: w.2,
+                    span: w.3,
+                    g: l.0,
+                    dob: l.1,
+                    filter: l.2,
+                    weight: l.5,
+                    back_calc: l.3,
+                    thesis_gain: l.4,
+                    i_max: lim.0,
+                    t_max_above_af: lim.1,
+                    interlock: lim.2,
+                    deadband: gates.0,
+                    switch_extra: gates.1,
+                    stall_time: gates.2,
+                    start_b: gates.3,
+                    start_r: gates.4,
+                    pid,
+                    preview,
+                    steps,
+                    power,
+                    thermal_uncertainty,
+                    feed_forward,
+                }
             },
         )
 }
@@ -205,6 +211,7 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
                 relative: cv(u),
                 ambient_margin_c: cv(margin),
             }),
+        feed_forward_s: case.feed_forward.map(cv),
         ..ControllerParams::for_wire(&wire)
     };
     let params = match case.pid {
