@@ -13,7 +13,7 @@ use smartjoint_core::{AntiWindup, ControllerParams, PreviewParams};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// One safeguard taken away, for the ablation table.
+/// One safeguard taken away (or an opt-in part added), for the ablation table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ablation {
     /// Every safeguard on.
@@ -40,11 +40,13 @@ pub enum Ablation {
     NoLeastSquaresWaits,
     /// The thesis' input gain: no latent heat in the model's heat capacity.
     NoLatentHeat,
+    /// An opt-in part added instead: the nonlinear feed-forward over 1 s.
+    WithFeedForward,
 }
 
 impl Ablation {
     /// Every variant, in table order.
-    pub const ALL: [Self; 12] = [
+    pub const ALL: [Self; 13] = [
         Self::Full,
         Self::NoAntiWindup,
         Self::NoTemperatureCap,
@@ -57,6 +59,7 @@ impl Ablation {
         Self::NoAim,
         Self::NoLeastSquaresWaits,
         Self::NoLatentHeat,
+        Self::WithFeedForward,
     ];
 
     /// Row label.
@@ -74,6 +77,7 @@ impl Ablation {
             Self::NoAim => "− aiming over interlock waits",
             Self::NoLeastSquaresWaits => "− least-squares wait timing (centred waits)",
             Self::NoLatentHeat => "− latent heat in the gain",
+            Self::WithFeedForward => "+ nonlinear feed-forward (1 s, opt-in)",
         }
     }
 
@@ -113,6 +117,10 @@ impl Ablation {
             },
             Self::NoLatentHeat => ControllerParams {
                 latent_heat_j_kg: 0.0,
+                ..p
+            },
+            Self::WithFeedForward => ControllerParams {
+                feed_forward_s: Some(1.0),
                 ..p
             },
             Self::NoAim => with_preview(p, |v| PreviewParams {

@@ -133,7 +133,8 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     );
     w(
         &mut md,
-        "\n## Ablation: DISMC without each safeguard in turn\n".into(),
+        "\n## Ablation: DISMC without each safeguard in turn (and with the opt-in feed-forward)\n"
+            .into(),
     );
     let mut header = "| variant |".to_string();
     let mut rule = "|---|".to_string();

@@ -235,3 +235,24 @@ fn the_thermal_uncertainty_hint_switches_the_bound_on() {
         on
     );
 }
+
+/// A controller file written before `dob_weight` and `feed_forward_s` existed
+/// runs the law it was written for (the thesis' full observer compensation,
+/// no feed-forward); both parse from a file, and a bad value names its line.
+#[test]
+fn a_controller_file_without_the_newer_fields_gets_the_law_it_was_written_for() {
+    let wire = parse_plant("plant-thesis.toml", PLANT).expect("valid").wire;
+    let old: String = CONTROLLER
+        .lines()
+        .filter(|l| !l.starts_with("dob_weight") && !l.starts_with("feed_forward_s"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let p = parse_controller("old.toml", &old, &wire).expect("valid");
+    assert_eq!((p.dob_weight, p.feed_forward_s), (1.0, None));
+    let on = edit(CONTROLLER, "feed_forward_s", "1.5");
+    let p = parse_controller("c.toml", &on, &wire).expect("valid");
+    assert_eq!((p.dob_weight, p.feed_forward_s), (0.85, Some(1.5)));
+    let e = parse_controller("c.toml", &edit(CONTROLLER, "dob_weight", "1.2"), &wire).unwrap_err();
+    assert!(e.message.contains("dob_weight"), "{e}");
+    assert_eq!(e.line, Some(line_of(CONTROLLER, "dob_weight")));
+}
