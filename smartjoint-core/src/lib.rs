@@ -13,7 +13,9 @@
 //! 2. The observer forms d̂_k = θ_k − θ_{k−1} − Γ u_{k−1} from the input
 //!    actually applied ([`observer`]).
 //! 3. The integral sliding surface η_k = e_k − e_0 + ε_k advances ([`sliding`]).
-//! 4. The law u_k = (CΓ)⁻¹ (λ_k − C d̂_k) gives the signed request in A² ([`dismc`]).
+//! 4. The law u_k = (CΓ)⁻¹ (λ_k − κ C d̂_k) gives the signed request in A²
+//!    ([`dismc`]; κ = `dob_weight`, 0.85 by default, 1 in the thesis), plus the
+//!    opt-in nonlinear feed-forward for SMA_B (`feed_forward_s`).
 //! 5. The arbiter picks a wire, waits on the interlock, saturates at I_max²
 //!    and caps at T_max ([`arbiter`]); the law learns what was applied and
 //!    re-anchors η against windup.
