@@ -140,6 +140,13 @@ impl VirtualRig {
         for (rig, psu) in self.rigs.iter().zip(&self.psus) {
             // The supply's voltage readback is then I·R(ξ) of the wire it drives.
             let (r_b, r_r) = rig.resistances_ohm();
+            // The single-wire bench has nothing on output 2: an open circuit
+            // (the supply then reads back its set voltage and no current).
+            let r_r = if rig.params().joint.resetting_wire {
+                r_r
+            } else {
+                f64::INFINITY
+            };
             let mut d = lock(psu.device());
             d.set_load(1, r_b);
             d.set_load(2, r_r);

@@ -41,3 +41,29 @@ fn voltage_readback_is_current_times_the_wires_resistance() {
     assert_eq!((v2, a2), (0.0, 0.0), "output 2 is off");
     psu.all_off().expect("off");
 }
+
+/// On the single-wire bench output 2 drives nothing: switched on, it reads
+/// back its set voltage and no current (an open circuit), as the rig, which
+/// puts no heat anywhere through it — not the resistance of a wire that is not there.
+#[test]
+fn the_single_wire_benchs_second_output_is_an_open_circuit() {
+    let mut world =
+        VirtualRig::new(PlantParams::thesis_single_wire(), FREEZE_TAG).expect("emulators");
+    let port = serialport::new(world.psus[0].path(), 9600)
+        .timeout(Duration::from_millis(20))
+        .open_native()
+        .expect("pty opens");
+    let mut psu = CpxSupply::connect(port, 12.0, Duration::from_millis(500)).expect("supply");
+    psu.set_current(Output::Two, 1.0).expect("set");
+    psu.set_current(Output::One, 0.5).expect("set");
+    for _ in 0..10 {
+        world.advance(0.05).expect("steps");
+    }
+    assert!(psu.is_on(Output::Two).expect("state"), "output 2 is on");
+    let (v2, a2) = psu.measured(Output::Two).expect("readback");
+    assert_eq!(a2, 0.0, "no current through an open output ({v2} V)");
+    assert!(v2 > 1.0, "the set voltage: {v2} V");
+    let (_, a1) = psu.measured(Output::One).expect("readback");
+    assert!((a1 - 0.5).abs() < 1e-3, "output 1 drives SMA_B: {a1} A");
+    psu.all_off().expect("off");
+}
