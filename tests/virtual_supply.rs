@@ -8,14 +8,19 @@ use smartjoint_hw::cpx::{CpxSupply, Output};
 use smartjoint_model::PlantParams;
 use std::time::Duration;
 
-#[test]
-fn voltage_readback_is_current_times_the_wires_resistance() {
-    let mut world = VirtualRig::new(PlantParams::thesis_joint(), FREEZE_TAG).expect("emulators");
+/// The real CPX driver on the first joint's supply emulator, over its pty.
+fn supply(world: &VirtualRig) -> CpxSupply<serialport::TTYPort> {
     let port = serialport::new(world.psus[0].path(), 9600)
         .timeout(Duration::from_millis(20))
         .open_native()
         .expect("pty opens");
-    let mut psu = CpxSupply::connect(port, 12.0, Duration::from_millis(500)).expect("supply");
+    CpxSupply::connect(port, 12.0, Duration::from_millis(500)).expect("supply")
+}
+
+#[test]
+fn voltage_readback_is_current_times_the_wires_resistance() {
+    let mut world = VirtualRig::new(PlantParams::thesis_joint(), FREEZE_TAG).expect("emulators");
+    let mut psu = supply(&world);
     psu.set_current(Output::One, 1.0).expect("set");
     let mut seen = Vec::new();
     for k in 0..200 {
@@ -49,11 +54,7 @@ fn voltage_readback_is_current_times_the_wires_resistance() {
 fn the_single_wire_benchs_second_output_is_an_open_circuit() {
     let mut world =
         VirtualRig::new(PlantParams::thesis_single_wire(), FREEZE_TAG).expect("emulators");
-    let port = serialport::new(world.psus[0].path(), 9600)
-        .timeout(Duration::from_millis(20))
-        .open_native()
-        .expect("pty opens");
-    let mut psu = CpxSupply::connect(port, 12.0, Duration::from_millis(500)).expect("supply");
+    let mut psu = supply(&world);
     psu.set_current(Output::Two, 1.0).expect("set");
     psu.set_current(Output::One, 0.5).expect("set");
     for _ in 0..10 {

@@ -31,6 +31,8 @@ pub struct JointConfig<T> {
     limits: ArbiterLimits<T>,
     stall_samples: u32,
     unreachable_samples: Option<u32>,
+    /// The feed-forward's horizon, samples, and e^{−τ/τ_th} over it.
+    feed_forward: Option<(u32, T)>,
 }
 
 impl<T: RealField + Copy> JointConfig<T> {
@@ -87,6 +89,12 @@ impl<T: RealField + Copy> JointConfig<T> {
             None => None,
         };
         let thermal = ThermalModel::from_valid_wire(&wire, params.sample_period_s)?;
+        let feed_forward = params.feed_forward_s.map(|h| {
+            // Validated: one sample period to 20 s, so 1 to 4e5 samples.
+            let n = (h / params.sample_period_s).round().max(T::one());
+            let samples = nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as u32;
+            (samples, (-thermal.e_folds_per_sample * n).exp())
+        });
         let thermal_bound = params
             .thermal_uncertainty
             .map(|u| ThermalBound::try_new(&wire, params.sample_period_s, &u))
@@ -114,6 +122,7 @@ impl<T: RealField + Copy> JointConfig<T> {
             },
             stall_samples,
             unreachable_samples,
+            feed_forward,
         })
     }
 
@@ -795,13 +804,11 @@ impl<T: RealField + Copy> JointController<T> {
     /// there over that horizon on the thermal model.
     fn feed_forward_a2(&self, now_rad: T, ahead: &[T]) -> T {
         let p = &self.cfg.params;
-        let Some(horizon_s) = p.feed_forward_s else {
+        let Some((n_samples, decay_n)) = self.cfg.feed_forward else {
             return T::zero();
         };
-        let n = (horizon_s / p.sample_period_s).round().max(T::one());
-        let n_samples = nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as usize;
         let Some(&target) = ahead
-            .get(..n_samples.min(ahead.len()))
+            .get(..(n_samples as usize).min(ahead.len()))
             .and_then(<[T]>::last)
         else {
             return T::zero();
@@ -816,8 +823,6 @@ impl<T: RealField + Copy> JointController<T> {
         let wire = &self.cfg.wire;
         let target_c = wire.austenite_start_c + x.acos() / plant.a_a_per_c;
         let th = &self.thermal_b;
-        let n = T::from_subset(&(n_samples as f64));
-        let decay_n = (-th.e_folds_per_sample * n).exp();
         let gain = th.rise_c_per_a2 * (T::one() - decay_n) / (T::one() - th.decay);
         let free = decay_n * (self.temp_b_c - th.ambient_c);
         let u = (target_c - th.ambient_c - free) / gain;
