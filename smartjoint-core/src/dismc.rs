@@ -61,13 +61,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> DismcConfig<T, N, M> {
         check::all_finite(plant.gamma.iter(), "gamma")?;
         check::all_finite(c.iter(), "c")?;
         check::all_finite(g.iter(), "g")?;
-        check::finite(dob_filter, "dob_filter")?;
-        if !(dob_filter >= T::zero() && dob_filter < T::one()) {
-            return Err(ConfigError::OutOfRange {
-                field: "dob_filter",
-                expected: "0 <= β < 1",
-            });
-        }
+        check_dob_filter(dob_filter)?;
         let c_gamma = c * plant.gamma;
         let c_gamma_inv = c_gamma
             .try_inverse()
@@ -91,14 +85,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> DismcConfig<T, N, M> {
     /// The same law compensating κ d̂ instead of d̂ (κ in [0, 1]; 1 is the
     /// thesis' law, 0 ignores the estimate as if the observer were off).
     pub fn with_dob_weight(self, dob_weight: T) -> Result<Self, ConfigError> {
-        check::within(
-            dob_weight,
-            T::zero(),
-            T::one(),
-            false,
-            "dob_weight",
-            "0 to 1",
-        )?;
+        check_dob_weight(dob_weight)?;
         Ok(Self { dob_weight, ..self })
     }
 
@@ -106,6 +93,31 @@ impl<T: RealField + Copy, const N: usize, const M: usize> DismcConfig<T, N, M> {
     pub fn plant(&self) -> &Discrete<T, N, M> {
         &self.plant
     }
+}
+
+/// The observer's low-pass β: finite, in [0, 1) (the field `dob_filter`).
+pub(crate) fn check_dob_filter<T: RealField + Copy>(dob_filter: T) -> Result<T, ConfigError> {
+    check::finite(dob_filter, "dob_filter")?;
+    if dob_filter >= T::zero() && dob_filter < T::one() {
+        Ok(dob_filter)
+    } else {
+        Err(ConfigError::OutOfRange {
+            field: "dob_filter",
+            expected: "0 <= β < 1",
+        })
+    }
+}
+
+/// The compensated share κ of d̂: in [0, 1] (the field `dob_weight`).
+pub(crate) fn check_dob_weight<T: RealField + Copy>(dob_weight: T) -> Result<T, ConfigError> {
+    check::within(
+        dob_weight,
+        T::zero(),
+        T::one(),
+        false,
+        "dob_weight",
+        "0 to 1",
+    )
 }
 
 /// A step's result: the requested input and the internal signals behind it.

@@ -262,7 +262,8 @@ pub struct JointOutput<T> {
     pub current_b_a: T,
     /// Current for SMA_R, A (0 ≤ I ≤ I_max).
     pub current_r_a: T,
-    /// Signed input the law asked for, A² (0 when it could not run).
+    /// Signed input the law asked for, A², with the feed-forward when on (0
+    /// when it could not run).
     pub u_requested_a2: T,
     /// Signed input applied, A² (+ SMA_B, − SMA_R).
     pub u_applied_a2: T,

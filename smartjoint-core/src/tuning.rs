@@ -304,21 +304,9 @@ impl<T: RealField + Copy> ControllerParams<T> {
             "latent_heat_j_kg",
             "0 to 1e6 J/kg",
         )?;
-        check::finite(self.dob_filter, "dob_filter")?;
-        if !(self.dob_filter >= T::zero() && self.dob_filter < T::one()) {
-            return Err(ConfigError::OutOfRange {
-                field: "dob_filter",
-                expected: "0 <= β < 1",
-            });
-        }
-        check::within(
-            self.dob_weight,
-            T::zero(),
-            T::one(),
-            false,
-            "dob_weight",
-            "0 to 1",
-        )?;
+        // The law's own checks, so a bad file names the same fields.
+        crate::dismc::check_dob_filter(self.dob_filter)?;
+        crate::dismc::check_dob_weight(self.dob_weight)?;
         if let Some(h) = self.feed_forward_s {
             check::within(
                 h,
