@@ -563,3 +563,47 @@ fn robustness_takes_a_controller_parameter_file() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("thermal_uncertainty.relative"), "{err}");
 }
+
+/// `robustness --internal-step-s` runs every draw at that step (recorded in
+/// robustness.json and on stdout); a step outside 1e-4 to 0.01 s or not a
+/// number is refused before any draw, naming the field.
+#[test]
+fn robustness_takes_a_screening_step_and_refuses_an_absurd_one() {
+    let out = scratch("robust-step");
+    let robustness = |step: &str| {
+        bin()
+            .args([
+                "robustness",
+                "--runs",
+                "1",
+                "--scenario",
+                "obstacle",
+                "--threads",
+                "1",
+                &format!("--internal-step-s={step}"),
+            ])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs")
+    };
+    let o = robustness("0.005");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(printed["internal_step_s"], 0.005);
+    let study: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("robustness.json")).expect("written"))
+            .expect("JSON");
+    assert_eq!(study["internal_step_s"], 0.005);
+    for bad in ["0.02", "0", "-0.001", "nan", "inf"] {
+        std::fs::remove_file(out.join("robustness.json")).ok();
+        let o = robustness(bad);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("internal_step_s"), "{bad}: {err}");
+        assert!(
+            !out.join("robustness.json").exists(),
+            "{bad}: nothing written"
+        );
+    }
+}

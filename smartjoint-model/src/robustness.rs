@@ -101,10 +101,20 @@ pub struct Study {
     /// defaults on the nominal model.
     #[serde(default)]
     pub controller_params: Option<ControllerParams<f64>>,
+    /// The rig's internal step of every draw, s: the scenario's 1 ms, or a
+    /// coarser screening step (faster, approximate; see BENCHMARKS.md).
+    /// Files from before it was recorded ran at 1 ms.
+    #[serde(default = "exact_internal_step_s")]
+    pub internal_step_s: f64,
     /// Every draw run here.
     pub draws: Vec<DrawResult>,
     /// Per controller, over `draws`.
     pub stats: Vec<(String, ControllerStats)>,
+}
+
+/// serde's default for [`Study::internal_step_s`]: the rig's 1 ms.
+fn exact_internal_step_s() -> f64 {
+    1e-3
 }
 
 /// The controllers compared.
@@ -232,6 +242,7 @@ pub fn run_with(
         seed,
         total_runs,
         controller_params: controller,
+        internal_step_s: scenario.plant.internal_step_s,
         stats: stats(&draws),
         draws,
     })
@@ -241,7 +252,7 @@ pub fn run_with(
 pub const MAX_RUNS: u64 = 1_000_000;
 
 /// Combines the shards of one study. They must agree on scenario, spread,
-/// seed and total_runs, carry only the known controllers, draw indices below
+/// seed, total_runs, controller parameters and internal step, carry only the known controllers, draw indices below
 /// total_runs, no draw twice, and together every draw of the study for every
 /// controller; the error names the part (by its label, e.g. its file), the
 /// field that differs or the draws missing.
@@ -263,6 +274,13 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
         }
         if p.total_runs != first.total_runs {
             return Err(differs("total_runs", &p.total_runs, &first.total_runs));
+        }
+        if p.internal_step_s.to_bits() != first.internal_step_s.to_bits() {
+            return Err(differs(
+                "internal_step_s",
+                &p.internal_step_s,
+                &first.internal_step_s,
+            ));
         }
         if p.controller_params != first.controller_params {
             let (mine, theirs) = match (&p.controller_params, &first.controller_params) {

@@ -275,3 +275,52 @@ fn a_study_records_its_controller_parameters_and_temperatures() {
         "{err}"
     );
 }
+
+/// A screening study (a coarser internal step) records its step, gives other
+/// draws than the exact one but statistics close to it, and its shards do not
+/// merge with the exact study's; a file from before the field ran at 1 ms.
+#[test]
+fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
+    let exact_sc = scenario::by_name("sine-0.04")
+        .expect("builds")
+        .expect("exists");
+    let mut screening_sc = exact_sc.clone();
+    screening_sc.plant.internal_step_s = 0.005;
+    let exact = run(&exact_sc, 0.3, 1, 8, 0..8, &|| {}).expect("runs");
+    let screening = run(&screening_sc, 0.3, 1, 8, 0..8, &|| {}).expect("runs");
+    assert_eq!(exact.internal_step_s, 1e-3);
+    assert_eq!(screening.internal_step_s, 0.005);
+    // The step was used: the draws are not the exact ones...
+    assert_ne!(exact.draws, screening.draws);
+    // ...but every draw finished, and the medians agree within 15 %.
+    for (study, label) in [(&exact, "exact"), (&screening, "screening")] {
+        assert!(
+            study.draws.iter().all(|d| d.rms_error_rad.is_some()),
+            "{label}: {:?}",
+            study.draws
+        );
+    }
+    for ((name, e), (_, s)) in exact.stats.iter().zip(&screening.stats) {
+        let (e, s) = (
+            e.median_rms_rad.expect("runs"),
+            s.median_rms_rad.expect("runs"),
+        );
+        assert!((s - e).abs() <= 0.15 * e, "{name}: {s} vs exact {e}");
+    }
+    let half = |sc: &scenario::Scenario, range| run(sc, 0.3, 1, 8, range, &|| {}).expect("runs");
+    let err = merge(vec![
+        ("exact.json".into(), half(&exact_sc, 0..4)),
+        ("screening.json".into(), half(&screening_sc, 4..8)),
+    ])
+    .unwrap_err();
+    assert!(
+        err.contains("screening.json") && err.contains("internal_step_s is 0.005"),
+        "{err}"
+    );
+    let mut old: serde_json::Value = serde_json::to_value(&exact).expect("JSON");
+    old.as_object_mut()
+        .expect("an object")
+        .remove("internal_step_s");
+    let old: smartjoint_model::robustness::Study = serde_json::from_value(old).expect("reads");
+    assert_eq!(old, exact);
+}

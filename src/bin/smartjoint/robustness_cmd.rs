@@ -45,6 +45,12 @@ pub struct Args {
     /// one), the same for every draw; default: the defaults on the nominal model.
     #[arg(long)]
     controller_params: Option<PathBuf>,
+    /// The rig's internal step for every draw, s (1e-4 to 0.01; default: the
+    /// scenario's 0.001). Coarser is a screening mode: faster and approximate
+    /// (0.005: ≈ 4× faster, the statistics within a few per cent, each draw
+    /// not; BENCHMARKS.md). The thesis table always runs at 0.001.
+    #[arg(long)]
+    internal_step_s: Option<f64>,
     /// Output directory (robustness.json, robustness.svg).
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -141,12 +147,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(Merge::Merge { files, out }) = args.merge {
         return merge(&files, &out);
     }
-    let sc = scenario::by_name(&args.scenario)?.ok_or_else(|| {
+    let mut sc = scenario::by_name(&args.scenario)?.ok_or_else(|| {
         CliError::Usage(format!(
             "no scenario `{}` (`smartjoint simulate list` lists them)",
             args.scenario
         ))
     })?;
+    if let Some(step) = args.internal_step_s {
+        sc.plant.internal_step_s = step;
+        sc.plant.validate()?;
+    }
     let model = sc.controller_model;
     let controller = args
         .controller_params
@@ -217,7 +227,7 @@ fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
     json(&serde_json::json!({
         "scenario": study.scenario, "spread": study.spread, "seed": study.seed,
         "draws": study.draws.len() / robustness::CONTROLLERS.len(),
-        "total_runs": study.total_runs, "stats": stats,
+        "total_runs": study.total_runs, "internal_step_s": study.internal_step_s, "stats": stats,
     }))
 }
 
