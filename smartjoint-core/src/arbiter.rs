@@ -198,6 +198,7 @@ impl<T: RealField + Copy> Arbiter<T> {
     /// [`Self::decide`] with the T_max cap given by `cap(wire, T_max)`: the
     /// largest I² (A²) that keeps that wire at or below T_max (°C), e.g. on
     /// an upper bound of its temperature ([`crate::ThermalBound`]).
+    #[inline]
     pub fn decide_with_cap(
         &mut self,
         u_a2: T,

@@ -153,6 +153,11 @@ pub struct Dismc<T, const N: usize, const M: usize> {
     requested: SVector<T, M>,
 }
 
+/// Whether every entry of `v` is finite.
+fn finite<T: RealField + Copy, const D: usize>(v: &SVector<T, D>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
 impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
     /// A controller that anchors its surface at the first step.
     pub fn new(cfg: DismcConfig<T, N, M>) -> Self {
@@ -173,18 +178,15 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
     /// Requested input for state `x` (x_k), reference `r_now` (r_k) and the
     /// next reference `r_next` (r_{k+1}). Until [`Dismc::applied`] says
     /// otherwise, the request is taken as the applied input.
+    #[inline]
     pub fn step(
         &mut self,
         x: &SVector<T, N>,
         r_now: &SVector<T, M>,
         r_next: &SVector<T, M>,
     ) -> Result<DismcStep<T, N, M>, StepError> {
-        let all_finite = x
-            .iter()
-            .chain(r_now.iter())
-            .chain(r_next.iter())
-            .all(|v| v.is_finite());
-        if !all_finite {
+        // One test per vector: a chained iterator is not inlined here (measured).
+        if !(finite(x) && finite(r_now) && finite(r_next)) {
             return Err(StepError::NonFiniteInput);
         }
         let cfg = &self.cfg;
@@ -201,7 +203,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         let lambda_rest =
             r_next - cfg.i_minus_g * e - cfg.c_phi * x - cfg.c * d_hat * cfg.dob_weight;
         let u = cfg.c_gamma_inv * (lambda_rest + eta);
-        if !u.iter().chain(eta.iter()).all(|v| v.is_finite()) {
+        if !(finite(&u) && finite(&eta)) {
             return Err(StepError::NonFiniteOutput);
         }
         observer.record_applied(&u);
@@ -218,6 +220,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
     /// back-calculation the surface is re-anchored to it. Pass the same
     /// vector twice when there is no distinction. A non-finite entry is
     /// taken as 0 (the safe assumption: outputs off).
+    #[inline]
     pub fn applied(&mut self, applied: &SVector<T, M>, limited: &SVector<T, M>) {
         let finite_or_zero = |u: &SVector<T, M>| {
             if u.iter().all(|v| v.is_finite()) {

@@ -803,6 +803,7 @@ impl<T: RealField + Copy> JointController<T> {
     /// `feed_forward_s` ahead (or the last of `ahead` if shorter) as a
     /// temperature on Eq. 11, and the constant I² that brings the estimate
     /// there over that horizon on the thermal model.
+    #[inline]
     fn feed_forward_a2(&self, now_rad: T, ahead: &[T]) -> T {
         let p = &self.cfg.params;
         let Some((n_samples, decay_n)) = self.cfg.feed_forward else {
@@ -937,6 +938,7 @@ impl<T: RealField + Copy> Law<T> {
             Self::Pid(l) => l.step(theta, r_now, r_next),
         }
     }
+    #[inline]
     fn applied(&mut self, applied: T, limited: T) {
         match self {
             Self::Dismc(l) => l.applied(&Vector1::new(applied), &Vector1::new(limited)),
