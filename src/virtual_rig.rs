@@ -6,7 +6,9 @@
 //! about the joint axis (joints in series, thesis §4.7). The whole setup may
 //! be mounted at any orientation in the tracker's volume
 //! ([`VirtualRig::mounted`]); the tracker then reports real quaternions of
-//! the rotated coils, as a bench on a table at an angle would.
+//! the rotated coils, as a bench on a table at an angle would. The coils are
+//! exact unless [`VirtualRig::with_sensor_noise`] gives them the simulated
+//! EMT's orientation noise and lost frames.
 
 use smartjoint_hw::aurora::device::AuroraDevice;
 use smartjoint_hw::aurora::geometry::{
@@ -14,7 +16,7 @@ use smartjoint_hw::aurora::geometry::{
 };
 use smartjoint_hw::cpx::device::CpxDevice;
 use smartjoint_hw::pty::{lock, Emulator};
-use smartjoint_model::{ModelError, PlantParams, Rig};
+use smartjoint_model::{EmtFrames, ModelError, PlantParams, Rig, SensorParams};
 
 /// The tracker's `Freeze Tag:` (a revision whose clients ask for BX frames).
 pub const FREEZE_TAG: &str = "AURORA Rev 015";
@@ -43,6 +45,8 @@ pub struct VirtualRig {
     pub rigs: Vec<Rig>,
     /// The setup's orientation in the tracker's frame.
     mounting: Quat,
+    /// Each coil's noise and lost frames, when the tracker is not ideal.
+    frames: Option<EmtFrames>,
 }
 
 impl VirtualRig {
@@ -84,9 +88,22 @@ impl VirtualRig {
             tracker,
             rigs,
             mounting: mounting.map(|c| c / n),
+            frames: None,
         };
         v.publish();
         Ok(v)
+    }
+
+    /// The tracker's coils with `sensors`' EMT orientation noise (each coil's
+    /// bend, normal, σ = `emt_orientation_noise_rad`) and lost frames (each
+    /// coil reported MISSING with `emt_missing_probability`), drawn anew at
+    /// every [`Self::advance`] from `seed`, as `simulate --sensor emt` draws
+    /// them. The rig then owns every coil's `missing` flag (fault injection
+    /// through it is for the exact tracker).
+    pub fn with_sensor_noise(mut self, sensors: &SensorParams, seed: u64) -> Result<Self, String> {
+        self.frames = Some(EmtFrames::new(sensors, seed).map_err(|e| e.to_string())?);
+        self.publish();
+        Ok(self)
     }
 
     /// The first joint's supply emulator.
@@ -163,8 +180,18 @@ impl VirtualRig {
         let angles = std::iter::once(0.0).chain(self.rigs.iter().map(Rig::angle_rad));
         for (sensor, theta) in t.sensors.iter_mut().zip(angles) {
             bend += theta;
-            sensor.orientation =
-                quat_mul(self.mounting, quat_mul(quat_about(JOINT_AXIS, bend), coil));
+            let reported = match &mut self.frames {
+                None => bend,
+                Some(frames) => {
+                    let frame = frames.frame(bend);
+                    sensor.missing = frame.is_none();
+                    frame.unwrap_or(bend)
+                }
+            };
+            sensor.orientation = quat_mul(
+                self.mounting,
+                quat_mul(quat_about(JOINT_AXIS, reported), coil),
+            );
         }
     }
 }

@@ -110,6 +110,7 @@ fn two_joints_on_the_virtual_bench_track_as_in_simulation() {
         .args([
             "rig",
             "--virtual",
+            "--ideal-sensors",
             "--scenario",
             "two-joints",
             "--speed",
@@ -127,7 +128,7 @@ fn two_joints_on_the_virtual_bench_track_as_in_simulation() {
         bench["emulated_outputs_on"],
         serde_json::json!([false, false, false, false])
     );
-    // The same loop in simulation: the EMT the virtual bench emulates.
+    // The same loop in simulation, with the exact EMT the bench was given.
     let plant = support::ideal_emt_plant(bin, &out);
     let o = Command::new(bin)
         .args(["simulate", "two-joints", "--plant-params"])

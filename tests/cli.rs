@@ -107,6 +107,7 @@ fn the_virtual_rig_matches_the_simulation() {
         .args([
             "rig",
             "--virtual",
+            "--ideal-sensors",
             "--scenario",
             "sine-0.04",
             "--speed",
@@ -123,13 +124,14 @@ fn the_virtual_rig_matches_the_simulation() {
     );
     let rig: serde_json::Value = serde_json::from_slice(&rig.stdout).expect("JSON");
     assert_eq!(rig["ending"], "completed");
+    assert_eq!(rig["ideal_sensors"], true);
     assert_eq!(rig["outputs_confirmed_off"], true);
     assert_eq!(
         rig["emulated_outputs_on"],
         serde_json::json!([false, false])
     );
     assert_eq!(rig["samples"], 2000);
-    // The same loop in simulation: the EMT the virtual bench emulates.
+    // The same loop in simulation, with the exact EMT the bench was given.
     let plant = support::ideal_emt_plant(env!("CARGO_BIN_EXE_smartjoint"), &out);
     let sim = bin()
         .args([
@@ -606,4 +608,72 @@ fn robustness_takes_a_screening_step_and_refuses_an_absurd_one() {
             "{bad}: nothing written"
         );
     }
+}
+
+/// By default the virtual rig's tracker is as noisy as the simulated EMT
+/// (0.3° per coil, 1 % of each coil's frames lost): the bench loop sees the
+/// lost frames as missing samples (≈ 2 % with two coils, none with
+/// `--ideal-sensors`) and tracks as the simulation with the same sensor does
+/// over its seeds.
+#[test]
+fn the_virtual_rigs_tracker_is_as_noisy_as_the_simulated_emt() {
+    let out = scratch("rig-noisy");
+    let rig = |extra: &[&str]| {
+        let o = bin()
+            .args([
+                "rig",
+                "--virtual",
+                "--scenario",
+                "sine-0.04",
+                "--speed",
+                "50",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");
+        let missing = log
+            .lines()
+            .filter(|l| l.ends_with(",missing-sample"))
+            .count();
+        (json, missing)
+    };
+    let (noisy, missing) = rig(&["--seed", "1"]);
+    assert_eq!(noisy["ending"], "completed");
+    assert_eq!(noisy["ideal_sensors"], false);
+    assert_eq!(noisy["samples"], 2000);
+    assert!(
+        (10..=100).contains(&missing),
+        "{missing} of 2000 samples missing"
+    );
+    let (ideal, none) = rig(&["--ideal-sensors"]);
+    assert_eq!(none, 0);
+    let sims: Vec<f64> = (1..=3)
+        .map(|seed| {
+            let o = bin()
+                .args(["simulate", "sine-0.04", "--sensor", "emt", "--seed"])
+                .arg(seed.to_string())
+                .arg("--out")
+                .arg(&out)
+                .output()
+                .expect("runs");
+            let sim: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+            sim["rms_error_rad"].as_f64().expect("number")
+        })
+        .collect();
+    let r = noisy["rms_error_rad"].as_f64().expect("number");
+    let exact = ideal["rms_error_rad"].as_f64().expect("number");
+    let (lo, hi) = sims
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &s| (a.min(s), b.max(s)));
+    println!("virtual rig RMS {r:.4} rad (exact tracker {exact:.4}), simulation {sims:?}");
+    assert!(
+        r >= 0.8 * lo && r <= 1.2 * hi,
+        "rig {r} vs simulations {sims:?}"
+    );
+    assert!(r > exact, "the noise costs tracking: {r} vs {exact}");
 }

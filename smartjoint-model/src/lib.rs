@@ -174,7 +174,7 @@ pub use material::Material;
 pub use rig::{DamageParams, PlantParams, Rig};
 #[cfg(feature = "experiments")]
 pub use run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
-pub use sensors::{EmtChain, Encoder, SensorParams};
+pub use sensors::{EmtChain, EmtFrames, Encoder, SensorParams};
 pub use wire::{Wire, WireState};
 
 pub use smartjoint_core as core;

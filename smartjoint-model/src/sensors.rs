@@ -90,17 +90,27 @@ impl Encoder {
 /// no measurement that frame.
 #[derive(Debug, Clone)]
 pub struct EmtChain {
-    noise: Normal<f64>,
-    missing_probability: f64,
+    frames: EmtFrames,
     frame_period_s: f64,
-    rng: Pcg64Mcg,
     next_frame_s: f64,
     latest: Vec<Option<f64>>,
 }
 
-impl EmtChain {
-    /// A chain for `joints` joints (joints + 1 sensors), seeded.
-    pub fn new(params: &SensorParams, joints: usize, seed: u64) -> Result<Self, ModelError> {
+/// One EMT sensor frame after another: the axis angle a 5-DOF coil reports in
+/// the bending plane, with its orientation noise (normal, σ =
+/// `emt_orientation_noise_rad`), or nothing when the frame is lost
+/// (probability `emt_missing_probability`). Seeded; the simulated chain
+/// ([`EmtChain`]) and the virtual rig's tracker draw from it alike.
+#[derive(Debug, Clone)]
+pub struct EmtFrames {
+    noise: Normal<f64>,
+    missing_probability: f64,
+    rng: Pcg64Mcg,
+}
+
+impl EmtFrames {
+    /// Frames with `params`' noise and losses, seeded.
+    pub fn new(params: &SensorParams, seed: u64) -> Result<Self, ModelError> {
         params.validate()?;
         let noise = Normal::new(0.0, params.emt_orientation_noise_rad).map_err(|_| {
             ModelError::Parameter {
@@ -111,8 +121,25 @@ impl EmtChain {
         Ok(Self {
             noise,
             missing_probability: params.emt_missing_probability,
-            frame_period_s: 1.0 / params.emt_rate_hz,
             rng: Pcg64Mcg::seed_from_u64(seed),
+        })
+    }
+
+    /// The next frame of a sensor whose true axis angle is `axis_rad`: the
+    /// noisy angle, rad, or `None` when the frame is lost.
+    pub fn frame(&mut self, axis_rad: f64) -> Option<f64> {
+        let missing = rand::RngExt::random_bool(&mut self.rng, self.missing_probability);
+        let n = self.noise.sample(&mut self.rng);
+        (!missing).then_some(axis_rad + n)
+    }
+}
+
+impl EmtChain {
+    /// A chain for `joints` joints (joints + 1 sensors), seeded.
+    pub fn new(params: &SensorParams, joints: usize, seed: u64) -> Result<Self, ModelError> {
+        Ok(Self {
+            frames: EmtFrames::new(params, seed)?,
+            frame_period_s: 1.0 / params.emt_rate_hz,
             next_frame_s: 0.0,
             latest: vec![None; joints],
         })
@@ -123,10 +150,10 @@ impl EmtChain {
     pub fn sample(&mut self, time_s: f64, true_angles_rad: &[f64]) -> &[Option<f64>] {
         while self.next_frame_s <= time_s + 1e-9 {
             let mut axis = 0.0;
-            let mut previous = self.sensor(axis);
+            let mut previous = self.frames.frame(axis);
             for (i, angle) in true_angles_rad.iter().enumerate().take(self.latest.len()) {
                 axis += angle;
-                let current = self.sensor(axis);
+                let current = self.frames.frame(axis);
                 if let Some(slot) = self.latest.get_mut(i) {
                     *slot = previous.zip(current).map(|(p, c)| c - p);
                 }
@@ -135,12 +162,5 @@ impl EmtChain {
             self.next_frame_s += self.frame_period_s;
         }
         &self.latest
-    }
-
-    /// One sensor's axis angle in the bending plane, or `None` when its frame is lost.
-    fn sensor(&mut self, axis: f64) -> Option<f64> {
-        let missing = rand::RngExt::random_bool(&mut self.rng, self.missing_probability);
-        let n = self.noise.sample(&mut self.rng);
-        (!missing).then_some(axis + n)
     }
 }

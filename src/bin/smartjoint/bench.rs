@@ -46,6 +46,14 @@ pub struct RigArgs {
     /// for the loop and a late period changes only the wall time.
     #[arg(long, value_enum, default_value_t = Deadline::Auto)]
     deadline_policy: Deadline,
+    /// An exact tracker: every coil at its true orientation, no frame lost.
+    /// Without it the emulated coils carry the scenario's EMT noise (0.3° per
+    /// coil) and lost frames (1 % per coil), as `simulate --sensor emt`.
+    #[arg(long)]
+    ideal_sensors: bool,
+    /// Seed of the emulated tracker's noise and lost frames.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Output directory for the CSV log.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -305,6 +313,11 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     let joints = references.len();
     let mut world = VirtualRig::chain(&vec![sc.plant; joints], virtual_rig::FREEZE_TAG, mounting)
         .map_err(CliError::Failed)?;
+    if !args.ideal_sensors {
+        world = world
+            .with_sensor_noise(&sc.plant.sensors, args.seed)
+            .map_err(CliError::Failed)?;
+    }
     // One emulated CPX200DP per joint: joint j's wires on supply j's outputs 1 and 2.
     let mut supplies = Vec::with_capacity(joints);
     for psu in &world.psus {
@@ -355,6 +368,7 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         &log_path,
         serde_json::json!({
             "speed": args.speed,
+            "ideal_sensors": args.ideal_sensors,
             "rms_error_rad": rms,
             "joints_rms_error_rad": (n > 0).then_some(per_joint),
             "emulated_outputs_on": outputs_on,
