@@ -677,14 +677,22 @@ impl<T: RealField + Copy> JointController<T> {
             )?;
             Some((wire, pv.preheat_c))
         });
+        let wired = p.resetting_wire;
         // A wire already at its pre-heat target is left to the law: pre-heating
         // only ever adds heat ahead of the law, it never holds a wire back.
         let (request, preheating) = match preheat
+            .filter(|(wire, _)| wired || *wire == Wire::Bending)
             .map(|(wire, target_c)| self.preheat_request(wire, target_c))
             .filter(|u| u.abs() > p.deadband_a2)
         {
             Some(u) => (u, true),
             None => (u_requested, false),
+        };
+        // Without an SMA_R, resetting is idling: the wire cools on its own.
+        let request = if wired {
+            request
+        } else {
+            request.max(T::zero())
         };
         let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
         let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);

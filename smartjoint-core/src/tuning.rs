@@ -137,6 +137,12 @@ pub struct ControllerParams<T> {
     /// readings the estimator runs on the nominal resistance either way).
     #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
     pub power_feedback: bool,
+    /// Whether an SMA_R is wired (default on). Without one (the single-wire
+    /// bench of thesis §3.5) a request to reset is a request to idle — the
+    /// wire cools on its own, the law is told nothing was applied — and the
+    /// missing wire is never heated or pre-heated (its estimate only cools).
+    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
+    pub resetting_wire: bool,
     /// The T_max cap on an upper bound of the temperature over this
     /// uncertainty of the thermal model ([`crate::thermal::ThermalBound`]),
     /// so it bounds the real wire's temperature when its h, c_p and ambient
@@ -237,6 +243,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             reachable_range_rad: None,
             preview: Some(PreviewParams::for_wire(wire, c(0.05))),
             power_feedback: true,
+            resetting_wire: true,
             thermal_uncertainty: None,
             feed_forward_s: None,
         }

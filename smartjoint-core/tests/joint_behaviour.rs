@@ -804,3 +804,42 @@ fn the_feed_forward_heats_toward_the_temperature_of_the_reference_ahead() {
     }
     assert!(waited > 20, "waited {waited} samples");
 }
+
+/// Without an SMA_R (the single-wire bench), a reference below the angle
+/// idles the controller instead of heating output 2: SMA_R's current stays 0
+/// and its estimate at ambient, the law is told nothing was applied, and when
+/// the reference rises again SMA_B heats at once. With an SMA_R the same
+/// history heats it, and SMA_B then waits for the interlock.
+#[test]
+fn without_a_resetting_wire_a_reset_request_idles() {
+    let history = |resetting_wire: bool| {
+        let mut c = controller(|p| ControllerParams {
+            resetting_wire,
+            preview: None,
+            interlock_threshold_c: Some(26.0),
+            ..p
+        });
+        let mut outs: Vec<_> = (0..40)
+            .map(|_| c.step(Setpoint::hold(0.2), Some(0.35)))
+            .collect();
+        outs.extend((0..10).map(|_| c.step(Setpoint::hold(0.6), Some(0.35))));
+        outs
+    };
+    let (with, without) = (history(true), history(false));
+    let ambient = WireParams::<f64>::thesis_table1().ambient_c;
+    assert!(with[..40]
+        .iter()
+        .any(|o| o.mode == Mode::Resetting && o.current_r_a > 0.0));
+    assert!(with[40..]
+        .iter()
+        .all(|o| o.mode == Mode::Waiting(Wire::Bending) && off(o)));
+    for o in &without[..40] {
+        assert_eq!(o.mode, Mode::Idle, "{o:?}");
+        assert!(off(o) && o.u_applied_a2 == 0.0, "{o:?}");
+    }
+    assert!(without
+        .iter()
+        .all(|o| o.current_r_a == 0.0 && o.temp_r_c == ambient));
+    assert_eq!(without[40].mode, Mode::Bending, "{:?}", without[40]);
+    assert!(without[40].current_b_a > 0.0);
+}

@@ -74,6 +74,8 @@ struct Case {
     thermal_uncertainty: Option<(f64, f64)>,
     /// Horizon of the nonlinear feed-forward, s.
     feed_forward: Option<f64>,
+    /// Whether an SMA_R is wired.
+    resetting_wire: bool,
 }
 
 /// A power reading factor: mostly plausible, sometimes absurd.
@@ -127,9 +129,22 @@ fn case() -> impl Strategy<Value = Case> {
         ],
         proptest::option::of((0.0f64..0.9, 0.0f64..4.0)),
         proptest::option::of(0.05f64..20.0),
+        proptest::bool::weighted(0.8),
     )
         .prop_map(
-            |(w, l, lim, gates, pid, preview, steps, power, thermal_uncertainty, feed_forward)| {
+            |(
+                w,
+                l,
+                lim,
+                gates,
+                pid,
+                preview,
+                steps,
+                power,
+                thermal_uncertainty,
+                feed_forward,
+                resetting_wire,
+            )| {
                 Case {
                     convection: w.0,
                     resistance: w.1,
@@ -155,6 +170,7 @@ fn case() -> impl Strategy<Value = Case> {
                     power,
                     thermal_uncertainty,
                     feed_forward,
+                    resetting_wire,
                 }
             },
         )
@@ -212,6 +228,7 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
                 ambient_margin_c: cv(margin),
             }),
         feed_forward_s: case.feed_forward.map(cv),
+        resetting_wire: case.resetting_wire,
         ..ControllerParams::for_wire(&wire)
     };
     let params = match case.pid {
@@ -279,6 +296,18 @@ fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseErro
                     out
                 );
             }
+        }
+        // Without an SMA_R, nothing ever drives or waits on output 2.
+        if !case.resetting_wire {
+            prop_assert!(
+                out.current_r_a == zero
+                    && !matches!(
+                        out.mode,
+                        Mode::Resetting | Mode::Preheating(Wire::Resetting)
+                    ),
+                "SMA_R driven without one: {:?}",
+                out
+            );
         }
         // Never both wires energized.
         prop_assert!(

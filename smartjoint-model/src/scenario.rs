@@ -127,6 +127,9 @@ impl Scenario {
                 None
             },
             preview: params.preview.filter(|_| self.preview),
+            // The bench's wiring (whether an SMA_R is connected), which its
+            // user knows, not a parameter of the plant's physics.
+            resetting_wire: params.resetting_wire && self.plant.joint.resetting_wire,
             ..params
         }
     }

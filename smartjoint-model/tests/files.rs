@@ -244,11 +244,22 @@ fn a_controller_file_without_the_newer_fields_gets_the_law_it_was_written_for() 
     let wire = parse_plant("plant-thesis.toml", PLANT).expect("valid").wire;
     let old: String = CONTROLLER
         .lines()
-        .filter(|l| !l.starts_with("dob_weight") && !l.starts_with("feed_forward_s"))
+        .filter(|l| {
+            !l.starts_with("dob_weight")
+                && !l.starts_with("feed_forward_s")
+                && !l.starts_with("resetting_wire")
+        })
         .collect::<Vec<_>>()
         .join("\n");
     let p = parse_controller("old.toml", &old, &wire).expect("valid");
     assert_eq!((p.dob_weight, p.feed_forward_s), (1.0, None));
+    assert!(
+        p.resetting_wire,
+        "a file from before the field drove an SMA_R"
+    );
+    let single = edit(CONTROLLER, "resetting_wire", "false");
+    let p = parse_controller("c.toml", &single, &wire).expect("valid");
+    assert!(!p.resetting_wire);
     let on = edit(CONTROLLER, "feed_forward_s", "1.5");
     let p = parse_controller("c.toml", &on, &wire).expect("valid");
     assert_eq!((p.dob_weight, p.feed_forward_s), (0.85, Some(1.5)));

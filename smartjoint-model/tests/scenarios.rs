@@ -85,8 +85,8 @@ fn the_observer_removes_the_steady_state_error_of_the_single_wire() {
         without.steady_state_error_rad.expect("levels"),
     );
     println!("steady-state error with DOB {w:.4} rad, without {wo:.4} rad");
-    // 0.0174 against 0.0329 rad today (3× before the power feedback and the
-    // unreachable rule: without the latter the observer-less law stalled).
+    // 0.0058 against 0.0298 rad today (0.0174 / 0.0329 while the controller
+    // still heated the bench's missing SMA_R and then waited for it to cool).
     assert!(wo > 1.5 * w, "with {w}, without {wo}");
 }
 
