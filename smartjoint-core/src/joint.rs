@@ -632,7 +632,8 @@ impl<T: RealField + Copy> JointController<T> {
         let stall_angle = p.stall_angle_rad;
         let stall_detection = p.stall_detection;
         let (law_now, law_next) = self.reachable(now_rad, next_rad);
-        let (law_now, law_next) = match self.hold_aim(preview, theta, law_now, window) {
+        let (aim, hold_lead) = self.hold_aim(preview, theta, law_now, window);
+        let (law_now, law_next) = match aim {
             Some(aim) => (aim, aim),
             None => (law_now, law_next),
         };
@@ -659,14 +660,18 @@ impl<T: RealField + Copy> JointController<T> {
                     self.temp_b_c.min(self.temp_r_c),
                 ),
             };
-            let lead = pv.lead_samples(
-                &self.cfg.thermal,
-                p.max_current_a,
-                active_c,
-                coming_c,
-                p.interlock_threshold_c,
-                self.cfg.wire.austenite_finish_c,
-            );
+            // The aim's look-ahead when it was for the same two wires (two logarithms saved).
+            let lead = match hold_lead {
+                Some((hot_c, cold_c, lead)) if hot_c == active_c && cold_c == coming_c => lead,
+                _ => pv.lead_samples(
+                    &self.cfg.thermal,
+                    p.max_current_a,
+                    active_c,
+                    coming_c,
+                    p.interlock_threshold_c,
+                    self.cfg.wire.austenite_finish_c,
+                ),
+            };
             let wire = pv.coming_wire(
                 theta,
                 now_rad,
@@ -762,17 +767,19 @@ impl<T: RealField + Copy> JointController<T> {
 
     /// With the interlock and the preview: the level to aim at before a
     /// scheduled wait ([`PreviewParams::hold_aim`]); the hotter wire is the
-    /// active one.
+    /// active one. Also the look-ahead it computed, with the two estimates
+    /// it was for (hotter, colder; °C).
     fn hold_aim(
         &self,
         preview: Option<PreviewParams<T>>,
         theta: T,
         now_rad: T,
         window: &[T],
-    ) -> Option<T> {
+    ) -> (Option<T>, Option<(T, T, u32)>) {
         let p = &self.cfg.params;
-        let pv = preview?;
-        p.interlock_threshold_c?;
+        let (Some(pv), Some(_)) = (preview, p.interlock_threshold_c) else {
+            return (None, None);
+        };
         let (active, hot_c, cold_c) = if self.temp_b_c >= self.temp_r_c {
             (Wire::Bending, self.temp_b_c, self.temp_r_c)
         } else {
@@ -786,7 +793,10 @@ impl<T: RealField + Copy> JointController<T> {
             p.interlock_threshold_c,
             self.cfg.wire.austenite_finish_c,
         );
-        pv.hold_aim(theta, now_rad, window, lead, active)
+        (
+            pv.hold_aim(theta, now_rad, window, lead, active),
+            Some((hot_c, cold_c, lead)),
+        )
     }
 
     /// The reference the law tracks: within `reachable_range_rad`, and
