@@ -701,7 +701,7 @@ impl<T: RealField + Copy> JointController<T> {
         };
         let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
         let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);
-        let (bound_b, bound_r) = (self.bound_b, self.bound_r);
+        let (bound_b, bound_r) = (&self.bound_b, &self.bound_r);
         let decision = self
             .arbiter
             .decide_with_cap(request, est_b, est_r, |wire, t_max| {
@@ -711,7 +711,9 @@ impl<T: RealField + Copy> JointController<T> {
                 };
                 let cap = model.max_current_sq_a2(estimate, t_max);
                 // With the bound: its cap, never looser than the estimate's.
-                bound.map_or(cap, |b| b.model.max_current_sq_a2(b.temp_c, t_max).min(cap))
+                bound
+                    .as_ref()
+                    .map_or(cap, |b| b.model.max_current_sq_a2(b.temp_c, t_max).min(cap))
             });
         if preheating {
             // Pre-heating stays below the band the law's model moves in: to
