@@ -159,7 +159,11 @@ fn supply_faults_stop_the_loop() {
     // (The step comes at sample 10; at 12 SMA_B is heating.)
     let o = run_with(12, |w| lock(w.psus[0].device()).trip(1));
     let e = failed(&o);
-    assert!(e.contains("tripped"), "{e}");
+    // A trip and an output with nothing connected read back alike: both named.
+    assert!(
+        e.contains("tripped") && e.contains("nothing connected"),
+        "{e}"
+    );
     assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);
     assert_eq!(o.log_rows, o.report.samples);
 }

@@ -101,7 +101,7 @@ pub enum Failure {
     #[error("supply: {0}")]
     Supply(String),
     /// An output does not deliver what it was asked (a trip).
-    #[error("joint {}: the {wire} output delivers {got_a:.3} A of {asked_a:.3} A (tripped?)", .joint + 1)]
+    #[error("joint {}: the {wire} output delivers {got_a:.3} A of {asked_a:.3} A (tripped, or nothing connected to it?)", .joint + 1)]
     Trip {
         /// Joint index, from 0 (the message counts from 1).
         joint: usize,
