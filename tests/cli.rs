@@ -508,6 +508,26 @@ fn calibrate_axis_on_a_tilted_virtual_bench_and_run_with_the_file() {
     }
 }
 
+/// A one-draw robustness study of the obstacle scenario on one thread into
+/// `out`, with `extra` arguments.
+fn one_draw(out: &std::path::Path, extra: &[&std::ffi::OsStr]) -> std::process::Output {
+    bin()
+        .args([
+            "robustness",
+            "--runs",
+            "1",
+            "--scenario",
+            "obstacle",
+            "--threads",
+            "1",
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("runs")
+}
+
 /// `robustness --controller-params` runs every draw from the file (recorded
 /// in robustness.json); a file with a bad field is refused before any draw,
 /// naming the field.
@@ -524,22 +544,7 @@ fn robustness_takes_a_controller_parameter_file() {
     )
     .expect("write");
     let robustness = |file: &std::path::Path| {
-        bin()
-            .args([
-                "robustness",
-                "--runs",
-                "1",
-                "--scenario",
-                "obstacle",
-                "--threads",
-                "1",
-            ])
-            .arg("--controller-params")
-            .arg(file)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("runs")
+        one_draw(&out, &["--controller-params".as_ref(), file.as_os_str()])
     };
     let o = robustness(&good);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -572,23 +577,7 @@ fn robustness_takes_a_controller_parameter_file() {
 #[test]
 fn robustness_takes_a_screening_step_and_refuses_an_absurd_one() {
     let out = scratch("robust-step");
-    let robustness = |step: &str| {
-        bin()
-            .args([
-                "robustness",
-                "--runs",
-                "1",
-                "--scenario",
-                "obstacle",
-                "--threads",
-                "1",
-                &format!("--internal-step-s={step}"),
-            ])
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("runs")
-    };
+    let robustness = |step: &str| one_draw(&out, &[format!("--internal-step-s={step}").as_ref()]);
     let o = robustness("0.005");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let printed: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
