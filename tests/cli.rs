@@ -98,25 +98,34 @@ fn unknown_scenarios_and_unsupported_runs_say_so() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("one part"));
 }
 
+/// `rig --virtual --scenario sine-0.04 --speed SPEED` with `extra` arguments, its log into `out`.
+fn rig_sine(
+    out: &std::path::Path,
+    speed: &str,
+    extra: &[&std::ffi::OsStr],
+) -> std::process::Output {
+    bin()
+        .args([
+            "rig",
+            "--virtual",
+            "--scenario",
+            "sine-0.04",
+            "--speed",
+            speed,
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("runs")
+}
+
 /// The whole stack (drivers, real-time loop, controller) over the emulated
 /// devices tracks like the simulation of the same scenario.
 #[test]
 fn the_virtual_rig_matches_the_simulation() {
     let out = scratch("rig");
-    let rig = bin()
-        .args([
-            "rig",
-            "--virtual",
-            "--ideal-sensors",
-            "--scenario",
-            "sine-0.04",
-            "--speed",
-            "20",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let rig = rig_sine(&out, "20", &["--ideal-sensors".as_ref()]);
     assert!(
         rig.status.success(),
         "{}",
@@ -449,21 +458,16 @@ fn calibrate_axis_on_a_tilted_virtual_bench_and_run_with_the_file() {
     );
     assert_eq!(fit["outputs_confirmed_off"], true);
     let rig = |axis_file: &std::path::Path| {
-        let o = bin()
-            .args([
-                "rig",
-                "--virtual",
-                "--scenario",
-                "sine-0.04",
-                "--speed",
-                "50",
-            ])
-            .args(["--mount-deg", "30,-20,50", "--axis"])
-            .arg(axis_file)
-            .arg("--out")
-            .arg(&dir)
-            .output()
-            .expect("runs");
+        let o = rig_sine(
+            &dir,
+            "50",
+            &[
+                "--mount-deg".as_ref(),
+                "30,-20,50".as_ref(),
+                "--axis".as_ref(),
+                axis_file.as_os_str(),
+            ],
+        );
         // A refused run prints nothing on stdout.
         let v = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
         (o.status.code(), v)
@@ -608,20 +612,8 @@ fn robustness_takes_a_screening_step_and_refuses_an_absurd_one() {
 fn the_virtual_rigs_tracker_is_as_noisy_as_the_simulated_emt() {
     let out = scratch("rig-noisy");
     let rig = |extra: &[&str]| {
-        let o = bin()
-            .args([
-                "rig",
-                "--virtual",
-                "--scenario",
-                "sine-0.04",
-                "--speed",
-                "50",
-            ])
-            .args(extra)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("runs");
+        let extra: Vec<&std::ffi::OsStr> = extra.iter().map(|a| a.as_ref()).collect();
+        let o = rig_sine(&out, "50", &extra);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
         let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");

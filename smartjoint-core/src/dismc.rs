@@ -65,7 +65,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> DismcConfig<T, N, M> {
         let c_gamma = c * plant.gamma;
         let c_gamma_inv = c_gamma
             .try_inverse()
-            .filter(|m| m.iter().all(|v| v.is_finite()))
+            .filter(finite)
             .ok_or(ConfigError::Singular("gamma"))?;
         Ok(Self {
             plant,
@@ -153,9 +153,9 @@ pub struct Dismc<T, const N: usize, const M: usize> {
     requested: SVector<T, M>,
 }
 
-/// Whether every entry of `v` is finite.
-fn finite<T: RealField + Copy, const D: usize>(v: &SVector<T, D>) -> bool {
-    v.iter().all(|x| x.is_finite())
+/// Whether every entry of `m` (a vector or a matrix) is finite.
+fn finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
+    m.iter().all(|x| x.is_finite())
 }
 
 impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
@@ -223,7 +223,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
     #[inline]
     pub fn applied(&mut self, applied: &SVector<T, M>, limited: &SVector<T, M>) {
         let finite_or_zero = |u: &SVector<T, M>| {
-            if u.iter().all(|v| v.is_finite()) {
+            if finite(u) {
                 *u
             } else {
                 SVector::zeros()
@@ -234,7 +234,7 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         if self.cfg.anti_windup == AntiWindup::BackCalculation && limited != self.requested {
             // The η for which the law would have asked for u: C Γ u − (λ − η − C d̂).
             let eta = self.cfg.c_gamma * limited - self.lambda_rest;
-            if eta.iter().all(|v| v.is_finite()) {
+            if finite(&eta) {
                 self.surface.reanchor(&eta);
             }
         }

@@ -252,7 +252,8 @@ pub fn run_with(
 pub const MAX_RUNS: u64 = 1_000_000;
 
 /// Combines the shards of one study. They must agree on scenario, spread,
-/// seed, total_runs, controller parameters and internal step, carry only the known controllers, draw indices below
+/// seed, total_runs, controller parameters and internal step, carry only
+/// the known controllers, draw indices below
 /// total_runs, no draw twice, and together every draw of the study for every
 /// controller; the error names the part (by its label, e.g. its file), the
 /// field that differs or the draws missing.
