@@ -9,6 +9,7 @@ use crate::arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
 use crate::discretize::zoh;
 use crate::dismc::{Dismc, DismcConfig};
 use crate::error::{check, ConfigError};
+use crate::latent::LatentDeficit;
 use crate::pid::{Pid, PidConfig};
 use crate::plant::LinearizedPlant;
 use crate::preview::PreviewParams;
@@ -33,6 +34,8 @@ pub struct JointConfig<T> {
     unreachable_samples: Option<u32>,
     /// The feed-forward's horizon, samples, and e^{−τ/τ_th} over it.
     feed_forward: Option<(u32, T)>,
+    /// With `latent_stroke_rad`: ΔH/c_p per rad of stroke (°C/rad) and ΔH/c_p (°C).
+    latent: Option<(T, T)>,
 }
 
 impl<T: RealField + Copy> JointConfig<T> {
@@ -95,6 +98,13 @@ impl<T: RealField + Copy> JointConfig<T> {
             let samples = nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as u32;
             (samples, (-thermal.e_folds_per_sample * n).exp())
         });
+        let latent = params
+            .latent_stroke_rad
+            .filter(|_| params.latent_heat_j_kg > T::zero())
+            .map(|stroke| {
+                let whole_c = params.latent_heat_j_kg / wire.specific_heat_j_kg_c;
+                (whole_c / stroke, whole_c)
+            });
         let thermal_bound = params
             .thermal_uncertainty
             .map(|u| ThermalBound::try_new(&wire, params.sample_period_s, &u))
@@ -123,6 +133,7 @@ impl<T: RealField + Copy> JointConfig<T> {
             stall_samples,
             unreachable_samples,
             feed_forward,
+            latent,
         })
     }
 
@@ -306,6 +317,9 @@ pub struct JointController<T> {
     /// Each wire's upper bound of temperature, with `thermal_uncertainty`.
     bound_b: Option<UpperBound<T>>,
     bound_r: Option<UpperBound<T>>,
+    /// Each wire's latent heat booked over its present heating (`latent_stroke_rad`).
+    latent_b: LatentDeficit<T>,
+    latent_r: LatentDeficit<T>,
 }
 
 /// One wire's upper bound of temperature ([`ThermalBound`]): its models at
@@ -377,6 +391,8 @@ impl<T: RealField + Copy> JointController<T> {
             last_current_r_a: T::zero(),
             bound_b: cfg.thermal_bound.map(|m| UpperBound::new(m, ambient)),
             bound_r: cfg.thermal_bound.map(|m| UpperBound::new(m, ambient)),
+            latent_b: LatentDeficit::new(),
+            latent_r: LatentDeficit::new(),
             cfg,
         }
     }
@@ -385,6 +401,13 @@ impl<T: RealField + Copy> JointController<T> {
     /// moving reference is out of reach (`unreachable_time_s`).
     pub fn unreachable(&self) -> Option<(Wire, T)> {
         self.unreachable
+    }
+
+    /// The latent heat booked for each wire's present heating (SMA_B,
+    /// SMA_R), °C, from 0 to ΔH/c_p (`latent_stroke_rad`, [`crate::latent`]):
+    /// the T_max cap acts on the estimate less it.
+    pub fn latent_deficits_c(&self) -> (T, T) {
+        (self.latent_b.deficit_c(), self.latent_r.deficit_c())
     }
 
     /// Each wire's resistance the estimator uses (SMA_B, SMA_R), Ω: the
@@ -510,8 +533,8 @@ impl<T: RealField + Copy> JointController<T> {
     /// should the bound ever start below it).
     fn capped_temp_c(&self, wire: Wire) -> T {
         let (estimate, bound) = match wire {
-            Wire::Bending => (self.temp_b_c, self.bound_b),
-            Wire::Resetting => (self.temp_r_c, self.bound_r),
+            Wire::Bending => (self.temp_b_c - self.latent_b.deficit_c(), self.bound_b),
+            Wire::Resetting => (self.temp_r_c - self.latent_r.deficit_c(), self.bound_r),
         };
         bound.map_or(estimate, |b| b.temp_c.max(estimate))
     }
@@ -568,6 +591,11 @@ impl<T: RealField + Copy> JointController<T> {
         self.last_current_r_a = decision.current_r_a;
         self.temp_b_c = thermal_b.next_c(self.temp_b_c, decision.current_b_a);
         self.temp_r_c = thermal_r.next_c(self.temp_r_c, decision.current_r_a);
+        let decay = self.cfg.thermal.decay;
+        self.latent_b
+            .advance(decision.current_b_a > T::zero(), decay);
+        self.latent_r
+            .advance(decision.current_r_a > T::zero(), decay);
         if let Some(b) = &mut self.bound_b {
             b.advance(decision.current_b_a);
         }
@@ -629,6 +657,24 @@ impl<T: RealField + Copy> JointController<T> {
             return Err(self.latch(FaultReason::MeasurementOutOfRange));
         }
         self.missing = 0;
+        if let Some((per_rad, whole_c)) = self.cfg.latent {
+            let heated = |i: T| i > T::zero();
+            self.latent_b.observe(
+                theta,
+                heated(self.last_current_b_a),
+                T::one(),
+                per_rad,
+                whole_c,
+            );
+            self.latent_r.observe(
+                theta,
+                heated(self.last_current_r_a),
+                -T::one(),
+                per_rad,
+                whole_c,
+            );
+        }
+        let p = &self.cfg.params;
         let stall_angle = p.stall_angle_rad;
         let stall_detection = p.stall_detection;
         let (law_now, law_next) = self.reachable(now_rad, next_rad);
@@ -702,12 +748,13 @@ impl<T: RealField + Copy> JointController<T> {
         let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
         let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);
         let (bound_b, bound_r) = (&self.bound_b, &self.bound_r);
+        let (latent_b, latent_r) = (self.latent_b.deficit_c(), self.latent_r.deficit_c());
         let decision = self
             .arbiter
             .decide_with_cap(request, est_b, est_r, |wire, t_max| {
                 let (estimate, model, bound) = match wire {
-                    Wire::Bending => (est_b, model_b, bound_b),
-                    Wire::Resetting => (est_r, model_r, bound_r),
+                    Wire::Bending => (est_b - latent_b, model_b, bound_b),
+                    Wire::Resetting => (est_r - latent_r, model_r, bound_r),
                 };
                 let cap = model.max_current_sq_a2(estimate, t_max);
                 // With the bound: its cap, never looser than the estimate's.

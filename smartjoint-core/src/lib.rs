@@ -17,8 +17,9 @@
 //!    ([`dismc`]; κ = `dob_weight`, 0.85 by default, 1 in the thesis), plus the
 //!    opt-in nonlinear feed-forward for SMA_B (`feed_forward_s`).
 //! 5. The arbiter picks a wire, waits on the interlock, saturates at I_max²
-//!    and caps at T_max ([`arbiter`]); the law learns what was applied and
-//!    re-anchors η against windup.
+//!    and caps at T_max ([`arbiter`]) — on the estimate less the latent heat
+//!    the wire's measured motion shows it absorbed ([`latent`]); the law
+//!    learns what was applied and re-anchors η against windup.
 //! 6. Both temperature estimates advance with the applied currents
 //!    ([`thermal`]); with `thermal_uncertainty` so do their upper bounds
 //!    ([`ThermalBound`]), which the T_max cap then acts on.
@@ -62,6 +63,7 @@ pub mod discretize;
 pub mod dismc;
 pub mod error;
 pub mod joint;
+pub mod latent;
 pub mod observer;
 pub mod pid;
 pub mod plant;

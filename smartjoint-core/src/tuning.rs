@@ -161,6 +161,19 @@ pub struct ControllerParams<T> {
         serde(default = "crate::tuning::off", with = "crate::off_or_value")
     )]
     pub feed_forward_s: Option<T>,
+    /// The joint's angle over one wire's whole transformation, rad (default
+    /// 60°: SMA_B alone bends the joint about 60°, thesis Fig. 11). With it
+    /// the T_max cap acts on the estimate less the latent heat the heated
+    /// wire has absorbed, booked from the motion it produced: ΔH/c_p
+    /// (`latent_heat_j_kg`; ≈ 28.9 °C for Table 1) per stroke moved
+    /// ([`crate::latent`]). The estimate itself (interlock, preview, the
+    /// outputs' temperatures) stays the Joule one; with `thermal_uncertainty`
+    /// the bound's cap is unchanged. `None` (`"off"`, and a file without it) is off.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "crate::tuning::off", with = "crate::off_or_value")
+    )]
+    pub latent_stroke_rad: Option<T>,
 }
 
 /// NiTi's latent heat of transformation, J/kg (Dynalloy: 5.78 cal/g).
@@ -246,6 +259,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             resetting_wire: true,
             thermal_uncertainty: None,
             feed_forward_s: None,
+            latent_stroke_rad: Some(c(60f64.to_radians())),
         }
     }
 
@@ -269,6 +283,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             power_feedback: false,
             thermal_uncertainty: None,
             feed_forward_s: None,
+            latent_stroke_rad: None,
             ..self
         }
     }
@@ -311,6 +326,16 @@ impl<T: RealField + Copy> ControllerParams<T> {
             "latent_heat_j_kg",
             "0 to 1e6 J/kg",
         )?;
+        if let Some(stroke) = self.latent_stroke_rad {
+            check::within(
+                stroke,
+                T::zero(),
+                T::two_pi(),
+                true,
+                "latent_stroke_rad",
+                "0 < stroke < 2π rad",
+            )?;
+        }
         // The law's own checks, so a bad file names the same fields.
         crate::dismc::check_dob_filter(self.dob_filter)?;
         crate::dismc::check_dob_weight(self.dob_weight)?;

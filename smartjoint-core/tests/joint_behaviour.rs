@@ -112,6 +112,50 @@ fn temperature_cap_holds_the_estimate_at_t_max() {
     assert!(peak > t_max + 25.0, "peak {peak}");
 }
 
+/// The T_max cap takes off the latent heat the motion shows
+/// (`latent_stroke_rad`, on by default): while SMA_B is heated and the joint
+/// bends 0.6 rad in 3 s, the Joule estimate may run past T_max by what was booked
+/// (at most ΔH/c_p ≈ 28.9 °C) and the wire gets more heat; with the book off
+/// it stops at T_max. A joint that does not move books nothing (the test
+/// above runs the default with the angle stuck at 0).
+#[test]
+fn the_cap_takes_off_the_latent_heat_the_motion_shows() {
+    let run = |stroke: Option<f64>| {
+        let mut c = controller(|p| ControllerParams {
+            latent_stroke_rad: stroke,
+            stall_time_s: 100.0,
+            ..p
+        });
+        let (mut peak, mut most_booked, mut heat_a2) = (0.0f64, 0.0f64, 0.0);
+        for k in 0..300 {
+            // Still for 1.5 s (the heating dead time), then 0.2 rad/s up to 0.6 rad.
+            let theta = (f64::from(k - 30) * 0.01).clamp(0.0, 0.6);
+            let out = c.step(Setpoint::hold(1.0), Some(theta));
+            let (booked, _) = c.latent_deficits_c();
+            if out.current_b_a > 0.0 {
+                assert!(out.temp_b_c - booked <= 90.0, "{out:?} less {booked}");
+            }
+            peak = peak.max(out.temp_b_c);
+            most_booked = most_booked.max(booked);
+            heat_a2 += out.current_b_a * out.current_b_a;
+        }
+        (peak, heat_a2, most_booked)
+    };
+    let (peak, heat, booked) = run(Some(60f64.to_radians()));
+    let (peak_off, heat_off, booked_off) = run(None);
+    // Today: peak 100.6 °C, at most 11.0 °C booked, 275.6 vs 265.9 A² samples.
+    println!(
+        "peak {peak:.1} °C, booked at most {booked:.1} °C, {heat:.1} vs {heat_off:.1} A² samples"
+    );
+    assert_eq!(booked_off, 0.0);
+    assert!(peak_off <= 90.0 && peak_off > 89.5, "{peak_off}");
+    assert!(
+        booked > 5.0 && peak > 95.0 && peak <= 90.0 + 28.9,
+        "{peak} {booked}"
+    );
+    assert!(heat > 1.02 * heat_off, "{heat} vs {heat_off} A² samples");
+}
+
 #[test]
 fn deadband_and_switch_hysteresis_gate_the_idle_wire() {
     let (wire, p) = table1();

@@ -76,6 +76,8 @@ struct Case {
     feed_forward: Option<f64>,
     /// Whether an SMA_R is wired.
     resetting_wire: bool,
+    /// The stroke the latent heat is booked over, rad.
+    latent_stroke: Option<f64>,
 }
 
 /// A power reading factor: mostly plausible, sometimes absurd.
@@ -130,6 +132,7 @@ fn case() -> impl Strategy<Value = Case> {
         proptest::option::of((0.0f64..0.9, 0.0f64..4.0)),
         proptest::option::of(0.05f64..20.0),
         proptest::bool::weighted(0.8),
+        proptest::option::of(0.05f64..3.0),
     )
         .prop_map(
             |(
@@ -144,6 +147,7 @@ fn case() -> impl Strategy<Value = Case> {
                 thermal_uncertainty,
                 feed_forward,
                 resetting_wire,
+                latent_stroke,
             )| {
                 Case {
                     convection: w.0,
@@ -171,6 +175,7 @@ fn case() -> impl Strategy<Value = Case> {
                     thermal_uncertainty,
                     feed_forward,
                     resetting_wire,
+                    latent_stroke,
                 }
             },
         )
@@ -229,6 +234,7 @@ fn build<T: RealField + Copy>(case: &Case) -> (JointController<T>, T, Option<T>,
             }),
         feed_forward_s: case.feed_forward.map(cv),
         resetting_wire: case.resetting_wire,
+        latent_stroke_rad: case.latent_stroke.map(cv),
         ..ControllerParams::for_wire(&wire)
     };
     let params = match case.pid {
@@ -343,18 +349,47 @@ fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseErro
                 prop_assert!(prev_b <= th, "SMA_R on with SMA_B at {:?}", prev_b);
             }
         }
-        // Estimated temperature never above T_max; with power readings a
-        // reading may reveal it above (more resistance than assumed), and
-        // then no sample heats that wire while its estimate ends above.
+        // The latent heat booked lies in [0, ΔH/c_p], and none without a stroke.
+        let (latent_b, latent_r) = ctl.latent_deficits_c();
+        let whole =
+            ctl.config().params().latent_heat_j_kg / ctl.config().wire().specific_heat_j_kg_c;
+        let booked_ok =
+            |d: T| d >= zero && d <= whole && (case.latent_stroke.is_some() || d == zero);
+        prop_assert!(
+            booked_ok(latent_b) && booked_ok(latent_r),
+            "latent heat booked ({:?}, {:?}) outside [0, {:?}]",
+            latent_b,
+            latent_r,
+            whole
+        );
+        // A heated wire's estimate less the latent heat booked never above
+        // T_max, any estimate never above T_max + ΔH/c_p (exactly T_max
+        // without a stroke: nothing is booked); with power readings a reading
+        // may reveal it above (more resistance than assumed), and then no
+        // sample heats that wire while it ends above.
         if let Some(cap) = t_max {
             if case.power.is_empty() {
+                let heated_ok = |t: T, booked: T, i: T| i == zero || t - booked <= cap;
                 prop_assert!(
-                    out.temp_b_c <= cap && out.temp_r_c <= cap,
-                    "over T_max: {:?}",
+                    heated_ok(out.temp_b_c, latent_b, out.current_b_a)
+                        && heated_ok(out.temp_r_c, latent_r, out.current_r_a),
+                    "heated over T_max: {:?} less ({:?}, {:?})",
+                    out,
+                    latent_b,
+                    latent_r
+                );
+                let ceiling = if case.latent_stroke.is_some() {
+                    cap + whole
+                } else {
+                    cap
+                };
+                prop_assert!(
+                    out.temp_b_c <= ceiling && out.temp_r_c <= ceiling,
+                    "over T_max (+ ΔH/c_p with a stroke): {:?}",
                     out
                 );
             }
-            if out.temp_b_c > cap {
+            if out.temp_b_c - latent_b > cap {
                 prop_assert!(
                     out.current_b_a == zero,
                     "SMA_B heated past T_max {:?}: {:?} from {:?} R {:?} k {}",
@@ -365,7 +400,7 @@ fn check_invariants<T: RealField + Copy>(case: &Case) -> Result<(), TestCaseErro
                     k
                 );
             }
-            if out.temp_r_c > cap {
+            if out.temp_r_c - latent_r > cap {
                 prop_assert!(
                     out.current_r_a == zero,
                     "SMA_R heated past T_max: {:?}",
@@ -534,6 +569,47 @@ proptest! {
         let steady = wire.ambient_c + current * current * resistance / (convection * wire.surface_area_m2);
         let exact = steady + (t0 - steady) * (-(f64::from(n) * period) / tau_th).exp();
         prop_assert!((t - exact).abs() <= 1e-9 * (exact.abs() + 1.0), "{} vs {}", t, exact);
+    }
+
+    /// The latent heat booked from the motion never lets a heated wire past
+    /// T_max: along any plausible walk of the measured angle (toward either
+    /// wire, dithering, stalled) and any held reference, each heated wire's
+    /// estimate less its book stays at or below the cap, the book within
+    /// [0, ΔH/c_p], and it is empty for a wire that is off.
+    #[test]
+    fn the_latent_book_never_lets_a_heated_wire_past_t_max(
+        stroke in 0.05f64..3.0,
+        start_b in 0.0f64..1.0,
+        start_r in 0.0f64..1.0,
+        reference in -0.2f64..1.2,
+        walk in proptest::collection::vec(-0.015f64..0.02, 50..400),
+    ) {
+        let wire = WireParams::<f64>::thesis_table1();
+        let params = ControllerParams {
+            latent_stroke_rad: Some(stroke),
+            stall_time_s: 1000.0,
+            ..ControllerParams::for_wire(&wire)
+        };
+        let cap = params.max_temperature_c.expect("capped by default");
+        let whole = params.latent_heat_j_kg / wire.specific_heat_j_kg_c;
+        let cfg = JointConfig::try_new(wire, params).expect("valid");
+        let at = |f: f64| wire.ambient_c + (cap - wire.ambient_c) * f;
+        let mut ctl = JointController::with_temperatures(cfg, at(start_b), at(start_r)).expect("in range");
+        let mut theta: f64 = 0.3;
+        for &step in &walk {
+            // Toward the wire the reference calls for, dithering and stalling on the way.
+            theta = (theta + if reference > 0.3 { step } else { -step }).clamp(-0.1, 1.2);
+            let out = ctl.step(Setpoint::hold(reference), Some(theta));
+            let (booked_b, booked_r) = ctl.latent_deficits_c();
+            for (t, booked, i) in [(out.temp_b_c, booked_b, out.current_b_a), (out.temp_r_c, booked_r, out.current_r_a)] {
+                prop_assert!((0.0..=whole).contains(&booked), "book {} outside [0, {}]", booked, whole);
+                if i > 0.0 {
+                    prop_assert!(t - booked <= cap, "heated past T_max: {} less {} ({:?})", t, booked, out);
+                } else {
+                    prop_assert!(booked == 0.0, "a wire that is off keeps a book of {}", booked);
+                }
+            }
+        }
     }
 
     /// f32 and f64 runs of the same closed loop agree within 2e-3 rad (a third

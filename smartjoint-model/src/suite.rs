@@ -38,15 +38,18 @@ pub enum Ablation {
     NoAim,
     /// Interlock waits centred on the reversal instead of timed by least squares.
     NoLeastSquaresWaits,
-    /// The thesis' input gain: no latent heat in the model's heat capacity.
+    /// The thesis' input gain: no latent heat in the model's heat capacity
+    /// (and so none booked for the T_max cap either).
     NoLatentHeat,
+    /// The T_max cap on the Joule estimate alone: no latent heat booked from the motion.
+    NoLatentBook,
     /// An opt-in part added instead: the nonlinear feed-forward over 1 s.
     WithFeedForward,
 }
 
 impl Ablation {
     /// Every variant, in table order.
-    pub const ALL: [Self; 13] = [
+    pub const ALL: [Self; 14] = [
         Self::Full,
         Self::NoAntiWindup,
         Self::NoTemperatureCap,
@@ -59,6 +62,7 @@ impl Ablation {
         Self::NoAim,
         Self::NoLeastSquaresWaits,
         Self::NoLatentHeat,
+        Self::NoLatentBook,
         Self::WithFeedForward,
     ];
 
@@ -76,7 +80,8 @@ impl Ablation {
             Self::NoUnreachable => "− giving up unreachable references",
             Self::NoAim => "− aiming over interlock waits",
             Self::NoLeastSquaresWaits => "− least-squares wait timing (centred waits)",
-            Self::NoLatentHeat => "− latent heat in the gain",
+            Self::NoLatentHeat => "− latent heat (in the gain and the cap's book)",
+            Self::NoLatentBook => "− latent heat booked for the T_max cap",
             Self::WithFeedForward => "+ nonlinear feed-forward (1 s, opt-in)",
         }
     }
@@ -117,6 +122,10 @@ impl Ablation {
             },
             Self::NoLatentHeat => ControllerParams {
                 latent_heat_j_kg: 0.0,
+                ..p
+            },
+            Self::NoLatentBook => ControllerParams {
+                latent_stroke_rad: None,
                 ..p
             },
             Self::WithFeedForward => ControllerParams {

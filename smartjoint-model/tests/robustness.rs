@@ -231,6 +231,57 @@ fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
     assert!(bounded.faults.is_empty(), "{bounded:?}");
 }
 
+/// The tail of the spread-0.3 study: draw 162 of seed 1 (h 1.14×, the
+/// stress shift 1/0.70×, ε_L 0.81×, A_f 71.5 °C). Its Joule estimate runs hot
+/// by the latent heat the wire absorbed while it bent the joint, so the T_max
+/// cap on the estimate stops it near 76 °C, short of the sine's top. Booking
+/// that latent heat from the measured motion (`latent_stroke_rad`, the
+/// default) lets it heat on: today 0.0842 → 0.0346 rad, 76.3 → 80.8 °C, the
+/// true wire still under the cap. The controller sees only the angle and
+/// its own nominal model.
+#[test]
+fn booking_the_latent_heat_lets_a_well_cooled_wire_reach_the_top() {
+    use smartjoint_core::ControllerParams;
+    use smartjoint_model::metrics::metrics;
+    let mut sc = scenario::by_name("sine-0.04")
+        .expect("builds")
+        .expect("exists");
+    sc.plant = draw(&sc.plant, 0.3, 1, 162);
+    let with_book = ControllerParams::for_wire(&sc.controller_model);
+    assert!(with_book.latent_stroke_rad.is_some(), "on by default");
+    let t_max = with_book.max_temperature_c.expect("capped by default");
+    let booked = metrics(&scenario::run(&sc, with_book, 1).expect("runs"));
+    let joule = metrics(
+        &scenario::run(
+            &sc,
+            ControllerParams {
+                latent_stroke_rad: None,
+                ..with_book
+            },
+            1,
+        )
+        .expect("runs"),
+    );
+    println!(
+        "RMS {:.4} → {:.4} rad, max true T {:.1} → {:.1} °C",
+        joule.rms_error_rad,
+        booked.rms_error_rad,
+        joule.max_temperature_c,
+        booked.max_temperature_c
+    );
+    assert!(joule.max_temperature_c < t_max - 10.0, "{joule:?}");
+    assert!(
+        booked.rms_error_rad < 0.6 * joule.rms_error_rad,
+        "{booked:?}"
+    );
+    assert!(
+        booked.max_temperature_c > joule.max_temperature_c,
+        "{booked:?}"
+    );
+    assert!(booked.max_temperature_c <= t_max + 1.0, "{booked:?}");
+    assert!(booked.faults.is_empty(), "{booked:?}");
+}
+
 /// A study from a parameter file records it, every draw records its highest
 /// true temperature (the worst per controller in the stats), and its shards
 /// do not merge with those of a study on the defaults.

@@ -323,10 +323,13 @@ fn a_step_just_past_the_stroke_is_not_an_obstacle() {
     let sc = named("large-steps");
     // With the thesis' full observer compensation, whose request stays at the
     // cap while the joint is held (at κ = 0.85 the leak of the uncompensated
-    // share lets it settle below the cap, so this step never counts as a stall).
+    // share lets it settle below the cap, so this step never counts as a stall),
+    // and the cap on the Joule estimate (with the latent heat booked the wire
+    // creeps on toward the level for longer than the stall time).
     let strict = ControllerParams {
         unreachable_margin_rad: 0.0,
         dob_weight: 1.0,
+        latent_stroke_rad: None,
         ..ControllerParams::for_wire(&sc.controller_model)
     };
     let m = metrics(&scenario::run(&sc, strict, 1).expect("runs"));
