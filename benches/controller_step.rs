@@ -1,8 +1,10 @@
 //! One controller sample: our `JointController::step` (DISMC + DOB + arbiter +
 //! two thermal estimators) in f64 and f32, with its preview window and the
-//! power reading (`step_preview` + `record_power`), the same joint controller with the
+//! power reading (`step_preview` + `record_power`), without the latent heat
+//! booked for the T_max cap (`latent_stroke_rad` off), the same joint controller with the
 //! PID law, the `pid` crate's bare PID step, and a hand-written P law — in the
-//! same run, so the ratios show what the robustness costs.
+//! same run, so the ratios show what the robustness costs. One run is one
+//! stack placement: `scripts/bench-placements.sh` runs several (BENCHMARKS.md).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use smartjoint::core::{
@@ -57,6 +59,23 @@ fn controller_step(c: &mut Criterion) {
                 Some(out.current_b_a * out.current_b_a * 0.85),
                 Some(out.current_r_a * out.current_r_a * 0.85),
             );
+            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
+            out
+        })
+    });
+    group.bench_function("dismc_no_latent_book_f64", |b| {
+        let cfg = JointConfig::try_new(
+            wire,
+            ControllerParams {
+                latent_stroke_rad: None,
+                ..*cfg64.params()
+            },
+        )
+        .expect("valid");
+        let mut ctl = JointController::new(cfg);
+        let mut theta = 0.0f64;
+        b.iter(|| {
+            let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
             theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
             out
         })

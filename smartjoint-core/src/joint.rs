@@ -591,11 +591,13 @@ impl<T: RealField + Copy> JointController<T> {
         self.last_current_r_a = decision.current_r_a;
         self.temp_b_c = thermal_b.next_c(self.temp_b_c, decision.current_b_a);
         self.temp_r_c = thermal_r.next_c(self.temp_r_c, decision.current_r_a);
-        let decay = self.cfg.thermal.decay;
-        self.latent_b
-            .advance(decision.current_b_a > T::zero(), decay);
-        self.latent_r
-            .advance(decision.current_r_a > T::zero(), decay);
+        if self.cfg.latent.is_some() {
+            let decay = self.cfg.thermal.decay;
+            self.latent_b
+                .advance(decision.current_b_a > T::zero(), decay);
+            self.latent_r
+                .advance(decision.current_r_a > T::zero(), decay);
+        }
         if let Some(b) = &mut self.bound_b {
             b.advance(decision.current_b_a);
         }

@@ -66,9 +66,14 @@ impl<T: RealField + Copy> LatentDeficit<T> {
     /// Carries the deficit over one sample (`decay` = e^{−τ/τ_th}) into a
     /// sample in which the wire is `heated`; switched off, the book closes.
     pub(crate) fn advance(&mut self, heated: bool, decay: T) {
+        // Below a micro-degree the deficit is nothing: dropping it keeps the
+        // geometric decay out of subnormal numbers, which are slow on x86.
         if heated {
-            self.deficit_c *= decay;
-        } else {
+            if self.deficit_c > T::zero() {
+                let d = self.deficit_c * decay;
+                self.deficit_c = if d > crate::c(1e-6) { d } else { T::zero() };
+            }
+        } else if self.mark_rad.is_some() {
             *self = Self::new();
         }
     }
@@ -121,5 +126,19 @@ mod tests {
         assert_eq!(d.deficit_c(), 14.45);
         d.advance(false, 0.5);
         assert_eq!(d, LatentDeficit::new());
+    }
+
+    #[test]
+    fn a_relaxed_deficit_ends_at_zero_never_subnormal() {
+        let mut d = LatentDeficit::<f64>::new();
+        d.observe(0.0, true, 1.0, C_PER_RAD, 28.9);
+        d.observe(0.1, true, 1.0, C_PER_RAD, 28.9);
+        // e^(−50 ms / 3.49 s) per sample, the Table 1 wire.
+        for _ in 0..60_000 {
+            d.advance(true, 0.985_776);
+            let v = d.deficit_c();
+            assert!(v == 0.0 || v >= 1e-6, "{v:e}");
+        }
+        assert_eq!(d.deficit_c(), 0.0);
     }
 }
