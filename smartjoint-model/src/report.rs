@@ -20,7 +20,9 @@ pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), crate::ModelError
     crate::files::write_atomic(path, &csv(run))
 }
 
-/// Every sample as CSV (angles in rad, currents in A, temperatures in °C).
+/// Every sample as CSV (angles in rad, currents in A, temperatures in °C;
+/// the last two columns are the latent heat booked for each wire's T_max cap,
+/// °C, after the mode so the earlier columns keep their places).
 pub fn csv(run: &ScenarioRun) -> Vec<u8> {
     let mut w = Vec::new();
     // Writing to a Vec cannot fail.
@@ -31,13 +33,13 @@ pub fn csv(run: &ScenarioRun) -> Vec<u8> {
 fn write_rows(w: &mut Vec<u8>, run: &ScenarioRun) -> std::io::Result<()> {
     writeln!(
         w,
-        "time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode"
+        "time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode,latent_b_c,latent_r_c"
     )?;
     for s in &run.samples {
         let measured = s.measured_rad.map_or(String::new(), |m| format!("{m:.6}"));
         writeln!(
             w,
-            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{}",
+            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{},{:.3},{:.3}",
             s.time_s,
             s.joint,
             s.reference_rad,
@@ -49,7 +51,9 @@ fn write_rows(w: &mut Vec<u8>, run: &ScenarioRun) -> std::io::Result<()> {
             s.temp_r_c,
             s.est_b_c,
             s.est_r_c,
-            mode_name(s.mode)
+            mode_name(s.mode),
+            s.latent_b_c,
+            s.latent_r_c
         )?;
     }
     Ok(())

@@ -80,6 +80,11 @@ pub struct Sample {
     pub est_r_c: f64,
     /// Controller mode.
     pub mode: Mode,
+    /// Latent heat booked for SMA_B's T_max cap after the sample, °C: the
+    /// cap acts on the estimate less it (0 without `latent_stroke_rad`).
+    pub latent_b_c: f64,
+    /// The same for SMA_R, °C.
+    pub latent_r_c: f64,
 }
 
 /// The outcome of one closed-loop run.
@@ -179,6 +184,7 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
             let (est_b_c, est_r_c) = ctl.temperatures_c();
             let out = ctl.step_preview(now_rad, ahead, measured[j]);
             let (temp_b_c, temp_r_c) = rig.temperatures_c();
+            let (latent_b_c, latent_r_c) = ctl.latent_deficits_c();
             samples.push(Sample {
                 time_s: t,
                 joint: j,
@@ -192,6 +198,8 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
                 est_b_c,
                 est_r_c,
                 mode: out.mode,
+                latent_b_c,
+                latent_r_c,
             });
             // The supply's V·I readback, taken right after the currents are set (as on the bench).
             let (power_b_w, power_r_w) = rig.output_power_w(out.current_b_a, out.current_r_a);

@@ -335,3 +335,26 @@ fn a_step_just_past_the_stroke_is_not_an_obstacle() {
     let m = metrics(&scenario::run(&sc, strict, 1).expect("runs"));
     assert_eq!(m.faults, vec!["stall".to_string()], "without the margin");
 }
+
+/// Each sample records the latent heat booked for the T_max cap: on the large
+/// steps, whose top levels hold SMA_B at its cap, the book rises while SMA_B
+/// bends and is empty whenever SMA_B is off; the CSV carries it after the mode.
+#[test]
+fn samples_record_the_latent_heat_booked_for_the_cap() {
+    let (r, _) = run("large-steps", ControllerKind::Dismc, None);
+    let most = r.samples.iter().map(|s| s.latent_b_c).fold(0.0, f64::max);
+    assert!(most > 5.0, "at most {most} °C booked");
+    for s in &r.samples {
+        if s.current_b_a == 0.0 {
+            assert_eq!(s.latent_b_c, 0.0, "{s:?}");
+        }
+        if s.current_r_a == 0.0 {
+            assert_eq!(s.latent_r_c, 0.0, "{s:?}");
+        }
+    }
+    let csv = String::from_utf8(smartjoint_model::report::csv(&r)).expect("utf-8");
+    let header = csv.lines().next().expect("a header");
+    assert!(header.ends_with(",mode,latent_b_c,latent_r_c"), "{header}");
+    let widths: Vec<usize> = csv.lines().map(|l| l.split(',').count()).collect();
+    assert!(widths.iter().all(|&w| w == widths[0]), "ragged rows");
+}
