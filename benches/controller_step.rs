@@ -24,6 +24,23 @@ fn closed<
     theta + gamma * u - drift
 }
 
+/// Times one `step` of a controller on `cfg` holding 0.35 rad against the
+/// stand-in plant (Γ = `gamma`, a drift of 1 mrad per sample).
+fn bench_step<T: nalgebra::RealField + Copy>(
+    b: &mut criterion::Bencher,
+    cfg: JointConfig<T>,
+    gamma: T,
+) {
+    let (hold, drift): (T, T) = (nalgebra::convert(0.35), nalgebra::convert(0.001));
+    let mut ctl = JointController::new(cfg);
+    let mut theta = T::zero();
+    b.iter(|| {
+        let out = ctl.step(black_box(Setpoint::hold(hold)), black_box(Some(theta)));
+        theta = closed(theta, gamma, out.u_applied_a2, drift);
+        out
+    })
+}
+
 fn controller_step(c: &mut Criterion) {
     let wire = WireParams::<f64>::thesis_table1();
     let cfg64 = JointConfig::<f64>::thesis_default().expect("valid preset");
@@ -36,15 +53,7 @@ fn controller_step(c: &mut Criterion) {
     let gamma64 = cfg64.dismc().plant().gamma.x;
     let gamma32 = cfg32.dismc().plant().gamma.x;
     let mut group = c.benchmark_group("controller_step");
-    group.bench_function("dismc_f64", |b| {
-        let mut ctl = JointController::new(cfg64);
-        let mut theta = 0.0f64;
-        b.iter(|| {
-            let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
-            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
-            out
-        })
-    });
+    group.bench_function("dismc_f64", |b| bench_step(b, cfg64, gamma64));
     group.bench_function("dismc_preview_power_f64", |b| {
         // The full sample the simulated rig and the bench run: a 200-sample
         // preview window (a held reference: the preview reads it and finds
@@ -72,32 +81,10 @@ fn controller_step(c: &mut Criterion) {
             },
         )
         .expect("valid");
-        let mut ctl = JointController::new(cfg);
-        let mut theta = 0.0f64;
-        b.iter(|| {
-            let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
-            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
-            out
-        })
+        bench_step(b, cfg, gamma64)
     });
-    group.bench_function("dismc_f32", |b| {
-        let mut ctl = JointController::new(cfg32);
-        let mut theta = 0.0f32;
-        b.iter(|| {
-            let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
-            theta = closed(theta, gamma32, out.u_applied_a2, 0.001);
-            out
-        })
-    });
-    group.bench_function("joint_pid_law_f64", |b| {
-        let mut ctl = JointController::new(cfg_pid);
-        let mut theta = 0.0f64;
-        b.iter(|| {
-            let out = ctl.step(black_box(Setpoint::hold(0.35)), black_box(Some(theta)));
-            theta = closed(theta, gamma64, out.u_applied_a2, 0.001);
-            out
-        })
-    });
+    group.bench_function("dismc_f32", |b| bench_step(b, cfg32, gamma32));
+    group.bench_function("joint_pid_law_f64", |b| bench_step(b, cfg_pid, gamma64));
     group.bench_function("pid_crate_f64", |b| {
         // The baseline's gains per sample of τ = 50 ms: K_i τ and K_d / τ.
         let tau = 0.05;
