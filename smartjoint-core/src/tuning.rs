@@ -161,12 +161,16 @@ pub struct ControllerParams<T> {
         serde(default = "crate::tuning::off", with = "crate::off_or_value")
     )]
     pub feed_forward_s: Option<T>,
-    /// The joint's angle over one wire's whole transformation, rad (default
-    /// 60°: SMA_B alone bends the joint about 60°, thesis Fig. 11). With it
-    /// the T_max cap acts on the estimate less the latent heat the heated
-    /// wire has absorbed, booked from the motion it produced: ΔH/c_p
-    /// (`latent_heat_j_kg`; ≈ 28.9 °C for Table 1) per stroke moved
-    /// ([`crate::latent`]). The estimate itself (interlock, preview, the
+    /// The angle the latent heat of one whole transformation is booked over,
+    /// rad. With it the T_max cap acts on the estimate less the latent heat
+    /// the heated wire has absorbed, booked from the motion it produced:
+    /// ΔH/c_p (`latent_heat_j_kg`; ≈ 28.9 °C for Table 1) per stroke moved
+    /// ([`crate::latent`]). The joint's stroke is about 60° (SMA_B alone,
+    /// thesis Fig. 11), which books all of it; the default, 120°, books half:
+    /// the Joule estimate's other errors (the neighbour's heat, the heat a
+    /// wire gives back when it transforms again) can offset part of its
+    /// excess, and booking all of it let a true wire of the suite reach
+    /// 94.9 °C under the 90 °C cap (no-DOB DISMC, large steps). The estimate itself (interlock, preview, the
     /// outputs' temperatures) stays the Joule one; with `thermal_uncertainty`
     /// the bound's cap is unchanged. `None` (`"off"`, and a file without it) is off.
     #[cfg_attr(
@@ -259,7 +263,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             resetting_wire: true,
             thermal_uncertainty: None,
             feed_forward_s: None,
-            latent_stroke_rad: Some(c(60f64.to_radians())),
+            latent_stroke_rad: Some(c(120f64.to_radians())),
         }
     }
 

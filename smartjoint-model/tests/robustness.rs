@@ -235,10 +235,10 @@ fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
 /// stress shift 1/0.70×, ε_L 0.81×, A_f 71.5 °C). Its Joule estimate runs hot
 /// by the latent heat the wire absorbed while it bent the joint, so the T_max
 /// cap on the estimate stops it near 76 °C, short of the sine's top. Booking
-/// that latent heat from the measured motion (`latent_stroke_rad`, the
-/// default) lets it heat on: today 0.0842 → 0.0346 rad, 76.3 → 80.8 °C, the
-/// true wire still under the cap. The controller sees only the angle and
-/// its own nominal model.
+/// that latent heat from the measured motion (`latent_stroke_rad`, by
+/// default half of it) lets it heat on: today 0.0842 → 0.0558 rad, 76.3 →
+/// 78.3 °C (0.0346 rad, 80.8 °C booking all of it), the true wire still
+/// under the cap. The controller sees only the angle and its own nominal model.
 #[test]
 fn booking_the_latent_heat_lets_a_well_cooled_wire_reach_the_top() {
     use smartjoint_core::ControllerParams;
@@ -271,7 +271,7 @@ fn booking_the_latent_heat_lets_a_well_cooled_wire_reach_the_top() {
     );
     assert!(joule.max_temperature_c < t_max - 10.0, "{joule:?}");
     assert!(
-        booked.rms_error_rad < 0.6 * joule.rms_error_rad,
+        booked.rms_error_rad < 0.75 * joule.rms_error_rad,
         "{booked:?}"
     );
     assert!(
