@@ -4,6 +4,14 @@
 use smartjoint_model::robustness::{draw, merge, run, shard_range};
 use smartjoint_model::{scenario, PlantParams};
 
+/// The metrics of one run of `sc` with `params` (seed 1).
+fn run_metrics(
+    sc: &scenario::Scenario,
+    params: smartjoint_core::ControllerParams<f64>,
+) -> smartjoint_model::metrics::Metrics {
+    smartjoint_model::metrics::metrics(&scenario::run(sc, params, 1).expect("runs"))
+}
+
 #[test]
 fn draws_are_independent_of_threads_and_shards() {
     let sc = scenario::by_name("sine-0.08")
@@ -193,7 +201,6 @@ fn the_controller_never_sees_the_drawn_plant() {
 #[test]
 fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
     use smartjoint_core::{ControllerParams, ThermalUncertainty};
-    use smartjoint_model::metrics::metrics;
     let mut sc = scenario::by_name("joint-steps")
         .expect("builds")
         .expect("exists");
@@ -204,20 +211,16 @@ fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
     sc.plant.material.resistance_austenite_ohm *= 1.2;
     let nominal = ControllerParams::for_wire(&sc.controller_model);
     let t_max = nominal.max_temperature_c.expect("capped by default");
-    let plain = metrics(&scenario::run(&sc, nominal, 1).expect("runs"));
-    let bounded = metrics(
-        &scenario::run(
-            &sc,
-            ControllerParams {
-                thermal_uncertainty: Some(ThermalUncertainty {
-                    relative: 0.3,
-                    ambient_margin_c: 6.0,
-                }),
-                ..nominal
-            },
-            1,
-        )
-        .expect("runs"),
+    let plain = run_metrics(&sc, nominal);
+    let bounded = run_metrics(
+        &sc,
+        ControllerParams {
+            thermal_uncertainty: Some(ThermalUncertainty {
+                relative: 0.3,
+                ambient_margin_c: 6.0,
+            }),
+            ..nominal
+        },
     );
     println!(
         "max true T: nominal estimate {:.1} °C (RMS {:.4} rad), bound {:.1} °C (RMS {:.4} rad)",
@@ -242,7 +245,6 @@ fn the_thermal_bound_keeps_a_poorly_cooled_wire_under_the_cap() {
 #[test]
 fn booking_the_latent_heat_lets_a_well_cooled_wire_reach_the_top() {
     use smartjoint_core::ControllerParams;
-    use smartjoint_model::metrics::metrics;
     let mut sc = scenario::by_name("sine-0.04")
         .expect("builds")
         .expect("exists");
@@ -250,17 +252,13 @@ fn booking_the_latent_heat_lets_a_well_cooled_wire_reach_the_top() {
     let with_book = ControllerParams::for_wire(&sc.controller_model);
     assert!(with_book.latent_stroke_rad.is_some(), "on by default");
     let t_max = with_book.max_temperature_c.expect("capped by default");
-    let booked = metrics(&scenario::run(&sc, with_book, 1).expect("runs"));
-    let joule = metrics(
-        &scenario::run(
-            &sc,
-            ControllerParams {
-                latent_stroke_rad: None,
-                ..with_book
-            },
-            1,
-        )
-        .expect("runs"),
+    let booked = run_metrics(&sc, with_book);
+    let joule = run_metrics(
+        &sc,
+        ControllerParams {
+            latent_stroke_rad: None,
+            ..with_book
+        },
     );
     println!(
         "RMS {:.4} → {:.4} rad, max true T {:.1} → {:.1} °C",
