@@ -166,13 +166,44 @@ fn the_virtual_rig_matches_the_simulation() {
     assert!((r - s).abs() <= 0.05 * s, "rig {r} vs simulation {s}");
     let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");
     assert_eq!(log.lines().count(), 2001);
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let (mode, i_b, i_r) = (col("mode"), col("current_b_a"), col("current_r_a"));
+    let (book_b, book_r) = (col("latent_b_c"), col("latent_r_c"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
     // The bench loop gives the controller its preview window: it pre-heats
     // ahead of the reversals there as in simulation.
     let preheating = log
         .lines()
-        .filter(|l| l.ends_with(",preheating-resetting"))
+        .filter(|l| l.split(',').nth(mode) == Some("preheating-resetting"))
         .count();
     assert!(preheating > 0, "no pre-heating on the virtual bench");
+    // The latent heat booked for the cap: logged, booked while SMA_B bends
+    // the joint, and nothing for a wire switched off in that sample.
+    assert!(
+        rows.iter().any(|r| r[i_b] > 0.0 && r[book_b] > 0.5),
+        "nothing booked while SMA_B bent the joint"
+    );
+    for r in &rows {
+        for (i, book) in [(i_b, book_b), (i_r, book_r)] {
+            assert!(r[book] >= 0.0, "a negative book: {r:?}");
+            if r[i] == 0.0 {
+                assert_eq!(r[book], 0.0, "a book open on a wire switched off: {r:?}");
+            }
+        }
+    }
 }
 
 #[test]
@@ -619,7 +650,7 @@ fn the_virtual_rigs_tracker_is_as_noisy_as_the_simulated_emt() {
         let log = std::fs::read_to_string(out.join("rig-sine-0.04.csv")).expect("log written");
         let missing = log
             .lines()
-            .filter(|l| l.ends_with(",missing-sample"))
+            .filter(|l| l.split(',').nth(11) == Some("missing-sample"))
             .count();
         (json, missing)
     };

@@ -225,8 +225,11 @@ impl<F: FnMut(f64) -> f64> ReferenceSource for Previewed<F> {
     }
 }
 
-/// The log's header; one row per joint and sample follows.
-pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode";
+/// The log's header; one row per joint and sample follows. `temp_*_c` are
+/// the controller's estimates (°C); `latent_*_c` the latent heat booked for
+/// each wire's T_max cap after the sample (°C, the cap acts on the estimate
+/// less it; the simulation CSV has the same two last columns).
+pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode,latent_b_c,latent_r_c";
 
 /// Runs one or more joints for `config.duration_s`, or until a joint's
 /// `setpoints` run out (a [`ReferenceSource`]: an iterator of r_k, r_{k+1},
@@ -409,16 +412,18 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
             }
             Err(e) => return Ending::Failed(Failure::Supply(e.to_string())),
         };
-        for (j, ((out, sp), (m, got))) in outs
+        for (j, (((out, sp), (m, got)), controller)) in outs
             .iter()
             .zip(&sps)
             .zip(measured.iter().zip(&applied))
+            .zip(controllers.iter())
             .enumerate()
         {
+            let (latent_b_c, latent_r_c) = controller.latent_deficits_c();
             let row = log_row(
                 log,
                 format_args!(
-                    "{t:.3},{:.3},{j},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{}",
+                    "{t:.3},{:.3},{j},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{},{latent_b_c:.3},{latent_r_c:.3}",
                     start.duration_since(t0).as_secs_f64(),
                     sp,
                     m.map_or(String::new(), |m| format!("{m:.6}")),
