@@ -245,6 +245,47 @@ fn robustness_shards_merge_from_the_command_line() {
     assert!(out.join("robustness.svg").exists());
 }
 
+/// `robustness --oracle`: the study says it is an oracle reference, on
+/// stderr, in its JSON on stdout and in its file.
+#[test]
+fn an_oracle_study_is_labelled_as_one() {
+    let out = scratch("oracle");
+    let o = bin()
+        .args([
+            "robustness",
+            "--runs",
+            "1",
+            "--spread",
+            "0.1",
+            "--scenario",
+            "obstacle",
+            "--threads",
+            "1",
+            "--oracle",
+            "convection,temperatures",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("oracle reference, not a robustness result"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(
+        v["oracle"],
+        serde_json::json!(["convection", "temperatures"])
+    );
+    let file: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("robustness.json")).expect("written"),
+    )
+    .expect("JSON");
+    assert_eq!(file["oracle"], v["oracle"]);
+}
+
 /// `simulate --plant-params` changes the plant only: the printed entry names
 /// the wire the controller was built from, the nominal one.
 #[test]

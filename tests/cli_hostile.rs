@@ -58,6 +58,8 @@ fn every_number_a_user_types_is_bounded() {
         (&["robustness", "--runs", "2", "--shard", "1/3"], "--shard"),
         (&["robustness", "--spread", "1.5"], "--spread"),
         (&["robustness", "--spread", "inf"], "--spread"),
+        (&["robustness", "--oracle", "mass"], "--oracle"),
+        (&["robustness", "--oracle", "convection,"], "--oracle"),
         (&["rig", "--virtual", "--speed", "0"], "--speed"),
         (&["rig", "--virtual", "--speed", "1e9"], "--speed"),
         (

@@ -3,6 +3,11 @@
 //!
 //! Draw i uses its own generator seeded from (seed, i), so results do not depend
 //! on the thread count or on how the draws are split into shards.
+//!
+//! An *oracle* study ([`run_oracle`]) gives the controller's model the drawn
+//! value of some quantities ([`Known`]): not a robustness result (a real
+//! controller does not know its plant) but the reference for what knowing
+//! them is worth, e.g. to an estimator that would learn them.
 
 use crate::error::ModelError;
 use crate::metrics::metrics;
@@ -12,7 +17,71 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use smartjoint_core::ControllerParams;
+use smartjoint_core::{ControllerParams, WireParams};
+
+/// A quantity the draws vary that an oracle study copies from each drawn
+/// plant into the controller's model ([`run_oracle`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Known {
+    /// The convection coefficient h, W/(m²·°C).
+    Convection,
+    /// The wire's resistance, Ω.
+    Resistance,
+    /// The specific heat c_p, J/(kg·°C).
+    SpecificHeat,
+    /// The stress influence coefficient C_A, Pa/°C.
+    StressInfluence,
+    /// The recoverable strain ε_L.
+    RecoverableStrain,
+    /// The ambient temperature, A_s and A_f, °C (drawn together).
+    Temperatures,
+}
+
+impl Known {
+    /// Every quantity: the controller's model is the drawn wire.
+    pub const ALL: [Known; 6] = [
+        Known::Convection,
+        Known::Resistance,
+        Known::SpecificHeat,
+        Known::StressInfluence,
+        Known::RecoverableStrain,
+        Known::Temperatures,
+    ];
+
+    /// The name on the command line and in the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Known::Convection => "convection",
+            Known::Resistance => "resistance",
+            Known::SpecificHeat => "specific-heat",
+            Known::StressInfluence => "stress-influence",
+            Known::RecoverableStrain => "recoverable-strain",
+            Known::Temperatures => "temperatures",
+        }
+    }
+
+    /// The quantity named `name` ([`Known::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// `model` with this quantity taken from `drawn`.
+    fn apply(self, model: &mut WireParams<f64>, drawn: &WireParams<f64>) {
+        match self {
+            Known::Convection => model.convection_w_m2_c = drawn.convection_w_m2_c,
+            Known::Resistance => model.resistance_ohm = drawn.resistance_ohm,
+            Known::SpecificHeat => model.specific_heat_j_kg_c = drawn.specific_heat_j_kg_c,
+            Known::StressInfluence => model.stress_influence_pa_c = drawn.stress_influence_pa_c,
+            Known::RecoverableStrain => model.max_recoverable_strain = drawn.max_recoverable_strain,
+            Known::Temperatures => {
+                model.ambient_c = drawn.ambient_c;
+                model.austenite_start_c = drawn.austenite_start_c;
+                model.austenite_finish_c = drawn.austenite_finish_c;
+            }
+        }
+    }
+}
 
 /// The plant of draw `index`: each listed quantity scaled by (1 + s·u),
 /// u uniform in [−1, 1]: h, R (and the phase resistances with it), c_p, C_A,
@@ -106,6 +175,11 @@ pub struct Study {
     /// Files from before it was recorded ran at 1 ms.
     #[serde(default = "exact_internal_step_s")]
     pub internal_step_s: f64,
+    /// The quantities the controller's model took from each drawn plant:
+    /// empty for a robustness study (files from before it existed are);
+    /// otherwise an oracle reference, not a robustness result.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub oracle: Vec<Known>,
     /// Every draw run here.
     pub draws: Vec<DrawResult>,
     /// Per controller, over `draws`.
@@ -187,6 +261,34 @@ pub fn run_with(
     indices: std::ops::Range<u64>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Study, ModelError> {
+    run_oracle(
+        scenario,
+        controller,
+        &[],
+        spread,
+        seed,
+        total_runs,
+        indices,
+        progress,
+    )
+}
+
+/// [`run_with`] with the controller's model taking the quantities `known`
+/// from each drawn plant (the rest stays nominal): an oracle reference for
+/// what knowing them is worth, not a robustness result. Without a parameter
+/// file the controller's defaults follow that model; with one, every draw
+/// starts from it. Empty `known` is [`run_with`].
+#[allow(clippy::too_many_arguments)]
+pub fn run_oracle(
+    scenario: &Scenario,
+    controller: Option<ControllerParams<f64>>,
+    known: &[Known],
+    spread: f64,
+    seed: u64,
+    total_runs: u64,
+    indices: std::ops::Range<u64>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Study, ModelError> {
     if !(1..=MAX_RUNS).contains(&total_runs) || indices.end > total_runs {
         return Err(ModelError::Parameter {
             field: "runs",
@@ -199,7 +301,10 @@ pub fn run_with(
             reason: "must be in [0, 1)",
         });
     }
-    // The controller keeps the nominal wire whatever the draw.
+    let mut known = known.to_vec();
+    known.sort();
+    known.dedup();
+    // Without an oracle the controller keeps the nominal wire whatever the draw.
     let nominal_controller =
         controller.unwrap_or_else(|| ControllerParams::for_wire(&scenario.controller_model));
     let mut draws: Vec<DrawResult> = indices
@@ -207,10 +312,18 @@ pub fn run_with(
         .flat_map_iter(|i| {
             let mut sc = scenario.clone();
             sc.plant = draw(&scenario.plant, spread, seed, i);
+            let mut params = nominal_controller;
+            if !known.is_empty() {
+                for k in &known {
+                    k.apply(&mut sc.controller_model, &sc.plant.wire);
+                }
+                params =
+                    controller.unwrap_or_else(|| ControllerParams::for_wire(&sc.controller_model));
+            }
             let out: Vec<DrawResult> = CONTROLLERS
                 .iter()
-                .map(|k| {
-                    match scenario::run(&sc, k.params(nominal_controller), seed.wrapping_add(i)) {
+                .map(
+                    |k| match scenario::run(&sc, k.params(params), seed.wrapping_add(i)) {
                         Ok(r) => {
                             let m = metrics(&r);
                             DrawResult {
@@ -228,8 +341,8 @@ pub fn run_with(
                             faults: vec![format!("plant: {e}")],
                             max_temperature_c: None,
                         },
-                    }
-                })
+                    },
+                )
                 .collect();
             progress();
             out
@@ -243,6 +356,7 @@ pub fn run_with(
         total_runs,
         controller_params: controller,
         internal_step_s: scenario.plant.internal_step_s,
+        oracle: known,
         stats: stats(&draws),
         draws,
     })
@@ -252,7 +366,7 @@ pub fn run_with(
 pub const MAX_RUNS: u64 = 1_000_000;
 
 /// Combines the shards of one study. They must agree on scenario, spread,
-/// seed, total_runs, controller parameters and internal step, carry only
+/// seed, total_runs, controller parameters, oracle and internal step, carry only
 /// the known controllers, draw indices below
 /// total_runs, no draw twice, and together every draw of the study for every
 /// controller; the error names the part (by its label, e.g. its file), the
@@ -282,6 +396,13 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
                 &p.internal_step_s,
                 &first.internal_step_s,
             ));
+        }
+        if p.oracle != first.oracle {
+            let names = |k: &[Known]| match k {
+                [] => "none".to_string(),
+                k => k.iter().map(|k| k.name()).collect::<Vec<_>>().join(","),
+            };
+            return Err(differs("oracle", &names(&p.oracle), &names(&first.oracle)));
         }
         if p.controller_params != first.controller_params {
             let (mine, theirs) = match (&p.controller_params, &first.controller_params) {
@@ -426,10 +547,23 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "{} — RMS error over {} draws, spread {}",
+                "{} — RMS error over {} draws, spread {}{}",
                 study.scenario,
                 study.draws.len() / 2,
-                study.spread
+                study.spread,
+                if study.oracle.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " — ORACLE: the model knows {}",
+                        study
+                            .oracle
+                            .iter()
+                            .map(|k| k.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }
             ),
             ("sans-serif", 18),
         )

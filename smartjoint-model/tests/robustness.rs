@@ -373,3 +373,70 @@ fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
     let old: smartjoint_model::robustness::Study = serde_json::from_value(old).expect("reads");
     assert_eq!(old, exact);
 }
+
+/// An oracle study gives the controller's model each draw's quantities (the
+/// reference for what knowing them is worth): on a draw that sheds heat
+/// better than the model and has a low C_A (draw 184 at spread 0.3: the
+/// nominal estimate runs hot and its T_max cap stops SMA_B short of the
+/// top), the model that knows the drawn wire tracks several times better.
+/// The study says it is an oracle, and shards of it do not merge with a
+/// robustness study's.
+#[test]
+fn an_oracle_study_knows_each_drawn_plant_and_says_so() {
+    use smartjoint_model::robustness::{run_oracle, Known};
+    let sc = scenario::by_name("sine-0.04")
+        .expect("builds")
+        .expect("exists");
+    let dismc = |s: &smartjoint_model::robustness::Study| {
+        s.draws
+            .iter()
+            .find(|d| d.controller == "dismc")
+            .and_then(|d| d.rms_error_rad)
+            .expect("a DISMC result")
+    };
+    let blind = run(&sc, 0.3, 1, 1000, 184..185, &|| {}).expect("runs");
+    let oracle = run_oracle(
+        &sc,
+        None,
+        &[Known::Temperatures, Known::Convection, Known::Convection],
+        0.3,
+        1,
+        1000,
+        184..185,
+        &|| {},
+    )
+    .expect("runs");
+    let all = run_oracle(&sc, None, &Known::ALL, 0.3, 1, 1000, 184..185, &|| {}).expect("runs");
+    println!(
+        "draw 184: nominal model {:.4} rad, knowing h and the temperatures {:.4}, the drawn wire {:.4}",
+        dismc(&blind),
+        dismc(&oracle),
+        dismc(&all)
+    );
+    assert!(blind.oracle.is_empty());
+    assert_eq!(oracle.oracle, [Known::Convection, Known::Temperatures]);
+    assert!(dismc(&all) < 0.3 * dismc(&blind));
+    assert_ne!(
+        dismc(&oracle),
+        dismc(&blind),
+        "the oracle reached the model"
+    );
+    // Recorded in the JSON (absent for a robustness study), and not merged
+    // with a robustness study's shard.
+    let text = serde_json::to_string(&oracle).expect("serializes");
+    assert!(
+        text.contains(r#""oracle":["convection","temperatures"]"#),
+        "{text}"
+    );
+    assert!(!serde_json::to_string(&blind)
+        .expect("serializes")
+        .contains("oracle"));
+    let back: smartjoint_model::robustness::Study = serde_json::from_str(&text).expect("parses");
+    assert_eq!(back, oracle);
+    let rest = run(&sc, 0.3, 1, 1000, 185..186, &|| {}).expect("runs");
+    let err = merge(vec![("a.json".into(), oracle), ("b.json".into(), rest)]).unwrap_err();
+    assert!(
+        err.contains("b.json") && err.contains("oracle is none"),
+        "{err}"
+    );
+}

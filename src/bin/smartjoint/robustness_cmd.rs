@@ -51,6 +51,13 @@ pub struct Args {
     /// not; BENCHMARKS.md). The thesis table always runs at 0.001.
     #[arg(long)]
     internal_step_s: Option<f64>,
+    /// An oracle reference instead of a robustness study: the controller's
+    /// model takes these quantities from each drawn plant (`all`, or a comma
+    /// list of convection, resistance, specific-heat, stress-influence,
+    /// recoverable-strain, temperatures). Shows what knowing them is worth;
+    /// a real controller does not know its plant.
+    #[arg(long, value_parser = parse_oracle)]
+    oracle: Option<Oracle>,
     /// Output directory (robustness.json, robustness.svg).
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -76,6 +83,29 @@ fn parse_spread(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("{v} is out of range: allowed 0 ≤ spread < 1"))
     }
+}
+
+/// The quantities of `--oracle` (one value holding a list, for clap).
+#[derive(Clone)]
+struct Oracle(Vec<robustness::Known>);
+
+/// `all` or a comma list of [`robustness::Known`] names.
+fn parse_oracle(s: &str) -> Result<Oracle, String> {
+    if s.trim() == "all" {
+        return Ok(Oracle(robustness::Known::ALL.to_vec()));
+    }
+    s.split(',')
+        .map(|name| {
+            robustness::Known::from_name(name.trim()).ok_or_else(|| {
+                format!(
+                    "`{}` is not a drawn quantity (all, {})",
+                    name.trim(),
+                    robustness::Known::ALL.map(|k| k.name()).join(", ")
+                )
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map(Oracle)
 }
 
 /// `i/n` with 1 ≤ i ≤ n ≤ runs.
@@ -193,10 +223,18 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map_err(|e| CliError::Failed(format!("thread pool: {e}")))?;
     let bar = ProgressBar::new(range.end - range.start);
     let start = Instant::now();
+    let oracle = args.oracle.map(|o| o.0).unwrap_or_default();
+    if !oracle.is_empty() {
+        warn(format!(
+            "oracle reference, not a robustness result: the controller's model knows each draw's {}",
+            oracle.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+        ));
+    }
     let study = pool.install(|| {
-        robustness::run_with(
+        robustness::run_oracle(
             &sc,
             controller,
+            &oracle,
             args.spread,
             args.seed,
             args.runs,
@@ -227,7 +265,8 @@ fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
     json(&serde_json::json!({
         "scenario": study.scenario, "spread": study.spread, "seed": study.seed,
         "draws": study.draws.len() / robustness::CONTROLLERS.len(),
-        "total_runs": study.total_runs, "internal_step_s": study.internal_step_s, "stats": stats,
+        "total_runs": study.total_runs, "internal_step_s": study.internal_step_s,
+        "oracle": study.oracle, "stats": stats,
     }))
 }
 
