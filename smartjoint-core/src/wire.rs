@@ -44,7 +44,9 @@ pub struct WireParams<T> {
     /// Initial martensite fraction ζ_o, in (0, 1].
     pub initial_martensite_fraction: T,
     /// Stress influence coefficient C_A, Pa/°C (the inverse of the thesis'
-    /// 0.15 °C/MPa slope of A_f versus stress).
+    /// 0.15 °C/MPa slope of A_f versus stress). Validated and kept for the
+    /// plant models that load the wire (the simulated rig's kinetics); the
+    /// controller's own model has no stress, so nothing in the law uses it.
     pub stress_influence_pa_c: T,
 }
 

@@ -502,3 +502,34 @@ fn the_thermal_bound_starts_at_the_warmest_ambient_and_caps_first() {
     assert!(first_less.is_some(), "the bound never capped first");
     assert!(sum_b < sum_a, "{sum_b} vs {sum_a}");
 }
+
+/// C_A is validated but the controller's model has no stress: two wires
+/// that differ only in it give the same controller, sample for sample (the
+/// robustness study's `--oracle stress-influence` row is the nominal one).
+#[test]
+fn the_law_does_not_depend_on_the_stress_influence() {
+    let nominal = WireParams::<f64>::thesis_table1();
+    let soft = WireParams {
+        stress_influence_pa_c: 0.5 * nominal.stress_influence_pa_c,
+        ..nominal
+    };
+    let controller = |w: WireParams<f64>| {
+        JointController::new(
+            JointConfig::try_new(w, ControllerParams::for_wire(&w)).expect("valid"),
+        )
+    };
+    let (mut a, mut b) = (controller(nominal), controller(soft));
+    let (mut theta, mut heated_b, mut heated_r) = (0.0f64, false, false);
+    for k in 0..400 {
+        let target = if k < 200 { 0.5 } else { 0.1 };
+        let (oa, ob) = (
+            a.step(Setpoint::hold(target), Some(theta)),
+            b.step(Setpoint::hold(target), Some(theta)),
+        );
+        assert_eq!(oa, ob, "sample {k}");
+        theta += 0.02 * oa.current_b_a - 0.02 * oa.current_r_a;
+        heated_b |= oa.current_b_a > 0.0;
+        heated_r |= oa.current_r_a > 0.0;
+    }
+    assert!(heated_b && heated_r, "both wires were driven");
+}
