@@ -529,6 +529,15 @@ fn calibrate_axis_on_a_tilted_virtual_bench_and_run_with_the_file() {
         "{fit}"
     );
     assert_eq!(fit["outputs_confirmed_off"], true);
+    // By default the emulated coils are as noisy as the simulated EMT: frames
+    // are lost (skipped by the sweep), and the straight joint is still found
+    // to a fraction of the encoder's 0.6°.
+    assert_eq!(fit["ideal_sensors"], false);
+    assert!(fit["samples"].as_u64().expect("count") < 201, "{fit}");
+    assert!(
+        fit["zero_rad"].as_f64().expect("number").abs() < 0.3f64.to_radians(),
+        "{fit}"
+    );
     let rig = |axis_file: &std::path::Path| {
         let o = rig_sine(
             &dir,

@@ -205,3 +205,79 @@ fn a_sweep_that_cannot_give_an_axis_says_why() {
         Err(AxisFitError::TooFewSamples(0))
     ));
 }
+
+/// Normal coil noise of the Aurora's class (σ = 0.3° per coil and axis, as
+/// the virtual bench emulates): over a 10 s sweep (201 samples) single
+/// samples of a still base differ by more than 1°, which is not motion, and
+/// the first sample alone misplaces the straight joint by up to ≈ 1°. The
+/// fit smooths both: no sweep of ten seeds is refused, the zero offset is
+/// within 0.25° of the truth. A base that really slips by 2° mid-sweep is
+/// still refused.
+#[test]
+fn coil_noise_is_not_base_motion_and_does_not_move_the_zero() {
+    let k = [1.0, 0.0, 0.0];
+    let base_coil = quaternion_for_axis([0.0, 0.0, 1.0]);
+    let tip_coil = base_coil;
+    let mount = random_rotation([0.3, 0.6, 0.9]);
+    let sweep = |seed: u64, slip_rad: f64| {
+        // splitmix64 and Box–Muller: a deterministic normal noise.
+        let mut state = seed;
+        let mut uniform = || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut normal = move || {
+            let (u1, u2) = (uniform().max(1e-300), uniform());
+            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos() * 0.3f64.to_radians()
+        };
+        (0..=200)
+            .map(|i| {
+                // Straight for the first 0.6 s, then 0 → 40° → 0.
+                let th = if i < 12 {
+                    0.0
+                } else {
+                    40f64.to_radians() * (std::f64::consts::PI * (i - 12) as f64 / 188.0).sin()
+                };
+                // The slip turns the whole setup about an axis ⟂ the base coil.
+                let slip = if i > 100 { slip_rad } else { 0.0 };
+                let m = quat_mul(mount, quat_about([0.0, 1.0, 0.0], slip));
+                let (qb, qt) = coils(m, k, base_coil, tip_coil, th);
+                let mut jitter = |q: Quat| {
+                    let (a, b) = (normal(), normal());
+                    quat_mul(
+                        quat_about([1.0, 0.0, 0.0], a),
+                        quat_mul(quat_about([0.0, 1.0, 0.0], b), q),
+                    )
+                };
+                (
+                    axis(jitter(qb)).expect("unit"),
+                    axis(jitter(qt)).expect("unit"),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut worst_zero = 0f64;
+    for seed in 0..10 {
+        let fit = fit_joint_axis(&sweep(seed, 0.0)).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        worst_zero = worst_zero.max(fit.zero_rad.abs().to_degrees());
+        assert!(
+            fit.base_motion_deg < 0.5,
+            "seed {seed}: {}",
+            fit.base_motion_deg
+        );
+    }
+    println!("worst zero offset over ten noisy sweeps: {worst_zero:.3}°");
+    assert!(worst_zero < 0.25, "{worst_zero}°");
+    for seed in 0..3 {
+        assert!(
+            matches!(
+                fit_joint_axis(&sweep(seed, 2f64.to_radians())),
+                Err(AxisFitError::BaseMoved(_))
+            ),
+            "seed {seed}: a 2° slip of the base"
+        );
+    }
+}

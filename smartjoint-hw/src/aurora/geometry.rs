@@ -138,13 +138,16 @@ pub fn quaternion_for_axis(d: Vec3) -> Quat {
 pub struct AxisFit {
     /// The joint axis in tracker coordinates (unit; a positive bend turns the tip about it).
     pub axis: Vec3,
-    /// The bend the projections show with the joint straight (the first samples), rad.
+    /// The bend the projections show with the joint straight (the median of
+    /// the leading samples before the tip moves, three to five; the first
+    /// sample's if fewer), rad.
     pub zero_rad: f64,
     /// RMS distance of the tip's axis from the fitted circle's plane, as an angle, °.
     pub plane_rms_deg: f64,
     /// Largest bend of the sweep, °.
     pub max_bend_deg: f64,
-    /// Largest motion of the base coil during the sweep, °.
+    /// Largest motion of the base coil during the sweep (means of ten
+    /// consecutive samples, so coil noise does not count as motion), °.
     pub base_motion_deg: f64,
     /// Samples used.
     pub samples: usize,
@@ -167,6 +170,19 @@ pub enum AxisFitError {
     CoilAlongAxis,
 }
 
+/// Samples averaged when looking for motion of the base coil.
+const SMOOTH: usize = 10;
+
+/// The most leading samples whose median bend is the straight joint's (the
+/// joint does not move before its wire reaches A_s: ≥ 0.25 s, 5 samples of
+/// 50 ms, after switch-on at the sweep's largest current, 1.5 A).
+const ZERO_SAMPLES: usize = 5;
+
+/// A leading sample whose tip axis is farther than this from the first
+/// sample's has moved: ≈ 3.5σ of the difference of two samples with an
+/// Aurora's 0.3° coil noise, rad.
+const STILL: f64 = 1.5 * std::f64::consts::PI / 180.0;
+
 /// Fits the joint axis to `(base, tip)` coil axes sampled while the joint
 /// bends from straight (the first sample) in the positive direction and
 /// back. The tip's axis turns about the joint axis, so it traces a circle
@@ -182,10 +198,14 @@ pub fn fit_joint_axis(samples: &[(Vec3, Vec3)]) -> Result<AxisFit, AxisFitError>
         return Err(AxisFitError::TooFewSamples(usable.len()));
     }
     let (b0, t0) = usable[0];
-    let base_motion = usable
-        .iter()
-        .map(|&(b, _)| angle_between(b0, b))
-        .fold(0.0, f64::max);
+    // Coil noise (≈ 0.3° per sample on an Aurora) is not motion: compare
+    // means of SMOOTH consecutive samples, which a real slip still moves.
+    let window_mean = |w: &[(Vec3, Vec3)]| {
+        unit([0, 1, 2].map(|i| w.iter().map(|s| s.0[i]).sum::<f64>())).unwrap_or(b0)
+    };
+    let mut windows = usable.windows(SMOOTH).map(window_mean);
+    let first = windows.next().unwrap_or(b0);
+    let base_motion = windows.map(|b| angle_between(first, b)).fold(0.0, f64::max);
     if base_motion > 1f64.to_radians() {
         return Err(AxisFitError::BaseMoved(base_motion.to_degrees()));
     }
@@ -220,7 +240,25 @@ pub fn fit_joint_axis(samples: &[(Vec3, Vec3)]) -> Result<AxisFit, AxisFitError>
     if dot(cross(t0, far), a) < 0.0 {
         a = a.map(|v| -v);
     }
-    let zero = bend_angle(b0, t0, a).ok_or(AxisFitError::CoilAlongAxis)?;
+    // The straight joint: the median bend of the leading samples whose tip
+    // is still within STILL of the first one, at most ZERO_SAMPLES (one
+    // sample's noise would offset every later reading by it).
+    let mut first_bends = usable
+        .iter()
+        .take(ZERO_SAMPLES)
+        .take_while(|&&(_, t)| angle_between(t0, t) <= STILL)
+        .map(|&(b, t)| bend_angle(b, t, a))
+        .collect::<Option<Vec<f64>>>()
+        .ok_or(AxisFitError::CoilAlongAxis)?;
+    // Fewer than three still samples: a sweep that moves at once; its first.
+    let first = first_bends.first().copied();
+    first_bends.sort_by(f64::total_cmp);
+    let zero = if first_bends.len() >= 3 {
+        first_bends.get(first_bends.len() / 2).copied()
+    } else {
+        first
+    }
+    .ok_or(AxisFitError::CoilAlongAxis)?;
     let plane_rms = (usable
         .iter()
         .map(|&(_, t)| {

@@ -30,6 +30,14 @@ pub struct Args {
     /// Sweep the emulated bench instead (the rig's physics at 200× speed).
     #[arg(long = "virtual", conflicts_with_all = ["psu", "tracker"])]
     virtual_rig: bool,
+    /// With `--virtual`: an exact tracker. Without it the emulated coils carry
+    /// the preset's EMT noise (0.3° per coil) and lost frames (1 % per coil),
+    /// as `rig --virtual`; the sweep skips a frame that lacks a coil.
+    #[arg(long, requires = "virtual_rig")]
+    ideal_sensors: bool,
+    /// With `--virtual`: the seed of the emulated tracker's noise and lost frames.
+    #[arg(long, default_value_t = 1, requires = "virtual_rig")]
+    seed: u64,
     #[command(flatten)]
     mount: MountArg,
     /// Current of either wire, A (0.05 to 1.5).
@@ -116,12 +124,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     smartjoint::model::files::prepare_dir(dir, &[])?;
     let (report, truth) = if args.virtual_rig {
         let mounting = mounting_from_deg(&args.mount)?;
-        let mut world = VirtualRig::mounted(
-            PlantParams::thesis_joint(),
-            virtual_rig::FREEZE_TAG,
-            mounting,
-        )
-        .map_err(CliError::Failed)?;
+        let plant = PlantParams::thesis_joint();
+        let mut world = VirtualRig::mounted(plant, virtual_rig::FREEZE_TAG, mounting)
+            .map_err(CliError::Failed)?;
+        if !args.ideal_sensors {
+            world = world
+                .with_sensor_noise(&plant.sensors, args.seed)
+                .map_err(CliError::Failed)?;
+        }
         let (mut psu, mut tracker) = connect(world.psus[0].path(), world.tracker.path())?;
         let report = bench::sweep_axis(
             &mut psu,
@@ -131,7 +141,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             &stop,
             |_| world.advance(config.period_s).map_err(|e| e.to_string()),
         );
-        (report, Some(world.joint_axis()))
+        (report, Some((world.joint_axis(), args.ideal_sensors)))
     } else {
         let (psu, tracker) = (
             args.psu.unwrap_or_default(),
@@ -174,7 +184,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     finish(report, truth, &args.out)
 }
 
-fn finish(report: SweepReport, truth: Option<Vec3>, out: &Path) -> Result<(), CliError> {
+/// `truth`: on the virtual bench, the true axis and whether the tracker was exact.
+fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Result<(), CliError> {
     if !report.outputs_confirmed_off {
         return Err(CliError::Danger(format!(
             "calibrate-axis: could not confirm both outputs off: {}",
@@ -197,7 +208,7 @@ fn finish(report: SweepReport, truth: Option<Vec3>, out: &Path) -> Result<(), Cl
     let file = AxisFile::from(fit);
     let text = toml::to_string(&file).map_err(|e| CliError::Failed(format!("axis file: {e}")))?;
     smartjoint::model::files::write_atomic(out, text.as_bytes())?;
-    let error_deg = truth.map(|t| geometry::angle_between(file.joint_axis, t).to_degrees());
+    let error_deg = truth.map(|(t, _)| geometry::angle_between(file.joint_axis, t).to_degrees());
     json(&serde_json::json!({
         "axis_file": out.display().to_string(),
         "joint_axis": file.joint_axis,
@@ -207,6 +218,7 @@ fn finish(report: SweepReport, truth: Option<Vec3>, out: &Path) -> Result<(), Cl
         "base_motion_deg": file.base_motion_deg,
         "samples": file.samples,
         "fit_error_deg": error_deg,
+        "ideal_sensors": truth.map(|(_, ideal)| ideal),
         "outputs_confirmed_off": true,
     }))
 }
