@@ -13,8 +13,11 @@
 //! its estimate (pre-heating), or waits for the interlock — a wait the joint
 //! is held through, so it starts at the sample where holding errs least over
 //! it ([`PreviewParams::worth_waiting`]), not centred on the reversal. The law resumes
-//! when its own error asks for the new wire. No plant knowledge is used:
-//! the window, the angle and the controller's own estimates.
+//! when its own error asks for the new wire. Without a resetting wire
+//! (`resetting_wire: false`) nothing holds the joint while SMA_B pre-heats
+//! and nothing could undo a bend, so SMA_B is pre-heated only to A_s. No
+//! plant knowledge is used: the window, the angle and the controller's own
+//! estimates.
 
 use crate::arbiter::Wire;
 use crate::error::{check, ConfigError};

@@ -101,8 +101,9 @@ pub struct Scenario {
     /// The 26 °C interlock on or off.
     pub interlock: bool,
     /// Whether the controller's preview may act: off on the single-wire
-    /// bench, which has no antagonist to hold the joint while a wire is
-    /// pre-heated (and no reversal to prepare).
+    /// bench in the thesis table (its entries predate the single-wire rule
+    /// of the controller, which pre-heats SMA_B only to A_s when there is no
+    /// SMA_R; `simulate single-staircase --preview on` shows it).
     pub preview: bool,
     /// Consecutive parts, each from rest.
     pub segments: Vec<Segment>,

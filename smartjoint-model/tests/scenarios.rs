@@ -90,6 +90,72 @@ fn the_observer_removes_the_steady_state_error_of_the_single_wire() {
     assert!(wo > 1.5 * w, "with {w}, without {wo}");
 }
 
+/// The preview on the single-wire bench (`simulate single-staircase --preview
+/// on`; the suite keeps it off there): with no antagonist to hold the joint,
+/// pre-heating SMA_B ahead of a step stops at the model's A_s, so the joint
+/// does not bend before the step — an overshoot there could not be undone,
+/// and did (steady-state error 0.023 rad before this rule). It still takes
+/// most of the heating dead time off each step.
+#[test]
+fn the_single_wire_pre_heats_without_moving_the_joint() {
+    let mut sc = named("single-staircase");
+    sc.preview = true;
+    let a_s = sc.controller_model.austenite_start_c;
+    let run = scenario::run(
+        &sc,
+        ControllerKind::Dismc.params(ControllerParams::for_wire(&sc.controller_model)),
+        1,
+    )
+    .expect("runs");
+    let preheating: Vec<_> = run
+        .samples
+        .iter()
+        .filter(|s| matches!(s.mode, Mode::Preheating(_)))
+        .collect();
+    assert!(!preheating.is_empty(), "the preview pre-heated");
+    // On its estimate, the wire is pre-heated to A_s at most (one sample's rise past it).
+    let hottest = preheating
+        .iter()
+        .map(|s| s.est_b_c)
+        .fold(f64::MIN, f64::max);
+    assert!(
+        hottest <= a_s + 3.0,
+        "pre-heated to {hottest} °C, A_s {a_s} °C"
+    );
+    // Before each step (1 s ahead) the joint is still where the last level left it.
+    for level_start in [20.0, 40.0, 60.0, 80.0] {
+        let before = run
+            .samples
+            .iter()
+            .filter(|s| s.time_s > level_start - 1.0 && s.time_s < level_start)
+            .map(|s| (s.true_rad - s.reference_rad).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            before < 1f64.to_radians(),
+            "{before} rad ahead of the step at {level_start} s"
+        );
+    }
+    let with = metrics(&run);
+    sc.preview = false;
+    let without = metrics(
+        &scenario::run(
+            &sc,
+            ControllerKind::Dismc.params(ControllerParams::for_wire(&sc.controller_model)),
+            1,
+        )
+        .expect("runs"),
+    );
+    println!(
+        "single wire: RMS {:.4} with the preview, {:.4} without; steady state {:?} / {:?}",
+        with.rms_error_rad,
+        without.rms_error_rad,
+        with.steady_state_error_rad,
+        without.steady_state_error_rad
+    );
+    assert!(with.rms_error_rad < without.rms_error_rad);
+    assert!(with.steady_state_error_rad.expect("levels") < 0.006);
+}
+
 /// Thesis Fig. 17: without the interlock the thesis' law heats both wires
 /// at once (co-contraction at high stress); the 26 °C interlock prevents it.
 #[test]
