@@ -250,24 +250,10 @@ fn robustness_shards_merge_from_the_command_line() {
 #[test]
 fn an_oracle_study_is_labelled_as_one() {
     let out = scratch("oracle");
-    let o = bin()
-        .args([
-            "robustness",
-            "--runs",
-            "1",
-            "--spread",
-            "0.1",
-            "--scenario",
-            "obstacle",
-            "--threads",
-            "1",
-            "--oracle",
-            "convection,temperatures",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let o = one_draw(
+        &out,
+        &["--oracle".as_ref(), "convection,temperatures".as_ref()],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("oracle reference, not a robustness result"),

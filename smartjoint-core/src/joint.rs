@@ -731,14 +731,14 @@ impl<T: RealField + Copy> JointController<T> {
             Some((wire, pv.preheat_c))
         });
         let wired = p.resetting_wire;
-        // Without an SMA_R no cold antagonist holds the joint while SMA_B
-        // pre-heats, and nothing could undo the bend: pre-heat only to A_s.
-        let onset_c = self.cfg.wire.austenite_start_c;
         // A wire already at its pre-heat target is left to the law: pre-heating
         // only ever adds heat ahead of the law, it never holds a wire back.
         let (request, preheating) = match preheat
             .filter(|(wire, _)| wired || *wire == Wire::Bending)
             .map(|(wire, target_c)| {
+                // Without an SMA_R no cold antagonist holds the joint while SMA_B
+                // pre-heats, and nothing could undo the bend: only to A_s.
+                let onset_c = self.cfg.wire.austenite_start_c;
                 let target_c = if wired {
                     target_c
                 } else {

@@ -76,6 +76,18 @@ fn unit3(v: [f64; 3]) -> Option<[f64; 3]> {
     (n > 0.2).then(|| v.map(|c| c / n))
 }
 
+/// A small deterministic generator (splitmix64) of uniform numbers in [0, 1).
+fn splitmix(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// The coils' quaternions for a joint bent by `theta` about `k` (setup
 /// frame), the setup turned by `mount`; coils with their own mountings.
 fn coils(mount: Quat, k: [f64; 3], base_coil: Quat, tip_coil: Quat, theta: f64) -> (Quat, Quat) {
@@ -146,15 +158,8 @@ proptest! {
             .collect();
         let truth = rotate_by(mount, k);
         for noise_deg in [0.0f64, 0.3] {
-            // A small deterministic noise generator (splitmix64).
-            let mut state = noise_seed;
-            let mut noise = || {
-                state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-                let mut z = state;
-                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-                ((z ^ (z >> 31)) as f64 / u64::MAX as f64 - 0.5) * 2.0 * noise_deg.to_radians()
-            };
+            let mut uniform = splitmix(noise_seed);
+            let mut noise = || (uniform() - 0.5) * 2.0 * noise_deg.to_radians();
             let samples: Vec<_> = bends
                 .iter()
                 .map(|&th| {
@@ -220,15 +225,8 @@ fn coil_noise_is_not_base_motion_and_does_not_move_the_zero() {
     let tip_coil = base_coil;
     let mount = random_rotation([0.3, 0.6, 0.9]);
     let sweep = |seed: u64, slip_rad: f64| {
-        // splitmix64 and Box–Muller: a deterministic normal noise.
-        let mut state = seed;
-        let mut uniform = || {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        // Box–Muller on splitmix64: a deterministic normal noise.
+        let mut uniform = splitmix(seed);
         let mut normal = move || {
             let (u1, u2) = (uniform().max(1e-300), uniform());
             (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos() * 0.3f64.to_radians()
