@@ -66,6 +66,19 @@ impl Known {
         Self::ALL.into_iter().find(|k| k.name() == name)
     }
 
+    /// `known`'s names, comma-separated (`none` when empty): how messages
+    /// and the histogram's title list an oracle.
+    pub fn names(known: &[Known]) -> String {
+        if known.is_empty() {
+            return "none".into();
+        }
+        known
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// `model` with this quantity taken from `drawn`.
     fn apply(self, model: &mut WireParams<f64>, drawn: &WireParams<f64>) {
         match self {
@@ -398,11 +411,11 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
             ));
         }
         if p.oracle != first.oracle {
-            let names = |k: &[Known]| match k {
-                [] => "none".to_string(),
-                k => k.iter().map(|k| k.name()).collect::<Vec<_>>().join(","),
-            };
-            return Err(differs("oracle", &names(&p.oracle), &names(&first.oracle)));
+            return Err(differs(
+                "oracle",
+                &Known::names(&p.oracle),
+                &Known::names(&first.oracle),
+            ));
         }
         if p.controller_params != first.controller_params {
             let (mine, theirs) = match (&p.controller_params, &first.controller_params) {
@@ -554,15 +567,7 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
                 if study.oracle.is_empty() {
                     String::new()
                 } else {
-                    format!(
-                        " — ORACLE: the model knows {}",
-                        study
-                            .oracle
-                            .iter()
-                            .map(|k| k.name())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
+                    format!(" — ORACLE: the model knows {}", Known::names(&study.oracle))
                 }
             ),
             ("sans-serif", 18),

@@ -204,8 +204,10 @@ pub fn fit_joint_axis(samples: &[(Vec3, Vec3)]) -> Result<AxisFit, AxisFitError>
         unit([0, 1, 2].map(|i| w.iter().map(|s| s.0[i]).sum::<f64>())).unwrap_or(b0)
     };
     let mut windows = usable.windows(SMOOTH).map(window_mean);
-    let first = windows.next().unwrap_or(b0);
-    let base_motion = windows.map(|b| angle_between(first, b)).fold(0.0, f64::max);
+    let first_window = windows.next().unwrap_or(b0);
+    let base_motion = windows
+        .map(|b| angle_between(first_window, b))
+        .fold(0.0, f64::max);
     if base_motion > 1f64.to_radians() {
         return Err(AxisFitError::BaseMoved(base_motion.to_degrees()));
     }
@@ -251,12 +253,12 @@ pub fn fit_joint_axis(samples: &[(Vec3, Vec3)]) -> Result<AxisFit, AxisFitError>
         .collect::<Option<Vec<f64>>>()
         .ok_or(AxisFitError::CoilAlongAxis)?;
     // Fewer than three still samples: a sweep that moves at once; its first.
-    let first = first_bends.first().copied();
+    let first_bend = first_bends.first().copied();
     first_bends.sort_by(f64::total_cmp);
     let zero = if first_bends.len() >= 3 {
         first_bends.get(first_bends.len() / 2).copied()
     } else {
-        first
+        first_bend
     }
     .ok_or(AxisFitError::CoilAlongAxis)?;
     let plane_rms = (usable

@@ -100,7 +100,7 @@ fn parse_oracle(s: &str) -> Result<Oracle, String> {
                 format!(
                     "`{}` is not a drawn quantity (all, {})",
                     name.trim(),
-                    robustness::Known::ALL.map(|k| k.name()).join(", ")
+                    robustness::Known::names(&robustness::Known::ALL)
                 )
             })
         })
@@ -227,7 +227,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !oracle.is_empty() {
         warn(format!(
             "oracle reference, not a robustness result: the controller's model knows each draw's {}",
-            oracle.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+            robustness::Known::names(&oracle)
         ));
     }
     let study = pool.install(|| {
