@@ -173,7 +173,9 @@ pub use joint::{Joint, JointParams, JointState};
 pub use material::Material;
 pub use rig::{DamageParams, PlantParams, Rig};
 #[cfg(feature = "experiments")]
-pub use run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
+pub use run::{
+    run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,
+};
 pub use sensors::{EmtChain, EmtFrames, Encoder, SensorParams};
 pub use wire::{Wire, WireState};
 

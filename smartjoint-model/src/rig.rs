@@ -161,6 +161,15 @@ pub struct Rig {
     energy_j: f64,
 }
 
+/// Everything of a [`Rig`] that [`Rig::step`] changes: a rig restored to it
+/// continues exactly (bit for bit) as the rig it was taken from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RigSnapshot {
+    pub(crate) state: JointState,
+    time_s: f64,
+    energy_j: f64,
+}
+
 impl Rig {
     /// A rig at rest (θ = 0, both wires at ambient).
     pub fn new(params: PlantParams) -> Result<Self, ModelError> {
@@ -246,6 +255,22 @@ impl Rig {
         };
         hurt(&mut self.state.wire_b);
         hurt(&mut self.state.wire_r);
+    }
+
+    /// The part of the rig a step changes.
+    pub(crate) fn snapshot(&self) -> RigSnapshot {
+        RigSnapshot {
+            state: self.state,
+            time_s: self.time_s,
+            energy_j: self.energy_j,
+        }
+    }
+
+    /// Puts the rig where `snapshot` was taken (a rig of the same parameters).
+    pub(crate) fn restore(&mut self, snapshot: &RigSnapshot) {
+        self.state = snapshot.state;
+        self.time_s = snapshot.time_s;
+        self.energy_j = snapshot.energy_j;
     }
 
     /// The true joint angle, rad.

@@ -2,7 +2,7 @@
 //! rig's 1 ms internal step under a zero-order hold of the currents.
 
 use crate::error::ModelError;
-use crate::rig::{PlantParams, Rig};
+use crate::rig::{PlantParams, Rig, RigSnapshot};
 use crate::sensors::{EmtChain, Encoder};
 use smartjoint_core::{ControllerParams, JointConfig, JointController, Mode, Profile, WireParams};
 
@@ -128,8 +128,57 @@ impl LoopSpec {
     }
 }
 
+/// The plant side of a finished run, sample by sample: the currents each
+/// joint's controller set and the rig's state after them. A run of the same
+/// loop with other controller parameters ([`run_loop_reusing`]) takes the
+/// rig's next state from here for as long as its controller sets the same
+/// currents, instead of simulating the same 50 ms again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// The loop it was recorded from.
+    spec: LoopSpec,
+    /// Time-major like [`Trace::samples`]: (I_B, I_R) in A, the rig after them.
+    steps: Vec<((f64, f64), RigSnapshot)>,
+}
+
+impl Recording {
+    /// Whether a run of `spec` sees the same plant side (everything but the
+    /// controller parameters is the same).
+    fn fits(&self, spec: &LoopSpec) -> bool {
+        let same_but_controller = LoopSpec {
+            controller: self.spec.controller,
+            ..spec.clone()
+        };
+        same_but_controller == self.spec
+    }
+}
+
 /// Runs the closed loop and records every sample.
 pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
+    Ok(run(spec, None, false)?.0)
+}
+
+/// [`run_loop`], also returning its [`Recording`], and reusing `base` (a
+/// recording of the same loop with other controller parameters, ignored if
+/// the loop differs otherwise): while a joint's controller sets exactly the
+/// currents it set in `base` (bit for bit), its rig is put in the state
+/// `base` recorded after them instead of being stepped. The rig is
+/// deterministic, so the trace is identical to [`run_loop`]'s; from the first
+/// sample a joint's currents differ on, its rig is simulated.
+pub fn run_loop_reusing(
+    spec: &LoopSpec,
+    base: Option<&Recording>,
+) -> Result<(Trace, Recording), ModelError> {
+    let (trace, recording) = run(spec, base.filter(|b| b.fits(spec)), true)?;
+    let recording = recording.ok_or(ModelError::Io("a recorded run kept no recording".into()))?;
+    Ok((trace, recording))
+}
+
+fn run(
+    spec: &LoopSpec,
+    base: Option<&Recording>,
+    record: bool,
+) -> Result<(Trace, Option<Recording>), ModelError> {
     let joints = spec.plants.len();
     if joints == 0 || spec.references.len() != joints {
         return Err(ModelError::Parameter {
@@ -156,6 +205,9 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
         .preview
         .map_or(1, |p| p.window_samples as usize);
     let mut windows = vec![vec![0.0; window]; joints];
+    let mut recorded = Vec::with_capacity(if record { steps * joints } else { 0 });
+    // Per joint: every current so far was base's (so its rig is base's).
+    let mut in_step = vec![base.is_some(); joints];
     for k in 0..steps {
         let k_u32 = u32::try_from(k).map_err(|_| ModelError::Parameter {
             field: "duration_s",
@@ -203,13 +255,107 @@ pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
             });
             // The supply's V·I readback, taken right after the currents are set (as on the bench).
             let (power_b_w, power_r_w) = rig.output_power_w(out.current_b_a, out.current_r_a);
-            rig.step(out.current_b_a, out.current_r_a, tau)?;
+            let currents = (out.current_b_a, out.current_r_a);
+            let same = |(b, r): (f64, f64)| {
+                b.to_bits() == currents.0.to_bits() && r.to_bits() == currents.1.to_bits()
+            };
+            let from_base = base
+                .and_then(|b| b.steps.get(k * joints + j))
+                .filter(|(c, _)| in_step[j] && same(*c));
+            match from_base {
+                Some((_, after)) => rig.restore(after),
+                None => {
+                    in_step[j] = false;
+                    rig.step(currents.0, currents.1, tau)?;
+                }
+            }
+            if record {
+                recorded.push((currents, rig.snapshot()));
+            }
             ctl.record_power(Some(power_b_w), Some(power_r_w));
         }
     }
-    Ok(Trace {
+    let trace = Trace {
         samples,
         joints,
         energy_j: rigs.iter().map(Rig::energy_j).sum(),
-    })
+    };
+    let recording = record.then(|| Recording {
+        spec: spec.clone(),
+        steps: recorded,
+    });
+    Ok((trace, recording))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{self, ControllerKind};
+
+    /// Segment 0 of `name` as a loop, with `controller`.
+    fn spec(name: &str, controller: ControllerParams<f64>) -> LoopSpec {
+        let sc = scenario::by_name(name)
+            .expect("the scenarios build")
+            .expect("a scenario of the suite");
+        LoopSpec {
+            plants: vec![sc.plant; sc.joints],
+            references: sc.segments[0].references.clone(),
+            controller_model: sc.controller_model,
+            controller: sc.with_settings(controller),
+            sensor: sc.sensor,
+            duration_s: sc.segments[0].duration_s,
+            seed: 1,
+        }
+    }
+
+    fn dismc() -> ControllerParams<f64> {
+        ControllerKind::Dismc.params(ControllerParams::for_wire(&WireParams::thesis_table1()))
+    }
+
+    #[test]
+    fn a_run_reusing_a_recording_is_the_run_without_it() {
+        let base_spec = spec("large-steps", dismc());
+        let (base_trace, recording) = run_loop_reusing(&base_spec, None).expect("runs");
+        assert_eq!(base_trace, run_loop(&base_spec).expect("runs"));
+        // A cap 10 °C lower: the same currents until it first binds, then others.
+        let lower_cap = ControllerParams {
+            max_temperature_c: Some(80.0),
+            ..dismc()
+        };
+        let variant = spec("large-steps", lower_cap);
+        let (reused, _) = run_loop_reusing(&variant, Some(&recording)).expect("runs");
+        let fresh = run_loop(&variant).expect("runs");
+        assert_eq!(reused, fresh);
+        let first_difference = fresh
+            .samples
+            .iter()
+            .zip(&base_trace.samples)
+            .position(|(a, b)| a.current_b_a != b.current_b_a || a.current_r_a != b.current_r_a);
+        // The case is one that reuses part of the run, then simulates the rest.
+        assert!(
+            matches!(first_difference, Some(k) if k > 10),
+            "first differing sample {first_difference:?}"
+        );
+    }
+
+    #[test]
+    fn the_recording_is_what_a_reusing_run_steps_to() {
+        // Proof that the recording is used, not re-simulated: a recording whose
+        // state is moved at one sample moves the reusing run from there on.
+        let s = spec("sine-0.04", dismc());
+        let (trace, mut recording) = run_loop_reusing(&s, None).expect("runs");
+        let k = 100;
+        recording.steps[k].1.state.theta_rad += 0.05;
+        let (moved, _) = run_loop_reusing(&s, Some(&recording)).expect("runs");
+        assert_eq!(moved.samples[..=k], trace.samples[..=k]);
+        let after = (moved.samples[k + 1].true_rad - trace.samples[k + 1].true_rad).abs();
+        assert!((after - 0.05).abs() < 1e-12, "moved by {after} rad");
+        // A recording of another loop (another seed) is not used at all.
+        let other = LoopSpec {
+            seed: 2,
+            ..s.clone()
+        };
+        let (unused, _) = run_loop_reusing(&other, Some(&recording)).expect("runs");
+        assert_eq!(unused, run_loop(&other).expect("runs"));
+    }
 }

@@ -3,7 +3,9 @@
 
 use crate::error::ModelError;
 use crate::rig::PlantParams;
-use crate::run::{run_loop, JointReference, LoopSpec, Sample, SensorKind, Trace};
+use crate::run::{
+    run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,
+};
 use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
 
 /// The controllers compared on every scenario.
@@ -375,6 +377,30 @@ pub fn run(
     controller: ControllerParams<f64>,
     seed: u64,
 ) -> Result<ScenarioRun, ModelError> {
+    Ok(run_segments(scenario, controller, seed, None, false)?.0)
+}
+
+/// [`run`], also returning the run's recording (one [`Recording`] per
+/// segment), and reusing `base`, the recording of a run of the same scenario
+/// and seed with other controller parameters: see [`run_loop_reusing`]. The
+/// run is identical to [`run`]'s; what `base` saves is the rig's steps for
+/// as long as the two controllers set the same currents.
+pub fn run_reusing(
+    scenario: &Scenario,
+    controller: ControllerParams<f64>,
+    seed: u64,
+    base: Option<&[Recording]>,
+) -> Result<(ScenarioRun, Vec<Recording>), ModelError> {
+    run_segments(scenario, controller, seed, base, true)
+}
+
+fn run_segments(
+    scenario: &Scenario,
+    controller: ControllerParams<f64>,
+    seed: u64,
+    base: Option<&[Recording]>,
+    record: bool,
+) -> Result<(ScenarioRun, Vec<Recording>), ModelError> {
     let controller = scenario.with_settings(controller);
     let mut out = ScenarioRun {
         samples: Vec::new(),
@@ -382,9 +408,10 @@ pub fn run(
         energy_j: 0.0,
         steady_windows_s: Vec::new(),
     };
+    let mut recordings = Vec::new();
     let mut offset = 0.0;
     for (i, seg) in scenario.segments.iter().enumerate() {
-        let trace: Trace = run_loop(&LoopSpec {
+        let spec = LoopSpec {
             plants: vec![scenario.plant; scenario.joints],
             references: seg.references.clone(),
             controller_model: scenario.controller_model,
@@ -392,7 +419,14 @@ pub fn run(
             sensor: scenario.sensor,
             duration_s: seg.duration_s,
             seed: seed.wrapping_add(i as u64),
-        })?;
+        };
+        let trace: Trace = if record {
+            let (trace, recording) = run_loop_reusing(&spec, base.and_then(|b| b.get(i)))?;
+            recordings.push(recording);
+            trace
+        } else {
+            run_loop(&spec)?
+        };
         out.samples
             .extend(trace.samples.into_iter().map(|s| Sample {
                 time_s: s.time_s + offset,
@@ -406,5 +440,5 @@ pub fn run(
         out.energy_j += trace.energy_j;
         offset += seg.duration_s;
     }
-    Ok(out)
+    Ok((out, recordings))
 }

@@ -2,11 +2,19 @@
 //! and the files they leave (CSV, SVG, report.md, summary.json). The suite owns
 //! its output directory (see [`crate::files`]): stale files of its previous run
 //! are removed first and `summary.json` is written last.
+//!
+//! The runs go in two parallel rounds: `dismc` and `pid` on every scenario,
+//! then the others, each reusing the recording of the most similar first-round
+//! run ([`scenario::run_reusing`]): an ablation variant or `pid-preview` sets
+//! the same currents as its base for a while (often the whole run, when the
+//! part taken away never acts there), and those rig steps are not simulated
+//! again. The results are identical either way.
 
 use crate::error::ModelError;
 use crate::files::{self, OwnedDir};
 use crate::metrics::{metrics, Metrics};
 use crate::report::{write_csv, write_svg, ScenarioSummary, Summary};
+use crate::run::Recording;
 use crate::scenario::{self, ControllerKind, Scenario};
 use rayon::prelude::*;
 use smartjoint_core::{AntiWindup, ControllerParams, PreviewParams};
@@ -180,6 +188,17 @@ impl<'a> Job<'a> {
             Self::Main(s, _) | Self::Ablation(s, _) => s,
         }
     }
+
+    /// The main run of the same scenario whose recording this job reuses
+    /// (the kind most like it, so their currents agree the longest): none
+    /// for `dismc` and `pid`, which run first.
+    fn base(&self) -> Option<ControllerKind> {
+        match self {
+            Self::Main(_, ControllerKind::Dismc | ControllerKind::Pid) => None,
+            Self::Main(_, ControllerKind::PidPreview) => Some(ControllerKind::Pid),
+            Self::Main(..) | Self::Ablation(..) => Some(ControllerKind::Dismc),
+        }
+    }
 }
 
 /// Runs the whole suite into `out_dir`; `progress(done, total)` is called after each run.
@@ -231,28 +250,59 @@ pub fn run_suite(
         .collect();
     let total = same_as.iter().filter(|alias| alias.is_none()).count();
     let done = AtomicUsize::new(0);
-    let metrics_of = jobs
+    let execute = |job: &Job, base: Option<&[Recording]>| {
+        let (run, recording) = scenario::run_reusing(job.scenario(), params(job), seed, base)?;
+        if let Job::Main(s, k) = job {
+            let stem = format!("{}-{}", s.name, k.name());
+            write_csv(&dir_ref.path(&format!("{stem}.csv")), &run)?;
+            write_svg(
+                &dir_ref.path(&format!("{stem}.svg")),
+                &format!("{} — {}", s.name, k.name()),
+                &run,
+            )
+            .map_err(|e| ModelError::Io(format!("{stem}.svg: {e}")))?;
+        }
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+        Ok::<_, ModelError>((metrics(&run), recording))
+    };
+    // Two rounds: the runs others reuse, then the others, each taking the
+    // rig's steps from its base's recording while their currents agree
+    // (identical results, `scenario::run_reusing`).
+    let first: Vec<Option<(Metrics, Vec<Recording>)>> = jobs
         .par_iter()
         .zip(same_as.par_iter())
         .map(|(job, alias)| {
-            if alias.is_some() {
+            if alias.is_some() || job.base().is_some() {
                 return Ok(None);
             }
-            let run = scenario::run(job.scenario(), params(job), seed)?;
-            if let Job::Main(s, k) = job {
-                let stem = format!("{}-{}", s.name, k.name());
-                write_csv(&dir_ref.path(&format!("{stem}.csv")), &run)?;
-                write_svg(
-                    &dir_ref.path(&format!("{stem}.svg")),
-                    &format!("{} — {}", s.name, k.name()),
-                    &run,
-                )
-                .map_err(|e| ModelError::Io(format!("{stem}.svg: {e}")))?;
-            }
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            Ok(Some(metrics(&run)))
+            execute(job, None).map(Some)
         })
-        .collect::<Result<Vec<_>, ModelError>>()?;
+        .collect::<Result<_, ModelError>>()?;
+    let recording_of = |job: &Job, kind: ControllerKind| {
+        jobs.iter()
+            .zip(&first)
+            .find_map(|(other, done)| match (other, done) {
+                (Job::Main(s, k), Some((_, rec)))
+                    if s.name == job.scenario().name && *k == kind =>
+                {
+                    Some(rec.as_slice())
+                }
+                _ => None,
+            })
+    };
+    let second: Vec<Option<Metrics>> = jobs
+        .par_iter()
+        .zip(same_as.par_iter())
+        .map(|(job, alias)| match (alias, job.base()) {
+            (None, Some(kind)) => execute(job, recording_of(job, kind)).map(|(m, _)| Some(m)),
+            _ => Ok(None),
+        })
+        .collect::<Result<_, ModelError>>()?;
+    let metrics_of: Vec<Option<Metrics>> = first
+        .into_iter()
+        .zip(second)
+        .map(|(a, b)| a.map(|(m, _)| m).or(b))
+        .collect();
     let mut summary = Summary {
         scenarios: Vec::new(),
     };
