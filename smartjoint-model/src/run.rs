@@ -155,7 +155,7 @@ impl Recording {
 
 /// Runs the closed loop and records every sample.
 pub fn run_loop(spec: &LoopSpec) -> Result<Trace, ModelError> {
-    Ok(run(spec, None, false)?.0)
+    Ok(run_recorded(spec, None, false)?.0)
 }
 
 /// [`run_loop`], also returning its [`Recording`], and reusing `base` (a
@@ -169,12 +169,12 @@ pub fn run_loop_reusing(
     spec: &LoopSpec,
     base: Option<&Recording>,
 ) -> Result<(Trace, Recording), ModelError> {
-    let (trace, recording) = run(spec, base.filter(|b| b.fits(spec)), true)?;
+    let (trace, recording) = run_recorded(spec, base.filter(|b| b.fits(spec)), true)?;
     let recording = recording.ok_or(ModelError::Io("a recorded run kept no recording".into()))?;
     Ok((trace, recording))
 }
 
-fn run(
+fn run_recorded(
     spec: &LoopSpec,
     base: Option<&Recording>,
     record: bool,
@@ -207,7 +207,7 @@ fn run(
     let mut windows = vec![vec![0.0; window]; joints];
     let mut recorded = Vec::with_capacity(if record { steps * joints } else { 0 });
     // Per joint: every current so far was base's (so its rig is base's).
-    let mut in_step = vec![base.is_some(); joints];
+    let mut in_lockstep = vec![base.is_some(); joints];
     for k in 0..steps {
         let k_u32 = u32::try_from(k).map_err(|_| ModelError::Parameter {
             field: "duration_s",
@@ -261,11 +261,11 @@ fn run(
             };
             let from_base = base
                 .and_then(|b| b.steps.get(k * joints + j))
-                .filter(|(c, _)| in_step[j] && same(*c));
+                .filter(|(c, _)| in_lockstep[j] && same(*c));
             match from_base {
                 Some((_, after)) => rig.restore(after),
                 None => {
-                    in_step[j] = false;
+                    in_lockstep[j] = false;
                     rig.step(currents.0, currents.1, tau)?;
                 }
             }
