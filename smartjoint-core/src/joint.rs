@@ -628,6 +628,49 @@ impl<T: RealField + Copy> JointController<T> {
         if let Some(reason) = self.fault {
             return Err(Mode::Fault(reason));
         }
+        let (preview, window) = self.checked_reference(now_rad, ahead)?;
+        let next_rad = window.first().copied().unwrap_or(now_rad);
+        let theta = self.checked_measurement(measured_rad)?;
+        self.book_latent(theta);
+        let (law_now, law_next) = self.reachable(now_rad, next_rad);
+        let (aim, hold_lead) = self.hold_aim(preview, theta, law_now, window);
+        let (law_now, law_next) = match aim {
+            Some(aim) => (aim, aim),
+            None => (law_now, law_next),
+        };
+        let Some(u_law) = self.law.step(theta, law_now, law_next) else {
+            return Err(self.latch(FaultReason::ControlOverflow));
+        };
+        let ff = self.feed_forward_a2(now_rad, window);
+        let u_requested = u_law + ff;
+        let preheat =
+            preview.and_then(|pv| self.preheat_wire(pv, u_law, hold_lead, theta, now_rad, window));
+        let (request, preheating) = self.request(preheat, u_requested);
+        let decision = self.arbitrate(request);
+        if preheating {
+            // Pre-heating stays below the band the law's model moves in: to
+            // the law nothing was applied, and it restarts from the error
+            // it sees when its own request calls for the new wire.
+            self.law.applied(T::zero(), T::zero());
+            self.stall_count = 0;
+            return Ok((decision, u_requested, true));
+        }
+        // The law's share: what reached the wire beyond the feed-forward
+        // (a wait or the cap that holds SMA_B back takes the feed-forward first).
+        let own = |u: T| u - ff.min(u.max(T::zero()));
+        self.law
+            .applied(own(decision.u_applied_a2), own(decision.u_limited_a2));
+        self.watch_stall(&decision, theta, now_rad, next_rad)?;
+        Ok((decision, u_requested, false))
+    }
+
+    /// The preview (when the whole window it was configured for was given)
+    /// and the part of `ahead` read, or the latched invalid-reference fault.
+    fn checked_reference<'a>(
+        &mut self,
+        now_rad: T,
+        ahead: &'a [T],
+    ) -> Result<(Option<PreviewParams<T>>, &'a [T]), Mode> {
         let p = &self.cfg.params;
         let limit = p.angle_limit_rad;
         let in_range = |v: T| v.is_finite() && v.abs() <= limit;
@@ -642,7 +685,14 @@ impl<T: RealField + Copy> JointController<T> {
         if !(in_range(now_rad) && window_ok) {
             return Err(self.latch(FaultReason::InvalidReference));
         }
-        let next_rad = window.first().copied().unwrap_or(now_rad);
+        Ok((preview, window))
+    }
+
+    /// The measured angle, rad, or the mode of a missing sample (the
+    /// sensor-timeout fault after too many) or of a latched measurement fault.
+    fn checked_measurement(&mut self, measured_rad: Option<T>) -> Result<T, Mode> {
+        let p = &self.cfg.params;
+        let limit = p.angle_limit_rad;
         let Some(theta) = measured_rad else {
             self.missing = self.missing.saturating_add(1);
             self.stall_count = 0;
@@ -659,6 +709,12 @@ impl<T: RealField + Copy> JointController<T> {
             return Err(self.latch(FaultReason::MeasurementOutOfRange));
         }
         self.missing = 0;
+        Ok(theta)
+    }
+
+    /// Books the latent heat the motion to `theta` (rad) shows for each wire
+    /// heated over the last sample (`latent_stroke_rad`).
+    fn book_latent(&mut self, theta: T) {
         if let Some((per_rad, whole_c)) = self.cfg.latent {
             let heated = |i: T| i > T::zero();
             self.latent_b.observe(
@@ -676,60 +732,65 @@ impl<T: RealField + Copy> JointController<T> {
                 whole_c,
             );
         }
+    }
+
+    /// The wire the preview calls for ahead of the law (and its pre-heat
+    /// target, °C), given the law's request `u_law` (A²) and the look-ahead
+    /// the aim computed, if any.
+    fn preheat_wire(
+        &self,
+        pv: PreviewParams<T>,
+        u_law: T,
+        hold_lead: Option<(T, T, u32)>,
+        theta: T,
+        now_rad: T,
+        window: &[T],
+    ) -> Option<(Wire, Option<T>)> {
         let p = &self.cfg.params;
-        let stall_angle = p.stall_angle_rad;
-        let stall_detection = p.stall_detection;
-        let (law_now, law_next) = self.reachable(now_rad, next_rad);
-        let (aim, hold_lead) = self.hold_aim(preview, theta, law_now, window);
-        let (law_now, law_next) = match aim {
-            Some(aim) => (aim, aim),
-            None => (law_now, law_next),
+        let current = if u_law.abs() <= p.deadband_a2 {
+            None
+        } else if u_law > T::zero() {
+            Some(Wire::Bending)
+        } else {
+            Some(Wire::Resetting)
         };
-        let Some(u_law) = self.law.step(theta, law_now, law_next) else {
-            return Err(self.latch(FaultReason::ControlOverflow));
+        // The wire that would come: the other one than the law's (either when idle).
+        let (active_c, coming_c) = match current {
+            Some(Wire::Resetting) => (self.temp_r_c, self.temp_b_c),
+            Some(Wire::Bending) => (self.temp_b_c, self.temp_r_c),
+            None => (
+                self.temp_b_c.max(self.temp_r_c),
+                self.temp_b_c.min(self.temp_r_c),
+            ),
         };
-        let ff = self.feed_forward_a2(now_rad, window);
-        let u_requested = u_law + ff;
+        // The aim's look-ahead when it was for the same two wires (two logarithms saved).
+        let lead = match hold_lead {
+            Some((hot_c, cold_c, lead)) if hot_c == active_c && cold_c == coming_c => lead,
+            _ => pv.lead_samples(
+                &self.cfg.thermal,
+                p.max_current_a,
+                active_c,
+                coming_c,
+                p.interlock_threshold_c,
+                self.cfg.wire.austenite_finish_c,
+            ),
+        };
+        let wire = pv.coming_wire(
+            theta,
+            now_rad,
+            window,
+            lead,
+            current,
+            p.interlock_threshold_c.is_some(),
+        )?;
+        Some((wire, pv.preheat_c))
+    }
+
+    /// The request for the arbiter (A²) and whether it is a pre-heat: the
+    /// pre-heat's when there is one that adds heat beyond the deadband, else
+    /// `u_requested`.
+    fn request(&self, preheat: Option<(Wire, Option<T>)>, u_requested: T) -> (T, bool) {
         let p = &self.cfg.params;
-        let preheat = preview.and_then(|pv| {
-            let current = if u_law.abs() <= p.deadband_a2 {
-                None
-            } else if u_law > T::zero() {
-                Some(Wire::Bending)
-            } else {
-                Some(Wire::Resetting)
-            };
-            // The wire that would come: the other one than the law's (either when idle).
-            let (active_c, coming_c) = match current {
-                Some(Wire::Resetting) => (self.temp_r_c, self.temp_b_c),
-                Some(Wire::Bending) => (self.temp_b_c, self.temp_r_c),
-                None => (
-                    self.temp_b_c.max(self.temp_r_c),
-                    self.temp_b_c.min(self.temp_r_c),
-                ),
-            };
-            // The aim's look-ahead when it was for the same two wires (two logarithms saved).
-            let lead = match hold_lead {
-                Some((hot_c, cold_c, lead)) if hot_c == active_c && cold_c == coming_c => lead,
-                _ => pv.lead_samples(
-                    &self.cfg.thermal,
-                    p.max_current_a,
-                    active_c,
-                    coming_c,
-                    p.interlock_threshold_c,
-                    self.cfg.wire.austenite_finish_c,
-                ),
-            };
-            let wire = pv.coming_wire(
-                theta,
-                now_rad,
-                window,
-                lead,
-                current,
-                p.interlock_threshold_c.is_some(),
-            )?;
-            Some((wire, pv.preheat_c))
-        });
         let wired = p.resetting_wire;
         // A wire already at its pre-heat target is left to the law: pre-heating
         // only ever adds heat ahead of the law, it never holds a wire back.
@@ -752,17 +813,21 @@ impl<T: RealField + Copy> JointController<T> {
             None => (u_requested, false),
         };
         // Without an SMA_R, resetting is idling: the wire cools on its own.
-        let request = if wired {
-            request
+        if wired {
+            (request, preheating)
         } else {
-            request.max(T::zero())
-        };
+            (request.max(T::zero()), preheating)
+        }
+    }
+
+    /// The arbiter's decision on `request` (A²), each wire's T_max cap on its
+    /// estimate less the latent heat booked (and on its bound, when configured).
+    fn arbitrate(&mut self, request: T) -> Decision<T> {
         let (est_b, est_r) = (self.temp_b_c, self.temp_r_c);
         let (model_b, model_r) = (&self.thermal_b, &self.thermal_r);
         let (bound_b, bound_r) = (&self.bound_b, &self.bound_r);
         let (latent_b, latent_r) = (self.latent_b.deficit_c(), self.latent_r.deficit_c());
-        let decision = self
-            .arbiter
+        self.arbiter
             .decide_with_cap(request, est_b, est_r, |wire, t_max| {
                 let (estimate, model, bound) = match wire {
                     Wire::Bending => (est_b - latent_b, model_b, bound_b),
@@ -773,20 +838,19 @@ impl<T: RealField + Copy> JointController<T> {
                 bound
                     .as_ref()
                     .map_or(cap, |b| b.model.max_current_sq_a2(b.temp_c, t_max).min(cap))
-            });
-        if preheating {
-            // Pre-heating stays below the band the law's model moves in: to
-            // the law nothing was applied, and it restarts from the error
-            // it sees when its own request calls for the new wire.
-            self.law.applied(T::zero(), T::zero());
-            self.stall_count = 0;
-            return Ok((decision, u_requested, true));
-        }
-        // The law's share: what reached the wire beyond the feed-forward
-        // (a wait or the cap that holds SMA_B back takes the feed-forward first).
-        let own = |u: T| u - ff.min(u.max(T::zero()));
-        self.law
-            .applied(own(decision.u_applied_a2), own(decision.u_limited_a2));
+            })
+    }
+
+    /// The stall count, giving up an unreachable reference, and the stall
+    /// fault (latched), after `decision` at the angle `theta` (rad).
+    fn watch_stall(
+        &mut self,
+        decision: &Decision<T>,
+        theta: T,
+        now_rad: T,
+        next_rad: T,
+    ) -> Result<(), Mode> {
+        let p = &self.cfg.params;
         // Stall: samples at a hard limit while energized with the angle in the
         // band. A sample energized below the limit holds the count (the
         // observer re-settles for a few samples when the T_max cap engages);
@@ -794,7 +858,8 @@ impl<T: RealField + Copy> JointController<T> {
         let energized = matches!(decision.selection, Selection::Energized(_));
         if !energized {
             self.stall_count = 0;
-        } else if self.stall_count == 0 || (theta - self.stall_anchor_rad).abs() > stall_angle {
+        } else if self.stall_count == 0 || (theta - self.stall_anchor_rad).abs() > p.stall_angle_rad
+        {
             self.stall_anchor_rad = theta;
             self.stall_count = u32::from(decision.limited);
         } else if decision.limited {
@@ -820,10 +885,10 @@ impl<T: RealField + Copy> JointController<T> {
                 self.stall_count = 0;
             }
         }
-        if stall_detection && self.stall_count >= self.cfg.stall_samples {
+        if self.cfg.params.stall_detection && self.stall_count >= self.cfg.stall_samples {
             return Err(self.latch(FaultReason::Stall));
         }
-        Ok((decision, u_requested, false))
+        Ok(())
     }
 
     /// With the interlock and the preview: the level to aim at before a
