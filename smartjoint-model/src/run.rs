@@ -139,9 +139,17 @@ pub struct Recording {
     spec: LoopSpec,
     /// Time-major like [`Trace::samples`]: (I_B, I_R) in A, the rig after them.
     steps: Vec<((f64, f64), RigSnapshot)>,
+    /// How many of `steps` the run took from its base instead of stepping the rig.
+    reused: usize,
 }
 
 impl Recording {
+    /// Rig steps of the run (one per joint and sample) and how many of them
+    /// it took from its base's recording instead of simulating them.
+    pub fn steps_reused(&self) -> (usize, usize) {
+        (self.steps.len(), self.reused)
+    }
+
     /// Whether a run of `spec` sees the same plant side (everything but the
     /// controller parameters is the same).
     fn fits(&self, spec: &LoopSpec) -> bool {
@@ -208,6 +216,7 @@ fn run_recorded(
     let mut recorded = Vec::with_capacity(if record { steps * joints } else { 0 });
     // Per joint: every current so far was base's (so its rig is base's).
     let mut in_lockstep = vec![base.is_some(); joints];
+    let mut reused = 0;
     for k in 0..steps {
         let k_u32 = u32::try_from(k).map_err(|_| ModelError::Parameter {
             field: "duration_s",
@@ -263,7 +272,10 @@ fn run_recorded(
                 .and_then(|b| b.steps.get(k * joints + j))
                 .filter(|(c, _)| in_lockstep[j] && same(*c));
             match from_base {
-                Some((_, after)) => rig.restore(after),
+                Some((_, after)) => {
+                    rig.restore(after);
+                    reused += 1;
+                }
                 None => {
                     in_lockstep[j] = false;
                     rig.step(currents.0, currents.1, tau)?;
@@ -283,6 +295,7 @@ fn run_recorded(
     let recording = record.then(|| Recording {
         spec: spec.clone(),
         steps: recorded,
+        reused,
     });
     Ok((trace, recording))
 }
@@ -323,7 +336,7 @@ mod tests {
             ..dismc()
         };
         let variant = spec("large-steps", lower_cap);
-        let (reused, _) = run_loop_reusing(&variant, Some(&recording)).expect("runs");
+        let (reused, kept) = run_loop_reusing(&variant, Some(&recording)).expect("runs");
         let fresh = run_loop(&variant).expect("runs");
         assert_eq!(reused, fresh);
         let first_difference = fresh
@@ -336,6 +349,12 @@ mod tests {
             matches!(first_difference, Some(k) if k > 10),
             "first differing sample {first_difference:?}"
         );
+        // Exactly the samples before it were taken from the recording.
+        assert_eq!(
+            kept.steps_reused(),
+            (fresh.samples.len(), first_difference.unwrap_or(0))
+        );
+        assert_eq!(recording.steps_reused(), (base_trace.samples.len(), 0));
     }
 
     #[test]
@@ -346,16 +365,22 @@ mod tests {
         let (trace, mut recording) = run_loop_reusing(&s, None).expect("runs");
         let k = 100;
         recording.steps[k].1.state.theta_rad += 0.05;
-        let (moved, _) = run_loop_reusing(&s, Some(&recording)).expect("runs");
+        let (moved, kept) = run_loop_reusing(&s, Some(&recording)).expect("runs");
         assert_eq!(moved.samples[..=k], trace.samples[..=k]);
         let after = (moved.samples[k + 1].true_rad - trace.samples[k + 1].true_rad).abs();
         assert!((after - 0.05).abs() < 1e-12, "moved by {after} rad");
+        assert!(
+            kept.steps_reused().1 > k,
+            "reused {:?}",
+            kept.steps_reused()
+        );
         // A recording of another loop (another seed) is not used at all.
         let other = LoopSpec {
             seed: 2,
             ..s.clone()
         };
-        let (unused, _) = run_loop_reusing(&other, Some(&recording)).expect("runs");
+        let (unused, kept) = run_loop_reusing(&other, Some(&recording)).expect("runs");
         assert_eq!(unused, run_loop(&other).expect("runs"));
+        assert_eq!(kept.steps_reused().1, 0);
     }
 }

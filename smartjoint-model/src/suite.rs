@@ -175,6 +175,9 @@ pub struct SuiteResult {
     pub ablation: Vec<(String, Ablation, Metrics)>,
     /// The text of report.md.
     pub report_md: String,
+    /// Rig steps of all runs (one per joint and controller sample) and how
+    /// many of them were taken from a recording instead of simulated.
+    pub steps_reused: (usize, usize),
 }
 
 enum Job<'a> {
@@ -199,6 +202,15 @@ impl<'a> Job<'a> {
             Self::Main(..) | Self::Ablation(..) => Some(ControllerKind::Dismc),
         }
     }
+}
+
+/// Rig steps of a run's recordings and how many were reused (see
+/// [`Recording::steps_reused`]).
+fn steps_reused(recordings: &[Recording]) -> (usize, usize) {
+    recordings
+        .iter()
+        .map(Recording::steps_reused)
+        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
 /// Runs the whole suite into `out_dir`; `progress(done, total)` is called after each run.
@@ -290,18 +302,28 @@ pub fn run_suite(
                 _ => None,
             })
     };
-    let second: Vec<Option<Metrics>> = jobs
-        .par_iter()
-        .zip(same_as.par_iter())
-        .map(|(job, alias)| match (alias, job.base()) {
-            (None, Some(kind)) => execute(job, recording_of(job, kind)).map(|(m, _)| Some(m)),
-            _ => Ok(None),
-        })
-        .collect::<Result<_, ModelError>>()?;
+    let second: Vec<Option<(Metrics, (usize, usize))>> =
+        jobs.par_iter()
+            .zip(same_as.par_iter())
+            .map(|(job, alias)| match (alias, job.base()) {
+                (None, Some(kind)) => execute(job, recording_of(job, kind))
+                    .map(|(m, rec)| Some((m, steps_reused(&rec)))),
+                _ => Ok(None),
+            })
+            .collect::<Result<_, ModelError>>()?;
+    let mut reused_total = (0, 0);
     let metrics_of: Vec<Option<Metrics>> = first
         .into_iter()
         .zip(second)
-        .map(|(a, b)| a.map(|(m, _)| m).or(b))
+        .map(|(a, b)| {
+            let (m, steps) = match (a, b) {
+                (Some((m, rec)), _) => (Some(m), steps_reused(&rec)),
+                (None, Some((m, steps))) => (Some(m), steps),
+                (None, None) => (None, (0, 0)),
+            };
+            reused_total = (reused_total.0 + steps.0, reused_total.1 + steps.1);
+            m
+        })
         .collect();
     let mut summary = Summary {
         scenarios: Vec::new(),
@@ -333,5 +355,6 @@ pub fn run_suite(
         summary,
         ablation,
         report_md,
+        steps_reused: reused_total,
     })
 }
