@@ -174,6 +174,10 @@ impl Joint {
     /// Newton on a carried slope, secant steps to a bracket and Anderson–Björck
     /// false position (see `solve_stress_b`). Stresses converge to 1e-4 Pa (θ
     /// to ≈ 1e-13 rad); [`Joint::balance_nested`] is the slow reference.
+    // Inlined into `Rig::step`, so the new state is built where it is kept:
+    // called, it was copied twice per 1 ms step (memcpy 3.7 % → 1.3 % of
+    // `smartjoint thesis` in perf).
+    #[inline]
     pub fn balance(
         &self,
         prev: &JointState,

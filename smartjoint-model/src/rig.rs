@@ -204,7 +204,10 @@ impl Rig {
         let current_r_a = self.delivered_r_a(current_r_a);
         let dt = self.params.internal_step_s;
         let steps = (duration_s / dt).round().max(1.0) as u64;
-        let wire = self.joint.wire;
+        // Borrowed, not copied: the wire model is a few hundred bytes and this
+        // runs once per controller sample.
+        let joint = &self.joint;
+        let wire = &joint.wire;
         let exchange = if self.params.joint.resetting_wire {
             self.params.joint.heat_exchange_w_c
         } else {
@@ -228,33 +231,16 @@ impl Rig {
                 wire.latent_temperature_c(&s.wire_b, t_b),
                 wire.latent_temperature_c(&s.wire_r, t_r),
             );
-            self.state = self.joint.balance(&self.state, lat_b, lat_r)?;
+            self.state = joint.balance(&self.state, lat_b, lat_r)?;
             let st = &mut self.state;
             st.wire_b.temp_c = t_b + wire.latent_rise_c(xi_b, st.wire_b.xi);
             st.wire_r.temp_c = t_r + wire.latent_rise_c(xi_r, st.wire_r.xi);
             if self.params.damage.enabled {
-                self.damage(dt);
+                damage(&self.params, &mut self.state, dt);
             }
             self.time_s += dt;
         }
         Ok(())
-    }
-
-    fn damage(&mut self, dt: f64) {
-        let d = self.params.damage;
-        let w = self.params.wire;
-        let hurt = |s: &mut WireState| {
-            let shifted_af = w.austenite_finish_c + s.stress_pa.abs() / w.stress_influence_pa_c;
-            if s.temp_c > shifted_af + d.margin_above_af_c
-                && s.stress_pa.abs() > d.critical_stress_pa
-            {
-                s.eps_l *= (1.0 - d.loss_rate_per_s * dt).max(0.0);
-                let bound = s.eps_l * s.xi;
-                s.eps_tr = s.eps_tr.clamp(-bound, bound);
-            }
-        };
-        hurt(&mut self.state.wire_b);
-        hurt(&mut self.state.wire_r);
     }
 
     /// The part of the rig a step changes.
@@ -333,4 +319,21 @@ impl Rig {
     pub fn joint(&self) -> &Joint {
         &self.joint
     }
+}
+
+/// The heat damage of one internal step of `dt` s: hot and loaded wires lose
+/// recoverable strain (`params.damage`).
+fn damage(params: &PlantParams, state: &mut JointState, dt: f64) {
+    let d = params.damage;
+    let w = &params.wire;
+    let hurt = |s: &mut WireState| {
+        let shifted_af = w.austenite_finish_c + s.stress_pa.abs() / w.stress_influence_pa_c;
+        if s.temp_c > shifted_af + d.margin_above_af_c && s.stress_pa.abs() > d.critical_stress_pa {
+            s.eps_l *= (1.0 - d.loss_rate_per_s * dt).max(0.0);
+            let bound = s.eps_l * s.xi;
+            s.eps_tr = s.eps_tr.clamp(-bound, bound);
+        }
+    };
+    hurt(&mut state.wire_b);
+    hurt(&mut state.wire_r);
 }
