@@ -5,265 +5,17 @@
 //! (bad measurement, sensor timeout, stall, bad reference) latch with a
 //! reason until [`JointController::reset`]; while faulted both outputs are 0.
 
-use crate::arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
-use crate::discretize::zoh;
-use crate::dismc::{Dismc, DismcConfig};
+use crate::arbiter::{Arbiter, Decision, Selection, Wire};
+use crate::dismc::Dismc;
 use crate::error::{check, ConfigError};
+use crate::joint_config::JointConfig;
 use crate::latent::LatentDeficit;
-use crate::pid::{Pid, PidConfig};
-use crate::plant::LinearizedPlant;
+use crate::mode::{FaultReason, Mode};
+use crate::pid::Pid;
 use crate::preview::PreviewParams;
 use crate::reference::Setpoint;
 use crate::thermal::{ThermalBound, ThermalModel};
-use crate::tuning::{ControlLaw, ControllerParams};
-use crate::wire::WireParams;
-use nalgebra::{RealField, SMatrix, Vector1};
-
-/// Validated configuration of one joint with every derived constant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointConfig<T> {
-    wire: WireParams<T>,
-    params: ControllerParams<T>,
-    plant: LinearizedPlant<T>,
-    dismc: DismcConfig<T, 1, 1>,
-    pid: Option<PidConfig<T>>,
-    thermal: ThermalModel<T>,
-    thermal_bound: Option<ThermalBound<T>>,
-    limits: ArbiterLimits<T>,
-    stall_samples: u32,
-    unreachable_samples: Option<u32>,
-    /// The feed-forward's horizon, samples, and e^{−τ/τ_th} over it.
-    feed_forward: Option<(u32, T)>,
-    /// With `latent_stroke_rad`: ΔH/c_p per rad of stroke (°C/rad) and ΔH/c_p (°C).
-    latent: Option<(T, T)>,
-}
-
-impl<T: RealField + Copy> JointConfig<T> {
-    /// Validates both parameter sets and derives Φ, Γ, the law and the estimator.
-    pub fn try_new(wire: WireParams<T>, params: ControllerParams<T>) -> Result<Self, ConfigError> {
-        wire.validate()?;
-        params.validate(&wire)?;
-        let plant = LinearizedPlant::from_valid_wire(&wire, params.gain_form)?
-            .with_latent_heat(&wire, params.latent_heat_j_kg);
-        check::normal(
-            plant.input_gain_rad_s_a2,
-            "input gain B, rad/(s·A²)",
-            "latent_heat_j_kg and the [wire] fields",
-        )?;
-        // Thesis §3.3: A = 0, B = K R/(m c_p), C = 1.
-        let discrete = zoh(
-            &SMatrix::<T, 1, 1>::zeros(),
-            &SMatrix::<T, 1, 1>::new(plant.input_gain_rad_s_a2),
-            params.sample_period_s,
-        )?;
-        let dismc = DismcConfig::try_new(
-            discrete,
-            SMatrix::identity(),
-            SMatrix::<T, 1, 1>::new(params.integral_gain),
-            params.dob_enabled,
-            params.dob_filter,
-            params.anti_windup,
-        )?
-        .with_dob_weight(params.dob_weight)?;
-        let samples = (params.stall_time_s / params.sample_period_s).ceil();
-        check::within(
-            samples,
-            T::one(),
-            crate::c(1e6),
-            false,
-            "stall_time_s",
-            "1 to 1e6 samples",
-        )?;
-        // In 1..=1e6 by the check above, so the cast is exact.
-        let stall_samples = nalgebra::try_convert::<T, f64>(samples).unwrap_or(1.0) as u32;
-        let unreachable_samples = match params.unreachable_time_s {
-            Some(t) => {
-                let n = (t / params.sample_period_s).ceil();
-                check::within(
-                    n,
-                    T::one(),
-                    crate::c(1e6),
-                    false,
-                    "unreachable_time_s",
-                    "1 to 1e6 samples",
-                )?;
-                Some(nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as u32)
-            }
-            None => None,
-        };
-        let thermal = ThermalModel::from_valid_wire(&wire, params.sample_period_s)?;
-        let feed_forward = params.feed_forward_s.map(|h| {
-            // Validated: one sample period to 20 s, so 1 to 4e5 samples.
-            let n = (h / params.sample_period_s).round().max(T::one());
-            let samples = nalgebra::try_convert::<T, f64>(n).unwrap_or(1.0) as u32;
-            (samples, (-thermal.e_folds_per_sample * n).exp())
-        });
-        let latent = params
-            .latent_stroke_rad
-            .filter(|_| params.latent_heat_j_kg > T::zero())
-            .map(|stroke| {
-                let whole_c = params.latent_heat_j_kg / wire.specific_heat_j_kg_c;
-                (whole_c / stroke, whole_c)
-            });
-        let thermal_bound = params
-            .thermal_uncertainty
-            .map(|u| ThermalBound::try_new(&wire, params.sample_period_s, &u))
-            .transpose()?;
-        let pid = match params.law {
-            ControlLaw::Dismc => None,
-            ControlLaw::Pid(gains) => {
-                Some(PidConfig::new(gains, &wire, &plant, params.sample_period_s))
-            }
-        };
-        Ok(Self {
-            wire,
-            params,
-            plant,
-            dismc,
-            pid,
-            thermal,
-            thermal_bound,
-            limits: ArbiterLimits {
-                max_current_a: params.max_current_a,
-                deadband_a2: params.deadband_a2,
-                switch_threshold_a2: params.switch_threshold_a2,
-                interlock_threshold_c: params.interlock_threshold_c,
-                max_temperature_c: params.max_temperature_c,
-            },
-            stall_samples,
-            unreachable_samples,
-            feed_forward,
-            latent,
-        })
-    }
-
-    /// Thesis Table 1 with the default controller parameters.
-    pub fn thesis_default() -> Result<Self, ConfigError> {
-        let wire = WireParams::thesis_table1();
-        Self::try_new(wire, ControllerParams::for_wire(&wire))
-    }
-
-    /// The wire parameters.
-    pub fn wire(&self) -> &WireParams<T> {
-        &self.wire
-    }
-    /// The controller parameters.
-    pub fn params(&self) -> &ControllerParams<T> {
-        &self.params
-    }
-    /// The linearized plant.
-    pub fn plant(&self) -> &LinearizedPlant<T> {
-        &self.plant
-    }
-    /// The SISO law's constants (Φ = 1, Γ = B τ); also the discrete model
-    /// when the PID baseline runs.
-    pub fn dismc(&self) -> &DismcConfig<T, 1, 1> {
-        &self.dismc
-    }
-    /// The thermal estimator's constants.
-    pub fn thermal(&self) -> &ThermalModel<T> {
-        &self.thermal
-    }
-    /// The upper-bound estimator the T_max cap acts on (`thermal_uncertainty`).
-    pub fn thermal_bound(&self) -> Option<&ThermalBound<T>> {
-        self.thermal_bound.as_ref()
-    }
-    /// Stall window in samples.
-    pub fn stall_samples(&self) -> u32 {
-        self.stall_samples
-    }
-}
-
-/// Why the controller latched off.
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum FaultReason {
-    /// The measured angle was NaN or ±∞.
-    NonFiniteMeasurement,
-    /// |measured angle| exceeded `angle_limit_rad`.
-    MeasurementOutOfRange,
-    /// More than `max_missing_samples` samples in a row without a measurement.
-    SensorTimeout,
-    /// The energized wire stayed at a hard limit (I_max² or the T_max cap)
-    /// for `stall_time_s` with the angle within `stall_angle_rad`: an
-    /// obstacle (thesis §4.5).
-    Stall,
-    /// A reference was NaN, ±∞ or beyond `angle_limit_rad`.
-    InvalidReference,
-    /// The law overflowed on finite inputs.
-    ControlOverflow,
-}
-
-/// What the joint is doing this sample.
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Mode {
-    /// Both wires off: the request is in the deadband or below the switch threshold.
-    Idle,
-    /// SMA_B energized.
-    Bending,
-    /// SMA_R energized.
-    Resetting,
-    /// The named wire is wanted but its antagonist is above the interlock threshold.
-    Waiting(Wire),
-    /// The preview calls for the named wire soon: the other one is off and
-    /// this one is held at the pre-heat temperature ([`crate::preview`]).
-    Preheating(Wire),
-    /// This sample had no measurement: both outputs held at 0.
-    MissingSample,
-    /// Latched off until reset.
-    Fault(FaultReason),
-}
-
-impl FaultReason {
-    /// The reason's name in every CSV, report and message (`stall`, `sensor-timeout`, …).
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            Self::NonFiniteMeasurement => "non-finite-measurement",
-            Self::MeasurementOutOfRange => "measurement-out-of-range",
-            Self::SensorTimeout => "sensor-timeout",
-            Self::Stall => "stall",
-            Self::InvalidReference => "invalid-reference",
-            Self::ControlOverflow => "control-overflow",
-        }
-    }
-}
-
-impl core::fmt::Display for FaultReason {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl Mode {
-    /// The mode's name in every CSV and report (`bending`, `waiting-resetting`, `fault-stall`, …).
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            Self::Idle => "idle",
-            Self::Bending => "bending",
-            Self::Resetting => "resetting",
-            Self::Waiting(Wire::Bending) => "waiting-bending",
-            Self::Waiting(Wire::Resetting) => "waiting-resetting",
-            Self::Preheating(Wire::Bending) => "preheating-bending",
-            Self::Preheating(Wire::Resetting) => "preheating-resetting",
-            Self::MissingSample => "missing-sample",
-            Self::Fault(FaultReason::NonFiniteMeasurement) => "fault-non-finite-measurement",
-            Self::Fault(FaultReason::MeasurementOutOfRange) => "fault-measurement-out-of-range",
-            Self::Fault(FaultReason::SensorTimeout) => "fault-sensor-timeout",
-            Self::Fault(FaultReason::Stall) => "fault-stall",
-            Self::Fault(FaultReason::InvalidReference) => "fault-invalid-reference",
-            Self::Fault(FaultReason::ControlOverflow) => "fault-control-overflow",
-        }
-    }
-}
-
-impl core::fmt::Display for Mode {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
+use nalgebra::{RealField, Vector1};
 
 /// Everything one sample produced. Currents are what to drive; the rest is telemetry.
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -288,6 +40,23 @@ pub struct JointOutput<T> {
     pub eta_rad: T,
     /// Disturbance estimate d̂, rad per sample (0 for the PID baseline).
     pub d_hat_rad: T,
+}
+
+impl<T: RealField + Copy> JointOutput<T> {
+    /// Both outputs off, every signal zero, mode idle.
+    pub fn off() -> Self {
+        Self {
+            current_b_a: T::zero(),
+            current_r_a: T::zero(),
+            u_requested_a2: T::zero(),
+            u_applied_a2: T::zero(),
+            mode: Mode::Idle,
+            temp_b_c: T::zero(),
+            temp_r_c: T::zero(),
+            eta_rad: T::zero(),
+            d_hat_rad: T::zero(),
+        }
+    }
 }
 
 /// Controller of one antagonistic joint.
@@ -1001,63 +770,6 @@ impl<T: RealField + Copy> JointController<T> {
     fn latch(&mut self, reason: FaultReason) -> Mode {
         self.fault = Some(reason);
         Mode::Fault(reason)
-    }
-}
-
-/// N independent joint controllers stepped together (thesis §4.7: joints in series).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointArray<T, const J: usize> {
-    joints: [JointController<T>; J],
-}
-
-impl<T: RealField + Copy, const J: usize> JointArray<T, J> {
-    /// One controller per joint, each with its own configuration.
-    pub fn new(joints: [JointController<T>; J]) -> Self {
-        Self { joints }
-    }
-
-    /// The controllers.
-    pub fn joints(&self) -> &[JointController<T>; J] {
-        &self.joints
-    }
-
-    /// Mutable access, e.g. to reset one joint.
-    pub fn joints_mut(&mut self) -> &mut [JointController<T>; J] {
-        &mut self.joints
-    }
-
-    /// Steps every joint with its own setpoint and measurement.
-    pub fn step(
-        &mut self,
-        setpoints: &[Setpoint<T>; J],
-        measured_rad: &[Option<T>; J],
-    ) -> [JointOutput<T>; J] {
-        let mut out = [JointOutput::off(); J];
-        for ((o, joint), (sp, m)) in out
-            .iter_mut()
-            .zip(self.joints.iter_mut())
-            .zip(setpoints.iter().zip(measured_rad.iter()))
-        {
-            *o = joint.step(*sp, *m);
-        }
-        out
-    }
-}
-
-impl<T: RealField + Copy> JointOutput<T> {
-    /// Both outputs off, every signal zero, mode idle.
-    pub fn off() -> Self {
-        Self {
-            current_b_a: T::zero(),
-            current_r_a: T::zero(),
-            u_requested_a2: T::zero(),
-            u_applied_a2: T::zero(),
-            mode: Mode::Idle,
-            temp_b_c: T::zero(),
-            temp_r_c: T::zero(),
-            eta_rad: T::zero(),
-            d_hat_rad: T::zero(),
-        }
     }
 }
 
