@@ -75,14 +75,19 @@ impl Wire {
         m.resistance_austenite_ohm + xi * (m.resistance_martensite_ohm - m.resistance_austenite_ohm)
     }
 
-    /// Fraction of new or reoriented martensite that is oriented at |σ|:
-    /// 0 below σ_s^cr, 1 above σ_f^cr, a cosine ramp between (Brinson).
-    fn orientation(&self, stress_abs: f64) -> f64 {
+    /// Where |σ| lies in the reorientation band: 0 at or below σ_s^cr, 1 at
+    /// or above σ_f^cr, linear between.
+    fn ramp_position(&self, stress_abs: f64) -> f64 {
         let (s, f) = (
             self.material.reorientation_start_pa,
             self.material.reorientation_finish_pa,
         );
-        let x = ((stress_abs - s) / (f - s)).clamp(0.0, 1.0);
+        ((stress_abs - s) / (f - s)).clamp(0.0, 1.0)
+    }
+
+    /// Fraction of new or reoriented martensite that is oriented at band
+    /// position `x` ([`Self::ramp_position`]): a cosine ramp from 0 to 1 (Brinson).
+    fn orientation(x: f64) -> f64 {
         // Outside the band the ramp is exactly 0 or 1: no `cos` (bit-identical).
         if x == 0.0 {
             0.0
@@ -90,6 +95,27 @@ impl Wire {
             1.0
         } else {
             0.5 * (1.0 - (PI * x).cos())
+        }
+    }
+
+    /// A bound at or above [`Self::orientation`]`(x)` as computed, without a
+    /// `cos`: (1 − cos u)/2 for u = πx ≤ π is an alternating series of
+    /// decreasing terms, so ending on a positive term (u¹⁰) bounds it from
+    /// above (by at most u¹²/(2·12!) < 1e-3); the margin covers `cos`'s last
+    /// bit and the rounding here. Exact (the same value) outside the band.
+    fn orientation_upper_bound(x: f64) -> f64 {
+        if x == 0.0 || x == 1.0 {
+            return x;
+        }
+        let u2 = (PI * x) * (PI * x);
+        let series = u2
+            * (1.0 / 4.0
+                - u2 * (1.0 / 48.0 - u2 * (1.0 / 1440.0 - u2 * (1.0 / 80640.0 - u2 / 7257600.0))));
+        let bound = series * (1.0 + 1e-9) + 1e-15;
+        if bound < 1.0 {
+            bound
+        } else {
+            1.0
         }
     }
 
@@ -107,7 +133,8 @@ impl Wire {
         next.stress_pa = stress_pa;
         // Each branch and the orientation ramp are evaluated once, and only
         // when used (they hold every `cos` of a step).
-        let orientation = self.orientation(s);
+        let x = self.ramp_position(s);
+        let mut orientation = None;
         // No austenite left to form (ξ = 0) or none to lose (ξ = 1): skip
         // the branch and its `cos` (the comparison could not pass).
         let reverse_target = if prev.xi > 0.0 {
@@ -131,17 +158,28 @@ impl Wire {
                 // A → M: the new martensite is oriented in proportion to the stress.
                 next.xi = forward_target.min(1.0);
                 let formed = next.xi - prev.xi;
-                next.eps_tr += prev.eps_l * formed * orientation * stress_pa.signum();
+                let oriented = Self::orientation(x);
+                orientation = Some(oriented);
+                next.eps_tr += prev.eps_l * formed * oriented * stress_pa.signum();
                 next.xi_m = self.reverse_memory(next.xi, t_eff_a);
             }
         }
         // Reorientation of martensite above σ_s^cr (Brinson): twinned variants
         // take up strain in the direction of the stress; never undone by unloading.
-        let target = prev.eps_l * next.xi * orientation;
-        if stress_pa > 0.0 && next.eps_tr < target {
-            next.eps_tr = target;
-        } else if stress_pa < 0.0 && next.eps_tr > -target {
-            next.eps_tr = -target;
+        // When a bound of the ramp already shows the wire oriented at least
+        // as far, the exact ramp could not move it either: its `cos` is skipped.
+        let scale = prev.eps_l * next.xi;
+        let settled = orientation.is_none() && {
+            let most = scale * Self::orientation_upper_bound(x);
+            (stress_pa > 0.0 && next.eps_tr >= most) || (stress_pa < 0.0 && next.eps_tr <= -most)
+        };
+        if !settled {
+            let target = scale * orientation.unwrap_or_else(|| Self::orientation(x));
+            if stress_pa > 0.0 && next.eps_tr < target {
+                next.eps_tr = target;
+            } else if stress_pa < 0.0 && next.eps_tr > -target {
+                next.eps_tr = -target;
+            }
         }
         let bound = prev.eps_l * next.xi;
         next.eps_tr = next.eps_tr.clamp(-bound, bound);
@@ -490,4 +528,49 @@ fn latent_temperature(
         (a, h_a, b, h_b) = (b, h_b, next, h_next);
     }
     0.5 * (lo + hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Wire;
+    use proptest::prelude::*;
+
+    /// The bound the kinetics skip a `cos` on must never be below the ramp as
+    /// computed, or a wire would miss a reorientation it should take.
+    fn check_bound(x: f64) -> Result<(), TestCaseError> {
+        let (exact, bound) = (Wire::orientation(x), Wire::orientation_upper_bound(x));
+        prop_assert!(
+            bound >= exact,
+            "x = {x:e}: bound {bound:e} < ramp {exact:e}"
+        );
+        // Tight enough to decide most samples without the `cos`.
+        prop_assert!(
+            bound - exact < 1e-3,
+            "x = {x:e}: bound {bound:e}, ramp {exact:e}"
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn the_orientation_bound_is_exact_outside_the_band_and_above_it_inside() {
+        assert_eq!(Wire::orientation_upper_bound(0.0), 0.0);
+        assert_eq!(Wire::orientation_upper_bound(1.0), 1.0);
+        // Dense over the band and geometric towards both of its ends.
+        for i in 1..1_000_000 {
+            check_bound(f64::from(i) * 1e-6).unwrap();
+        }
+        for k in 1..300 {
+            let tiny = 10f64.powf(-f64::from(k));
+            check_bound(tiny).unwrap();
+            check_bound(1.0 - tiny.max(f64::EPSILON)).unwrap();
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(10_000))]
+        #[test]
+        fn the_orientation_bound_never_falls_below_the_ramp(x in 0.0f64..=1.0) {
+            check_bound(x)?;
+        }
+    }
 }
