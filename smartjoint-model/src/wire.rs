@@ -181,8 +181,7 @@ impl Wire {
                 next.eps_tr = -target;
             }
         }
-        let bound = prev.eps_l * next.xi;
-        next.eps_tr = next.eps_tr.clamp(-bound, bound);
+        next.eps_tr = next.eps_tr.clamp(-scale, scale);
         next
     }
 
