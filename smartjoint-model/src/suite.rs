@@ -210,7 +210,12 @@ fn steps_reused(recordings: &[Recording]) -> (usize, usize) {
     recordings
         .iter()
         .map(Recording::steps_reused)
-        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+        .fold((0, 0), add_counts)
+}
+
+/// (steps, reused) counts summed.
+fn add_counts(a: (usize, usize), b: (usize, usize)) -> (usize, usize) {
+    (a.0 + b.0, a.1 + b.1)
 }
 
 /// Runs the whole suite into `out_dir`; `progress(done, total)` is called after each run.
@@ -311,19 +316,16 @@ pub fn run_suite(
                 _ => Ok(None),
             })
             .collect::<Result<_, ModelError>>()?;
-    let mut reused_total = (0, 0);
+    let reused_total = first
+        .iter()
+        .flatten()
+        .map(|(_, recordings)| steps_reused(recordings))
+        .chain(second.iter().flatten().map(|&(_, steps)| steps))
+        .fold((0, 0), add_counts);
     let metrics_of: Vec<Option<Metrics>> = first
         .into_iter()
         .zip(second)
-        .map(|(a, b)| {
-            let (m, steps) = match (a, b) {
-                (Some((m, rec)), _) => (Some(m), steps_reused(&rec)),
-                (None, Some((m, steps))) => (Some(m), steps),
-                (None, None) => (None, (0, 0)),
-            };
-            reused_total = (reused_total.0 + steps.0, reused_total.1 + steps.1);
-            m
-        })
+        .map(|(a, b)| a.map(|(m, _)| m).or(b.map(|(m, _)| m)))
         .collect();
     let mut summary = Summary {
         scenarios: Vec::new(),
