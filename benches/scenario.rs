@@ -1,9 +1,9 @@
-//! Whole runs: sine-0.04 with the DISMC (100 s simulated), and the whole
+//! Whole runs: sine-0.04 with the DISMC (100 s simulated) and its CSV, and the whole
 //! `smartjoint thesis` suite (60 runs, ≈ 27 s each: minutes per measurement).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use smartjoint::core::ControllerParams;
-use smartjoint::model::{scenario, suite};
+use smartjoint::model::{report, scenario, suite};
 use std::time::Duration;
 
 fn scenarios(c: &mut Criterion) {
@@ -19,6 +19,9 @@ fn scenarios(c: &mut Criterion) {
         b.iter(|| scenario::run(&sc, p, 1).expect("runs"))
     });
     group.finish();
+    // The CSV of that run (2,000 samples, 14 columns), as `smartjoint simulate` and the suite write it.
+    let run = scenario::run(&sc, p, 1).expect("runs");
+    c.bench_function("report/csv_sine_0.04", |b| b.iter(|| report::csv(&run)));
     if std::env::var_os("SMARTJOINT_BENCH_SUITE").is_some() {
         let out = std::env::temp_dir().join("smartjoint-bench-suite");
         let mut group = c.benchmark_group("scenario");

@@ -152,6 +152,8 @@ pub mod wire;
 #[cfg(feature = "experiments")]
 pub mod config;
 #[cfg(feature = "experiments")]
+mod decimal;
+#[cfg(feature = "experiments")]
 pub mod files;
 #[cfg(feature = "experiments")]
 pub mod metrics;

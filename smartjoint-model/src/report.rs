@@ -2,18 +2,13 @@
 //! entries of `summary.json` (schema fixed by the simulation issue; other
 //! tools read it).
 
+use crate::decimal::push_fixed;
 use crate::metrics::Metrics;
 use crate::scenario::{Scenario, ScenarioRun};
 use plotters::prelude::*;
 use serde::Serialize;
-use smartjoint_core::Mode;
 use std::io::Write;
 use std::path::Path;
-
-/// A mode's name in the CSV.
-pub fn mode_name(mode: Mode) -> String {
-    mode.as_str().to_string()
-}
 
 /// Writes every sample as CSV (see [`csv`]) to `path`, atomically.
 pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), crate::ModelError> {
@@ -24,39 +19,37 @@ pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), crate::ModelError
 /// the last two columns are the latent heat booked for each wire's T_max cap,
 /// °C, after the mode so the earlier columns keep their places).
 pub fn csv(run: &ScenarioRun) -> Vec<u8> {
-    let mut w = Vec::new();
-    // Writing to a Vec cannot fail.
-    let _ = write_rows(&mut w, run);
-    w
-}
-
-fn write_rows(w: &mut Vec<u8>, run: &ScenarioRun) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode,latent_b_c,latent_r_c"
-    )?;
-    for s in &run.samples {
-        let measured = s.measured_rad.map_or(String::new(), |m| format!("{m:.6}"));
-        writeln!(
-            w,
-            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{},{:.3},{:.3}",
-            s.time_s,
-            s.joint,
-            s.reference_rad,
-            measured,
-            s.true_rad,
-            s.current_b_a,
-            s.current_r_a,
-            s.temp_b_c,
-            s.temp_r_c,
-            s.est_b_c,
-            s.est_r_c,
-            mode_name(s.mode),
-            s.latent_b_c,
-            s.latent_r_c
-        )?;
+    const HEADER: &[u8] = b"time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode,latent_b_c,latent_r_c\n";
+    // A number as `{:.N}` writes it (`decimal::push_fixed`), then the separator.
+    fn field(w: &mut Vec<u8>, x: f64, decimals: usize, end: u8) {
+        push_fixed(w, x, decimals);
+        w.push(end);
     }
-    Ok(())
+    // ≈ 110 bytes a row.
+    let mut w = Vec::with_capacity(HEADER.len() + 112 * run.samples.len());
+    w.extend_from_slice(HEADER);
+    for s in &run.samples {
+        field(&mut w, s.time_s, 3, b',');
+        // Writing to a Vec cannot fail.
+        let _ = write!(w, "{},", s.joint);
+        field(&mut w, s.reference_rad, 6, b',');
+        if let Some(m) = s.measured_rad {
+            push_fixed(&mut w, m, 6);
+        }
+        w.push(b',');
+        field(&mut w, s.true_rad, 6, b',');
+        field(&mut w, s.current_b_a, 4, b',');
+        field(&mut w, s.current_r_a, 4, b',');
+        field(&mut w, s.temp_b_c, 3, b',');
+        field(&mut w, s.temp_r_c, 3, b',');
+        field(&mut w, s.est_b_c, 3, b',');
+        field(&mut w, s.est_r_c, 3, b',');
+        w.extend_from_slice(s.mode.as_str().as_bytes());
+        w.push(b',');
+        field(&mut w, s.latent_b_c, 3, b',');
+        field(&mut w, s.latent_r_c, 3, b'\n');
+    }
+    w
 }
 
 type Panel<'a> = ChartContext<
