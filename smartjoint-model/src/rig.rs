@@ -162,7 +162,9 @@ pub struct Rig {
 }
 
 /// Everything of a [`Rig`] that [`Rig::step`] changes: a rig restored to it
-/// continues exactly (bit for bit) as the rig it was taken from.
+/// continues exactly (bit for bit) as the rig it was taken from. Only the
+/// experiments' reuse of recorded steps (`run`) takes one.
+#[cfg(feature = "experiments")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct RigSnapshot {
     pub(crate) state: JointState,
@@ -244,6 +246,7 @@ impl Rig {
     }
 
     /// The part of the rig a step changes.
+    #[cfg(feature = "experiments")]
     pub(crate) fn snapshot(&self) -> RigSnapshot {
         RigSnapshot {
             state: self.state,
@@ -253,6 +256,7 @@ impl Rig {
     }
 
     /// Puts the rig where `snapshot` was taken (a rig of the same parameters).
+    #[cfg(feature = "experiments")]
     pub(crate) fn restore(&mut self, snapshot: &RigSnapshot) {
         self.state = snapshot.state;
         self.time_s = snapshot.time_s;
