@@ -1,5 +1,6 @@
 //! Whole runs: sine-0.04 with the DISMC (100 s simulated) and its CSV, and the whole
-//! `smartjoint thesis` suite (60 runs, ≈ 27 s each: minutes per measurement).
+//! `smartjoint thesis` suite (all its runs, ablations included: ≈ 2.5 s on a quiet machine;
+//! opt-in, `SMARTJOINT_BENCH_SUITE=1`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use smartjoint::core::ControllerParams;
