@@ -4,6 +4,9 @@
 //! the angles, so a change of the rig's solver that is meant to be exact can be
 //! shown exact. Regenerate (only after a change of the *model*, never of the
 //! solver): `cargo run --release -p smartjoint-model --example record_replay`.
+//! It overwrites `tests/data/replay-*.csv`. A run today records other currents
+//! than the stored ones wherever the controller has changed since; that does
+//! not matter to the test, which checks the rig on whatever currents it replays.
 
 use smartjoint_core::ControllerParams;
 use smartjoint_model::scenario::{self, ControllerKind};
