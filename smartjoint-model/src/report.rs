@@ -274,3 +274,71 @@ pub struct Summary {
     /// Every run.
     pub scenarios: Vec<ScenarioSummary>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::csv;
+    use crate::run::Sample;
+    use crate::scenario::ScenarioRun;
+    use smartjoint_core::{Mode, Wire};
+
+    /// The row as the documented format writes it, with std's formatting.
+    fn expected_row(s: &Sample) -> String {
+        let measured = s.measured_rad.map_or(String::new(), |m| format!("{m:.6}"));
+        format!(
+            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{},{:.3},{:.3}",
+            s.time_s,
+            s.joint,
+            s.reference_rad,
+            measured,
+            s.true_rad,
+            s.current_b_a,
+            s.current_r_a,
+            s.temp_b_c,
+            s.temp_r_c,
+            s.est_b_c,
+            s.est_r_c,
+            s.mode.as_str(),
+            s.latent_b_c,
+            s.latent_r_c
+        )
+    }
+
+    /// Every column in its place with its decimals: a missing frame leaves
+    /// the measured field empty; negatives, −0, ties and NaN as std writes them.
+    #[test]
+    fn rows_hold_each_column_as_documented() {
+        let base = Sample {
+            time_s: 12.345_5,
+            joint: 1,
+            reference_rad: -0.0,
+            measured_rad: Some(-1.234_567_5e-4),
+            true_rad: 0.698_131_7,
+            current_b_a: 1.105_319_173_992_757,
+            current_r_a: 0.0,
+            temp_b_c: 89.999_5,
+            temp_r_c: 20.0,
+            est_b_c: f64::NAN,
+            est_r_c: 25.062_5,
+            mode: Mode::Waiting(Wire::Resetting),
+            latent_b_c: 3.541,
+            latent_r_c: -0.000_4,
+        };
+        let missing = Sample {
+            joint: 0,
+            measured_rad: None,
+            mode: Mode::Idle,
+            ..base
+        };
+        let run = ScenarioRun {
+            samples: vec![base, missing],
+            joints: 2,
+            energy_j: 0.0,
+            steady_windows_s: Vec::new(),
+        };
+        let text = String::from_utf8(csv(&run)).expect("ASCII");
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(rows, [expected_row(&base), expected_row(&missing)]);
+        assert!(rows[1].contains(",0.698132,") && rows[1].split(',').nth(3) == Some(""));
+    }
+}
