@@ -107,6 +107,45 @@ fn unusable_output_paths_are_found_before_any_work() {
     assert!(stderr(&o).contains("/proc/version/x"), "{}", stderr(&o));
 }
 
+/// The binary with a file-size limit of 0 (`ulimit -f 0`, SIGXFSZ ignored): a
+/// file can be created but not a byte written to it, which is how a full disk
+/// fails (the create succeeds, the write does not).
+fn run_unable_to_write(args: &[&str], out: &std::path::Path) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg("trap '' XFSZ; ulimit -f 0; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_smartjoint"))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn a_directory_that_takes_no_bytes_fails_at_once_and_is_left_empty() {
+    for (name, args) in [
+        ("simulate", &["simulate", "sine-0.04"][..]),
+        ("thesis", &["thesis"]),
+        ("robustness", &["robustness", "--runs", "2"]),
+    ] {
+        let out = scratch(&format!("no-bytes-{name}"));
+        let o = run_unable_to_write(args, &out);
+        assert_eq!(o.status.code(), Some(5), "{name}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&out.display().to_string()),
+            "{name}: {}",
+            stderr(&o)
+        );
+        // Not even the probe that found the directory unusable is left behind.
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .expect("out dir")
+            .map(|e| e.expect("entry").file_name())
+            .collect();
+        assert!(left.is_empty(), "{name} left {left:?}");
+    }
+}
+
 #[test]
 fn a_full_disk_under_the_bench_log_ends_the_run_with_outputs_off() {
     let out = scratch("full-log");

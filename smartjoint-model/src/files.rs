@@ -39,9 +39,12 @@ pub fn prepare_dir(dir: &Path, files: &[&str]) -> Result<(), ModelError> {
     static PROBES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = PROBES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let probe = dir.join(format!(".smartjoint-write-test-{}-{n}", std::process::id()));
-    std::fs::write(&probe, b"probe")
-        .and_then(|()| std::fs::remove_file(&probe))
-        .map_err(|e| io_error(dir, &e))?;
+    let probed = std::fs::write(&probe, b"probe").and_then(|()| std::fs::remove_file(&probe));
+    if let Err(e) = probed {
+        // A full disk fails the write, not the create: the probe may exist.
+        let _ = std::fs::remove_file(&probe);
+        return Err(io_error(dir, &e));
+    }
     for f in files {
         let p = dir.join(f);
         if p.exists() && !p.is_file() {
