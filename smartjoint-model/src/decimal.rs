@@ -56,11 +56,8 @@ fn scaled_round(x: f64, scale: u64) -> Option<u64> {
         (fraction | (1u64 << 52), biased - 1075)
     };
     let product = u128::from(m) * u128::from(scale);
-    if e >= 0 {
-        // Unreachable below 10^12 (a normal a with e ≥ 0 is ≥ 2^52); kept exact anyway.
-        return u64::try_from(product.checked_shl(e as u32)?).ok();
-    }
-    let shift = e.unsigned_abs();
+    // Below 10^12 < 2^52 the exponent is negative; anything else is std's.
+    let shift = u32::try_from(-e).ok().filter(|&s| s > 0)?;
     if shift >= 128 {
         // a·scale < 2^73 · 2^−128: far below ½, and not a tie.
         return Some(0);
