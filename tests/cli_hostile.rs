@@ -264,3 +264,83 @@ fn parameter_files_are_checked_whole_at_load() {
     }
     assert!(!out.join("results").exists(), "no output from a bad file");
 }
+
+#[test]
+fn an_input_file_that_never_ends_or_is_huge_is_refused_unread() {
+    // `/dev/zero` used to be read until the machine's memory ran out (the
+    // OOM killer ended `run --bench /dev/zero`); a sparse file checks the
+    // length test that refuses a regular file before reading it.
+    let out = scratch("endless");
+    let huge = out.join("huge.toml");
+    std::fs::File::create(&huge)
+        .and_then(|f| f.set_len((1 << 20) + 1))
+        .expect("sparse file");
+    let study = out.join("study.json");
+    std::fs::File::create(&study)
+        .and_then(|f| f.set_len((1 << 30) + 1))
+        .expect("sparse file");
+    let results = out.join("results");
+    let huge = huge.to_str().expect("utf-8 path");
+    let study = study.to_str().expect("utf-8 path");
+    let results = results.to_str().expect("utf-8 path");
+    for (args, path, limit) in [
+        (
+            &["simulate", "sine-0.04", "--plant-params", "/dev/zero"][..],
+            "/dev/zero",
+            "1 MiB",
+        ),
+        (
+            &["simulate", "sine-0.04", "--controller-params", "/dev/zero"],
+            "/dev/zero",
+            "1 MiB",
+        ),
+        (
+            &["simulate", "sine-0.04", "--controller-model", huge],
+            huge,
+            "1 MiB",
+        ),
+        (
+            &["calibration", "--plant-params", "/dev/zero"],
+            "/dev/zero",
+            "1 MiB",
+        ),
+        (
+            &["robustness", "--runs", "2", "--controller-params", huge],
+            huge,
+            "1 MiB",
+        ),
+        (&["run", "--bench", "/dev/zero"], "/dev/zero", "1 MiB"),
+        (
+            &[
+                "run",
+                "--psu",
+                "/dev/null",
+                "--tracker",
+                "/dev/null",
+                "--axis",
+                huge,
+            ],
+            huge,
+            "1 MiB",
+        ),
+        (&["robustness", "merge", study], study, "1024 MiB"),
+    ] {
+        // `calibration` writes nothing, so it takes no --out.
+        let out_args = if args[0] == "calibration" {
+            &[][..]
+        } else {
+            &["--out", results][..]
+        };
+        let o = bin().args(args).args(out_args).output().expect("runs");
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains(&format!("{path}: larger than {limit}")),
+            "{args:?}: {e}"
+        );
+    }
+    assert!(
+        !out.join("results").exists(),
+        "no output from a refused file"
+    );
+}

@@ -183,7 +183,11 @@ pub fn read<T>(
     path: &str,
     parse: impl FnOnce(&str, &str) -> Result<T, FileError>,
 ) -> Result<T, FileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FileError {
+    let text = crate::files::read_text(
+        std::path::Path::new(path),
+        crate::files::MAX_PARAMETER_FILE_BYTES,
+    )
+    .map_err(|e| FileError {
         path: path.to_string(),
         line: None,
         message: e.to_string(),

@@ -7,12 +7,49 @@
 //! (`.smartjoint-thesis`), `summary.json` first, and writes `summary.json`
 //! last. A directory holding a `summary.json` therefore holds one complete
 //! run; files it did not write (another command's) are left alone.
+//!
+//! Input files are read with a size limit ([`read_text`]): a path to an
+//! endless device or a huge file is an error that says so, not a process
+//! that exhausts the machine's memory.
 
 use crate::error::ModelError;
 use std::path::{Path, PathBuf};
 
 fn io_error(path: &Path, e: &std::io::Error) -> ModelError {
     ModelError::Io(format!("{}: {e}", path.display()))
+}
+
+/// The most a parameter, bench or axis file may hold, bytes (1 MiB; the
+/// shipped ones hold 1–3 KiB).
+pub const MAX_PARAMETER_FILE_BYTES: u64 = 1 << 20;
+
+/// The UTF-8 text of `path`, refused when it holds more than `max_bytes`.
+/// A regular file's length is checked before anything is read; a device or
+/// a pipe (`/dev/zero`) is read up to the limit and no further.
+pub fn read_text(path: &Path, max_bytes: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let too_large = || {
+        let limit = if max_bytes >= 1 << 20 {
+            format!("{} MiB", max_bytes >> 20)
+        } else {
+            format!("{max_bytes} bytes")
+        };
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {limit}, the most this file may hold"),
+        )
+    };
+    let file = std::fs::File::open(path)?;
+    if file.metadata()?.len() > max_bytes {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    file.take(max_bytes.saturating_add(1))
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > max_bytes {
+        return Err(too_large());
+    }
+    Ok(text)
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
@@ -79,7 +116,7 @@ impl OwnedDir {
             std::fs::remove_file(&completion).map_err(|e| io_error(&completion, &e))?;
         }
         let manifest = dir.join(MANIFEST);
-        if let Ok(text) = std::fs::read_to_string(&manifest) {
+        if let Ok(text) = read_text(&manifest, MAX_PARAMETER_FILE_BYTES) {
             for name in text.lines().filter(|l| is_plain_name(l)) {
                 let stale = dir.join(name);
                 if stale.is_file() {

@@ -10,7 +10,7 @@ use crate::signals;
 use serde::{Deserialize, Serialize};
 use smartjoint::hw::aurora::geometry::{self, AxisFit, Vec3};
 use smartjoint::hw::bench::{self, SweepConfig, SweepReport};
-use smartjoint::model::PlantParams;
+use smartjoint::model::{files, PlantParams};
 use smartjoint::virtual_rig::{self, VirtualRig};
 use std::path::{Path, PathBuf};
 
@@ -87,7 +87,7 @@ impl From<AxisFit> for AxisFile {
 
 /// Reads and checks an axis file (a unit axis, finite numbers).
 pub fn read_axis(path: &Path) -> Result<AxisFile, CliError> {
-    let text = std::fs::read_to_string(path)
+    let text = files::read_text(path, files::MAX_PARAMETER_FILE_BYTES)
         .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     let a: AxisFile =
         toml::from_str(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;

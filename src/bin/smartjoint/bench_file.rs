@@ -23,6 +23,7 @@ use crate::error::CliError;
 use serde::Deserialize;
 use smartjoint::hw::bench::{check_wire_map, WireOutput};
 use smartjoint::hw::cpx::Output;
+use smartjoint::model::files;
 use std::path::{Path, PathBuf};
 
 /// One wire's supply (index into `supplies`) and output (1 or 2).
@@ -95,7 +96,8 @@ impl BenchFile {
 /// Reads and checks a bench file; every error names the file and the field.
 pub fn read(path: &Path) -> Result<BenchFile, CliError> {
     let bad = |what: String| CliError::Usage(format!("{}: {what}", path.display()));
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let text =
+        files::read_text(path, files::MAX_PARAMETER_FILE_BYTES).map_err(|e| bad(e.to_string()))?;
     let mut b: BenchFile = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
     b.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     if !(1..=7).contains(&b.joint.len()) {

@@ -270,11 +270,15 @@ fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
     }))
 }
 
+/// The most a shard's robustness.json may hold, bytes (1 GiB; a study of
+/// the 1,000,000 draws `--runs` allows writes ≈ 350 MB).
+const MAX_STUDY_FILE_BYTES: u64 = 1 << 30;
+
 fn merge(paths: &[PathBuf], out: &Path) -> Result<(), CliError> {
     let parts = paths
         .iter()
         .map(|f| {
-            let text = std::fs::read_to_string(f)
+            let text = files::read_text(f, MAX_STUDY_FILE_BYTES)
                 .map_err(|e| CliError::Usage(format!("{}: {e}", f.display())))?;
             let study = serde_json::from_str::<Study>(&text)
                 .map_err(|e| CliError::Usage(format!("{}: {e}", f.display())))?;
