@@ -105,6 +105,28 @@ fn unusable_output_paths_are_found_before_any_work() {
     let o = run(&["simulate", "obstacle", "--out", "/proc/version/x"]);
     assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
     assert!(stderr(&o).contains("/proc/version/x"), "{}", stderr(&o));
+    // An --out that is a file, or a device: said so, not "File exists".
+    let file = scratch("out-is-a-file").join("plant.toml");
+    std::fs::write(&file, "x").expect("write");
+    for path in [file.to_str().expect("utf-8 path"), "/dev/null"] {
+        for command in [
+            &["simulate", "sine-0.04"][..],
+            &["thesis"],
+            &["robustness"],
+            &["rig", "--virtual"],
+        ] {
+            let mut args = command.to_vec();
+            args.extend(["--out", path]);
+            let o = run(&args);
+            assert_eq!(o.status.code(), Some(5), "{args:?}: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains(&format!("{path}: exists and is not a directory")),
+                "{args:?}: {}",
+                stderr(&o)
+            );
+        }
+    }
+    assert_eq!(std::fs::read_to_string(&file).expect("read"), "x");
 }
 
 /// The binary with a file-size limit of 0 (`ulimit -f 0`, SIGXFSZ ignored): a

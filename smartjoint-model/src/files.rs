@@ -71,6 +71,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
 /// done (a read-only or full directory is found in milliseconds, not after a
 /// run). Paths in `files` that exist but are not files are refused too.
 pub fn prepare_dir(dir: &Path, files: &[&str]) -> Result<(), ModelError> {
+    // create_dir_all's own error for this case is a bare "File exists".
+    if dir.symlink_metadata().is_ok() && !dir.is_dir() {
+        return Err(ModelError::Io(format!(
+            "{}: exists and is not a directory",
+            dir.display()
+        )));
+    }
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
     // One probe name per process and call: shards of a study share a directory.
     static PROBES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);

@@ -178,8 +178,8 @@ fn bench_controller(sc: &Scenario) -> Result<(JointController<f64>, f64), CliErr
 
 /// The bench loop's CSV log in `out`.
 fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliError> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::Output(format!("{}: {e}", out.display())))?;
+    // The log itself may be a device or a pipe: only the directory is proven.
+    smartjoint::model::files::prepare_dir(out, &[])?;
     let path = out.join(file);
     let f =
         File::create(&path).map_err(|e| CliError::Output(format!("{}: {e}", path.display())))?;
