@@ -114,6 +114,8 @@ fn unusable_output_paths_are_found_before_any_work() {
             &["thesis"],
             &["robustness"],
             &["rig", "--virtual"],
+            // Before the ports are opened (these would fail: not serial ports).
+            &["run", "--psu", "/dev/null", "--tracker", "/dev/null"],
         ] {
             let mut args = command.to_vec();
             args.extend(["--out", path]);

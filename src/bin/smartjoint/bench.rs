@@ -431,6 +431,8 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             (vec![psu.clone()], wires, tracker.clone(), None, vec![axis])
         }
     };
+    // A log directory that cannot take the log is found before any device is opened too.
+    smartjoint::model::files::prepare_dir(&args.out, &[])?;
     let mut supplies = Vec::with_capacity(supply_ports.len());
     for port in &supply_ports {
         supplies.push(connect_supply(port)?);
