@@ -77,16 +77,24 @@ fn line_of(text: &str, field: &str) -> Option<usize> {
 }
 
 fn parse_error(path: &str, text: &str, e: toml::de::Error) -> FileError {
-    let line = e.span().map(|s| {
+    let span = e.span();
+    // Counting newlines, not `lines()`: a span at a line's start is on that line.
+    let line = span.as_ref().map(|s| {
         text.get(..s.start.min(text.len()))
-            .map_or(1, |before| before.lines().count().max(1))
+            .map_or(1, |before| before.matches('\n').count() + 1)
     });
-    // A value error ("unknown variant `fuzzy`") gains the key written on its line.
+    // An error within one line (a value: "unknown variant `fuzzy`"; a key:
+    // "duplicate key") gains the key written there; one that spans a table
+    // ("missing field") names no line's key.
+    let one_line = span.as_ref().is_some_and(|s| {
+        s.end > s.start && text.get(s.start..s.end).is_some_and(|t| !t.contains('\n'))
+    });
     let key = line
+        .filter(|_| one_line)
         .and_then(|l| text.lines().nth(l - 1))
         .and_then(|l| l.split_once('='))
         .map(|(k, _)| k.trim())
-        .filter(|k| !k.is_empty() && !k.starts_with('['));
+        .filter(|k| !k.is_empty() && !k.starts_with('[') && !k.starts_with('#'));
     let message = match key {
         Some(k) if !e.message().contains(k) => format!("`{k}`: {}", e.message()),
         _ => e.message().to_string(),

@@ -126,6 +126,44 @@ fn bad_controller_files_name_the_field_and_line() {
     );
 }
 
+#[test]
+fn an_error_at_a_key_names_that_keys_line_and_no_other_key() {
+    let wire = PlantParams::thesis_joint().wire;
+    // A typo appended after the file's last (commented) lines: its own line,
+    // not the comment above it (the span starts the line).
+    let typo = format!("{CONTROLLER}\nintegral_gian = 0.3\n");
+    let e = parse_controller("c.toml", &typo, &wire).unwrap_err();
+    assert_eq!(e.line, Some(typo.lines().count()), "{e}");
+    assert!(
+        e.message.starts_with("unknown field `integral_gian`"),
+        "{e}"
+    );
+    // A key written twice: the second one's line, and the key.
+    let twice = CONTROLLER.replacen(
+        "integral_gain = 0.1",
+        "integral_gain = 0.1\nintegral_gain = 0.2",
+        1,
+    );
+    let e = parse_controller("c.toml", &twice, &wire).unwrap_err();
+    assert_eq!(
+        e.line,
+        Some(line_of(CONTROLLER, "integral_gain") + 1),
+        "{e}"
+    );
+    assert!(
+        e.message.starts_with("`integral_gain`: duplicate key"),
+        "{e}"
+    );
+    // A missing field is not blamed on the key of the line it points at.
+    let without: String = CONTROLLER
+        .lines()
+        .filter(|l| !l.starts_with("integral_gain"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let e = parse_controller("c.toml", &without, &wire).unwrap_err();
+    assert_eq!(e.message, "missing field `integral_gain`", "{e}");
+}
+
 /// `thesis` owns its output directory: the files its last run listed go,
 /// summary.json first; files of other commands stay; the manifest and the
 /// completion file come last.
