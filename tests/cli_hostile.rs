@@ -62,6 +62,10 @@ fn every_number_a_user_types_is_bounded() {
         (&["robustness", "--oracle", "convection,"], "--oracle"),
         (&["rig", "--virtual", "--speed", "0"], "--speed"),
         (&["rig", "--virtual", "--speed", "1e9"], "--speed"),
+        // A wall period too long for a Duration (it panicked).
+        (&["rig", "--virtual", "--speed", "1e-300"], "--speed"),
+        (&["rig", "--virtual", "--speed", "0.0009"], "--speed"),
+        (&["rig", "--virtual", "--speed", "nan"], "--speed"),
         (
             &["run", "--psu", "x", "--tracker", "y", "--max-overruns", "0"],
             "--max-overruns",

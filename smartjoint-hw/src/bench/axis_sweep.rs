@@ -23,7 +23,7 @@ pub struct SweepConfig {
     pub reset_s: f64,
     /// Sample period, s (0.01–1).
     pub period_s: f64,
-    /// Simulated time per wall-clock time (1 on a real bench; up to 1000).
+    /// Simulated time per wall-clock time (1 on a real bench; 0.001 to 1000).
     pub speed: f64,
 }
 
@@ -52,13 +52,14 @@ impl SweepConfig {
         check(self.bend_s, 0.5, 30.0, "bend_s", "s")?;
         check(self.reset_s, 0.5, 30.0, "reset_s", "s")?;
         check(self.period_s, 0.01, 1.0, "period_s", "s")?;
-        if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 1000.0) {
-            return Err(format!(
-                "`speed` must be above 0, up to 1000, not {}",
-                self.speed
-            ));
-        }
-        Ok(())
+        let speed = super::realtime::SPEED_RANGE;
+        check(
+            self.speed,
+            *speed.start(),
+            *speed.end(),
+            "speed",
+            "(simulated s per wall s)",
+        )
     }
 }
 

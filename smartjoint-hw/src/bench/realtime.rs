@@ -51,6 +51,11 @@ pub struct LoopConfig {
 /// The most periods one run may have (10⁷: about six days at 50 ms).
 pub const MAX_PERIODS: f64 = 1e7;
 
+/// The range of `speed` (simulated time per wall-clock time): down to
+/// 1,000× slower than real time (a 10 s period then waits 2.8 h; anything
+/// slower would not fit a wall-clock wait), up to 1,000× faster.
+pub const SPEED_RANGE: core::ops::RangeInclusive<f64> = 1e-3..=1e3;
+
 impl LoopConfig {
     /// Checks every field; the error names it and the allowed range.
     pub fn validate(&self) -> Result<usize, String> {
@@ -60,11 +65,8 @@ impl LoopConfig {
                 self.period_s
             ));
         }
-        if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 1000.0) {
-            return Err(format!(
-                "speed = {}: allowed above 0, up to 1000",
-                self.speed
-            ));
+        if !SPEED_RANGE.contains(&self.speed) {
+            return Err(format!("speed = {}: allowed 0.001 to 1000", self.speed));
         }
         let periods = self.duration_s / self.period_s;
         if !(self.duration_s.is_finite() && self.duration_s >= 0.0 && periods <= MAX_PERIODS) {

@@ -30,7 +30,7 @@ pub struct RigArgs {
     /// A single-part scenario (e.g. sine-0.04).
     #[arg(long, default_value = "sine-0.04")]
     scenario: String,
-    /// Run simulated time this many times faster than the wall clock (above 0, up to 1000).
+    /// Run simulated time this many times faster than the wall clock (0.001 to 1000).
     #[arg(long, default_value_t = 1.0)]
     speed: f64,
     #[command(flatten)]
