@@ -45,7 +45,7 @@ impl SweepConfig {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(format!("`{name}` must be {lo} to {hi} {unit}, not {v}"))
+                Err(format!("`{name}` must be {lo} to {hi} {unit}, not {v:?}"))
             }
         };
         check(self.current_a, 0.05, 1.5, "current_a", "A")?;

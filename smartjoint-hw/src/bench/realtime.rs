@@ -61,24 +61,24 @@ impl LoopConfig {
     pub fn validate(&self) -> Result<usize, String> {
         if !(self.period_s.is_finite() && self.period_s >= 1e-4 && self.period_s <= 10.0) {
             return Err(format!(
-                "period_s = {}: allowed 1e-4 to 10 s",
+                "period_s = {:?}: allowed 1e-4 to 10 s",
                 self.period_s
             ));
         }
         if !SPEED_RANGE.contains(&self.speed) {
-            return Err(format!("speed = {}: allowed 0.001 to 1000", self.speed));
+            return Err(format!("speed = {:?}: allowed 0.001 to 1000", self.speed));
         }
         let periods = self.duration_s / self.period_s;
         if !(self.duration_s.is_finite() && self.duration_s >= 0.0 && periods <= MAX_PERIODS) {
             return Err(format!(
-                "duration_s = {}: allowed 0 to {MAX_PERIODS} periods",
+                "duration_s = {:?}: allowed 0 to {MAX_PERIODS:e} periods",
                 self.duration_s
             ));
         }
         if let Some(d) = self.deadline {
             if !(d.max_lateness_periods.is_finite() && d.max_lateness_periods > 0.0) {
                 return Err(format!(
-                    "max_lateness_periods = {}: allowed above 0",
+                    "max_lateness_periods = {:?}: allowed above 0",
                     d.max_lateness_periods
                 ));
             }
