@@ -502,8 +502,14 @@ fn two_joints_on_two_supplies_stop_with_every_output_off() {
 fn a_bad_bench_file_is_refused_naming_the_field() {
     let out = scratch("bad-bench");
     let bench = out.join("bench.toml");
+    // The tracker under another name for the supply's port.
+    let link = out.join("tracker-link");
+    std::os::unix::fs::symlink("/dev/null", &link).expect("symlink");
+    let two_names = format!("supplies = [\"/dev/null\"]\ntracker = {:?}\nchain = [10, 11]\n[[joint]]\nsma_b = {{ supply = 0, output = 1 }}\nsma_r = {{ supply = 0, output = 2 }}\n", link.display().to_string());
     for (text, says) in [
-        ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 0, output = 1 }\nsma_r = { supply = 0, output = 1 }\n", "already drives another wire"),
+        ("supplies = [\"/dev/null\", \"/dev/null\"]\ntracker = \"/dev/zero\"\nchain = [10, 11, 12]\n[[joint]]\nsma_b = { supply = 0, output = 1 }\nsma_r = { supply = 0, output = 2 }\n[[joint]]\nsma_b = { supply = 1, output = 1 }\nsma_r = { supply = 1, output = 2 }\n", "`supplies`: /dev/null is the device /dev/null already names"),
+        (two_names.as_str(), "`tracker`: "),
+        ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 0, output = 1 }\nsma_r = { supply = 0, output = 1 }\n", "supply 0 output 1 already drives another wire"),
         ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 1, output = 1 }\nsma_r = { supply = 0, output = 2 }\n", "`sma_b.supply` 1 does not exist"),
         ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10]\n[[joint]]\nsma_b = { supply = 0, output = 1 }\nsma_r = { supply = 0, output = 2 }\n", "`chain`: 1 handles for 1 joints"),
         ("supplies = [\"/dev/null\"]\ntracker = \"/dev/null\"\nchain = [10, 11]\n[[joint]]\nsma_b = { supply = 0, output = 3 }\nsma_r = { supply = 0, output = 2 }\n", "`sma_b.output` is 1 or 2"),

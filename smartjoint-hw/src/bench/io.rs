@@ -108,10 +108,10 @@ pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), 
             }
             if wires.iter().flatten().take(2 * j + k).any(|e| e == w) {
                 return Err(format!(
-                    "joint {}: supply {} output {:?} already drives another wire",
+                    "joint {}: supply {} output {} already drives another wire",
                     j + 1,
                     w.supply,
-                    w.output
+                    w.output.number()
                 ));
             }
         }

@@ -145,5 +145,29 @@ pub fn read(path: &Path) -> Result<BenchFile, CliError> {
     }
     // The rules across wires are the supply bank's own, checked before any port opens.
     check_wire_map(&b.wires(), b.supplies.len()).map_err(bad)?;
+    // One device under two names would put two joints' wires on the same
+    // outputs (or the supply's commands on the tracker's line).
+    let ports: Vec<(&str, &str)> = b
+        .supplies
+        .iter()
+        .map(|p| ("supplies", p.as_str()))
+        .chain([("tracker", b.tracker.as_str())])
+        .collect();
+    for (i, &(field, port)) in ports.iter().enumerate() {
+        if let Some((_, earlier)) = ports[..i].iter().find(|(_, e)| same_device(e, port)) {
+            return Err(bad(format!(
+                "`{field}`: {port} is the device {earlier} already names; each supply and the tracker need their own port"
+            )));
+        }
+    }
     Ok(b)
+}
+
+/// The same path, or two paths to one file (a `/dev/serial/by-id/…` link and its `/dev/ttyUSB…`).
+fn same_device(a: &str, b: &str) -> bool {
+    a == b
+        || matches!(
+            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+            (Ok(x), Ok(y)) if x == y
+        )
 }
