@@ -70,6 +70,21 @@ fn every_number_a_user_types_is_bounded() {
             &["run", "--psu", "x", "--tracker", "y", "--max-overruns", "0"],
             "--max-overruns",
         ),
+        // One device for both: each would read the other's replies.
+        (
+            &["run", "--psu", "/dev/null", "--tracker", "/dev/null"],
+            "are one device",
+        ),
+        (
+            &[
+                "calibrate-axis",
+                "--psu",
+                "/dev/null",
+                "--tracker",
+                "/dev/null",
+            ],
+            "are one device",
+        ),
     ] {
         let o = run(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -119,7 +134,7 @@ fn unusable_output_paths_are_found_before_any_work() {
             &["robustness"],
             &["rig", "--virtual"],
             // Before the ports are opened (these would fail: not serial ports).
-            &["run", "--psu", "/dev/null", "--tracker", "/dev/null"],
+            &["run", "--psu", "/dev/null", "--tracker", "/dev/zero"],
         ] {
             let mut args = command.to_vec();
             args.extend(["--out", path]);
@@ -344,7 +359,7 @@ fn an_input_file_that_never_ends_or_is_huge_is_refused_unread() {
                 "--psu",
                 "/dev/null",
                 "--tracker",
-                "/dev/null",
+                "/dev/zero",
                 "--axis",
                 huge,
             ],

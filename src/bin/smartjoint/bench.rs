@@ -200,7 +200,18 @@ pub(crate) fn connect(
     psu: &str,
     tracker: &str,
 ) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
+    distinct_ports(psu, tracker)?;
     Ok((connect_supply(psu)?, connect_tracker(tracker)?))
+}
+
+/// The supply and the tracker on one port would each read the other's replies.
+fn distinct_ports(psu: &str, tracker: &str) -> Result<(), CliError> {
+    if crate::bench_file::same_device(psu, tracker) {
+        return Err(CliError::Usage(format!(
+            "--psu {psu} and --tracker {tracker} are one device: each needs its own port"
+        )));
+    }
+    Ok(())
 }
 
 fn connect_supply(port: &str) -> Result<CpxSupply<Port>, CliError> {
@@ -415,6 +426,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                     "`run` needs --bench FILE, or --psu and --tracker".into(),
                 ));
             };
+            distinct_ports(psu, tracker)?;
             if joints != 1 {
                 return Err(CliError::Usage(format!(
                     "`{}` has {joints} joints: describe the bench's supplies in a --bench file",

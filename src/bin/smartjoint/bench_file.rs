@@ -164,7 +164,7 @@ pub fn read(path: &Path) -> Result<BenchFile, CliError> {
 }
 
 /// The same path, or two paths to one file (a `/dev/serial/by-id/…` link and its `/dev/ttyUSB…`).
-fn same_device(a: &str, b: &str) -> bool {
+pub(crate) fn same_device(a: &str, b: &str) -> bool {
     a == b
         || matches!(
             (std::fs::canonicalize(a), std::fs::canonicalize(b)),
