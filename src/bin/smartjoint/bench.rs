@@ -140,7 +140,7 @@ fn parse_late_periods(s: &str) -> Result<f64, String> {
     if v.is_finite() && v > 0.0 && v <= 100.0 {
         Ok(v)
     } else {
-        Err(format!("{v} is out of range: allowed above 0, up to 100"))
+        Err(format!("{s} is out of range: allowed above 0, up to 100"))
     }
 }
 

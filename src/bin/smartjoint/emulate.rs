@@ -51,7 +51,7 @@ fn parse_bounded(s: &str, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("{v} is out of range: allowed {lo} to {hi} {unit}"))
+        Err(format!("{s} is out of range: allowed {lo} to {hi} {unit}"))
     }
 }
 

@@ -81,7 +81,7 @@ fn parse_spread(s: &str) -> Result<f64, String> {
     if v.is_finite() && (0.0..1.0).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("{v} is out of range: allowed 0 ≤ spread < 1"))
+        Err(format!("{s} is out of range: allowed 0 ≤ spread < 1"))
     }
 }
 
