@@ -40,6 +40,15 @@ fn every_number_a_user_types_is_bounded() {
             "--reply-delay-ms",
         ),
         (&["emulate", "psu", "--load-ohm", "nan"], "--load-ohm"),
+        // Quoted as typed, not as 300 digits.
+        (
+            &["emulate", "psu", "--load-ohm", "1e-300"],
+            "'--load-ohm <LOAD_OHM>': 1e-300 is out of range",
+        ),
+        (
+            &["robustness", "--spread", "1e300"],
+            ": 1e300 is out of range",
+        ),
         (&["robustness", "--threads", "100000"], "--threads"),
         (&["robustness", "--threads", "0"], "--threads"),
         (&["robustness", "--runs", "0"], "--runs"),
@@ -63,7 +72,10 @@ fn every_number_a_user_types_is_bounded() {
         (&["rig", "--virtual", "--speed", "0"], "--speed"),
         (&["rig", "--virtual", "--speed", "1e9"], "--speed"),
         // A wall period too long for a Duration (it panicked).
-        (&["rig", "--virtual", "--speed", "1e-300"], "--speed"),
+        (
+            &["rig", "--virtual", "--speed", "1e-300"],
+            "speed = 1e-300: allowed",
+        ),
         (&["rig", "--virtual", "--speed", "0.0009"], "--speed"),
         (&["rig", "--virtual", "--speed", "nan"], "--speed"),
         (
