@@ -96,6 +96,37 @@ fn unknown_scenarios_and_unsupported_runs_say_so() {
         .expect("runs");
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("one part"));
+    // A preview asked of a controller that has none is refused, not ignored.
+    let out = scratch("no-preview");
+    for (controller, says) in [
+        ("pid", "`pid-preview` is the PID with one"),
+        ("dismc-thesis", "the thesis' law has none"),
+    ] {
+        let o = bin()
+            .args([
+                "simulate",
+                "sine-0.04",
+                "--preview",
+                "on",
+                "--controller",
+                controller,
+            ])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{controller}: {e}");
+        assert!(
+            e.contains("--preview on") && e.contains(says),
+            "{controller}: {e}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_dir(&out).expect("dir").count(),
+        0,
+        "nothing written"
+    );
 }
 
 /// `rig --virtual --scenario sine-0.04 --speed SPEED` with `extra` arguments, its log into `out`.

@@ -130,6 +130,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
         None => ControllerParams::for_wire(&model),
     };
     let kind = args.controller.kind();
+    let params = kind.params(base);
+    // Asked for, a preview the controller cannot have is an error, not ignored.
+    if matches!(args.preview, Some(OnOff::On)) && params.preview.is_none() {
+        let hint = match kind {
+            ControllerKind::Pid => "; `pid-preview` is the PID with one",
+            ControllerKind::DismcThesis => ": the thesis' law has none",
+            _ => ": its parameters have no [preview] table",
+        };
+        return Err(CliError::Usage(format!(
+            "--preview on: `{}` has no preview{hint}",
+            kind.name()
+        )));
+    }
     let stem = format!("{}-{}", sc.name, kind.name());
     let (csv, svg) = (format!("{stem}.csv"), format!("{stem}.svg"));
     // Before the run: an unusable --out fails now, not after the work.
@@ -137,7 +150,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let spinner = ProgressBar::new_spinner();
     spinner.enable_steady_tick(Duration::from_millis(200));
     spinner.set_message(format!("simulating {} with {}", sc.name, kind.name()));
-    let run = scenario::run(&sc, kind.params(base), args.seed)?;
+    let run = scenario::run(&sc, params, args.seed)?;
     spinner.finish_and_clear();
     report::write_csv(&args.out.join(&csv), &run)?;
     report::write_svg(
