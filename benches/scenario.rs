@@ -30,7 +30,7 @@ fn scenarios(c: &mut Criterion) {
             .sample_size(10)
             .measurement_time(Duration::from_secs(300));
         group.bench_function("thesis_suite", |b| {
-            b.iter(|| suite::run_suite(&out, 1, &|_, _| {}).expect("runs"))
+            b.iter(|| suite::run_suite(&out, 1, &|_, _| {}, &|| false).expect("runs"))
         });
         group.finish();
     }

@@ -399,3 +399,52 @@ fn an_input_file_that_never_ends_or_is_huge_is_refused_unread() {
         "no output from a refused file"
     );
 }
+
+#[test]
+fn a_signal_stops_thesis_between_runs_and_leaves_no_summary() {
+    let out = scratch("thesis-signal");
+    let mut child = bin()
+        .args(["thesis", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("starts");
+    // Once the first run's CSV is there, the suite has ≈ 100 runs to go.
+    let csvs = || {
+        std::fs::read_dir(&out).map_or(0, |d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_string_lossy().ends_with(".csv"))
+                .count()
+        })
+    };
+    let started = Instant::now();
+    while csvs() == 0 && started.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let o = child.wait_with_output().expect("ends");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(128 + 15), "{e}");
+    assert!(
+        e.contains("stopped by SIGTERM") && e.contains("no summary.json"),
+        "{e}"
+    );
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .expect("out")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!names.iter().any(|n| n == "summary.json"), "{names:?}");
+    assert!(!names.iter().any(|n| n.ends_with(".tmp")), "{names:?}");
+    // Each CSV written is whole: 20 s of 50 ms samples or more, a full last line.
+    let written: Vec<_> = names.iter().filter(|n| n.ends_with(".csv")).collect();
+    assert!(!written.is_empty() && written.len() < 75, "{written:?}");
+    for name in written {
+        let text = std::fs::read_to_string(out.join(name)).expect("csv");
+        assert!(text.ends_with('\n') && text.lines().count() > 400, "{name}");
+    }
+}

@@ -40,6 +40,10 @@ pub enum ModelError {
     /// A state or input became NaN or ±∞.
     #[error("non-finite {0}")]
     NonFinite(&'static str),
+    /// The caller asked the work to stop (a signal): runs under way
+    /// finished, no further one started, no completion file written.
+    #[error("stopped on request")]
+    Stopped,
 }
 
 /// Checks that `v` is finite (and > 0 when `positive`), naming the field.

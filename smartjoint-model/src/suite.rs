@@ -219,10 +219,14 @@ fn add_counts(a: (usize, usize), b: (usize, usize)) -> (usize, usize) {
 }
 
 /// Runs the whole suite into `out_dir`; `progress(done, total)` is called after each run.
+/// Once `stop()` is true no further run starts and the result is
+/// [`ModelError::Stopped`]: the files of the runs done stay, `summary.json`
+/// is not written.
 pub fn run_suite(
     out_dir: &Path,
     seed: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<SuiteResult, ModelError> {
     let scenarios = scenario::all()?;
     let mut jobs = Vec::new();
@@ -268,6 +272,9 @@ pub fn run_suite(
     let total = same_as.iter().filter(|alias| alias.is_none()).count();
     let done = AtomicUsize::new(0);
     let execute = |job: &Job, base: Option<&[Recording]>| {
+        if stop() {
+            return Err(ModelError::Stopped);
+        }
         let (run, recording) = scenario::run_reusing(job.scenario(), params(job), seed, base)?;
         if let Job::Main(s, k) = job {
             let stem = format!("{}-{}", s.name, k.name());

@@ -32,7 +32,8 @@ pub enum CliError {
     /// A result, log or stdout could not be written (exit 5).
     #[error("{0}")]
     Output(String),
-    /// Stopped by a signal (its number); outputs confirmed off (exit 128 + N).
+    /// Stopped by a signal (its number): a bench with both outputs confirmed
+    /// off, or `thesis` between runs; the command has said so (exit 128 + N).
     #[error("stopped by {}", crate::signals::name(*.0))]
     Interrupted(i32),
 }

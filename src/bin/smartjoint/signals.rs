@@ -1,4 +1,7 @@
-//! Stop requests for the bench commands. SIGINT, SIGTERM, SIGHUP, SIGQUIT and
+//! Stop requests. `thesis` stops between runs on SIGINT, SIGTERM, SIGHUP or
+//! SIGQUIT ([`interrupt_flag`]; Ctrl-Z suspends it as usual).
+//!
+//! The bench commands: SIGINT, SIGTERM, SIGHUP, SIGQUIT and
 //! SIGTSTP each set one flag (to the signal's number) that the real-time loop
 //! polls every period: the loop then switches both outputs off, confirms
 //! them by readback and ends with its log complete. For SIGTSTP the process
@@ -18,8 +21,17 @@ pub const STOP_SIGNALS: [i32; 5] = [SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGTSTP];
 
 /// Registers the stop signals; the flag holds 0 or the last signal's number.
 pub fn stop_flag() -> Result<Arc<AtomicUsize>, CliError> {
+    flag_for(&STOP_SIGNALS)
+}
+
+/// Registers the stop signals but SIGTSTP, for work that holds no device.
+pub fn interrupt_flag() -> Result<Arc<AtomicUsize>, CliError> {
+    flag_for(&[SIGINT, SIGTERM, SIGHUP, SIGQUIT])
+}
+
+fn flag_for(signals: &[i32]) -> Result<Arc<AtomicUsize>, CliError> {
     let flag = Arc::new(AtomicUsize::new(0));
-    for sig in STOP_SIGNALS {
+    for &sig in signals {
         let value = usize::try_from(sig).unwrap_or(usize::MAX);
         signal_hook::flag::register_usize(sig, Arc::clone(&flag), value)
             .map_err(|e| CliError::Failed(format!("cannot handle {}: {e}", name(sig))))?;
