@@ -403,7 +403,7 @@ fn an_input_file_that_never_ends_or_is_huge_is_refused_unread() {
 #[test]
 fn a_signal_stops_thesis_between_runs_and_leaves_no_summary() {
     let out = scratch("thesis-signal");
-    let mut child = bin()
+    let child = bin()
         .args(["thesis", "--out"])
         .arg(&out)
         .stdout(Stdio::null())
