@@ -176,10 +176,9 @@ fn bench_controller(sc: &Scenario) -> Result<(JointController<f64>, f64), CliErr
     Ok((JointController::new(cfg), cfg.params().sample_period_s))
 }
 
-/// The bench loop's CSV log in `out`.
+/// The bench loop's CSV log in `out`, a directory already proven by
+/// `files::prepare_dir` (the log itself may be a device or a pipe).
 fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliError> {
-    // The log itself may be a device or a pipe: only the directory is proven.
-    smartjoint::model::files::prepare_dir(out, &[])?;
     let path = out.join(file);
     let f =
         File::create(&path).map_err(|e| CliError::Output(format!("{}: {e}", path.display())))?;
@@ -321,6 +320,8 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
         .map(crate::axis_cmd::read_axis)
         .transpose()?;
     let mounting = mounting_from_deg(&args.mount)?;
+    // A log directory that cannot take the log is found before any device starts.
+    smartjoint::model::files::prepare_dir(&args.out, &[])?;
     let joints = references.len();
     let mut world = VirtualRig::chain(&vec![sc.plant; joints], virtual_rig::FREEZE_TAG, mounting)
         .map_err(CliError::Failed)?;
@@ -443,7 +444,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             (vec![psu.clone()], wires, tracker.clone(), None, vec![axis])
         }
     };
-    // A log directory that cannot take the log is found before any device is opened too.
+    // A log directory that cannot take the log is found before any device is opened.
     smartjoint::model::files::prepare_dir(&args.out, &[])?;
     let mut supplies = Vec::with_capacity(supply_ports.len());
     for port in &supply_ports {
