@@ -51,7 +51,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             // The runs under way finished; the directory has no summary.json.
             let sig = signals::from_flag(stop.load(Ordering::Relaxed));
             warn(format!(
-                "smartjoint: stopped by {}: {} of {} runs done into {}, no summary.json",
+                "smartjoint: stopped by {} after {} of {} runs: {} holds their files and no summary.json",
                 signals::name(sig),
                 counts.0.load(Ordering::Relaxed),
                 counts.1.load(Ordering::Relaxed),
