@@ -39,6 +39,14 @@ fn edit(text: &str, key: &str, value: &str) -> String {
         .join("\n")
 }
 
+/// `text` without its lines that start with `prefix`.
+fn without_lines(text: &str, prefix: &str) -> String {
+    text.lines()
+        .filter(|l| !l.starts_with(prefix))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn line_of(text: &str, key: &str) -> usize {
     text.lines()
         .position(|l| l.trim_start().starts_with(&format!("{key} =")))
@@ -65,11 +73,7 @@ fn bad_plant_files_name_the_field_and_line() {
     let e = parse_plant("p.toml", &edit(PLANT, "convection_w_m2_c", "nan")).unwrap_err();
     assert!(e.message.contains("convection_w_m2_c"), "{e}");
     // A missing field.
-    let without: String = PLANT
-        .lines()
-        .filter(|l| !l.starts_with("resistance_ohm"))
-        .collect::<Vec<_>>()
-        .join("\n");
+    let without = without_lines(PLANT, "resistance_ohm");
     let e = parse_plant("p.toml", &without).unwrap_err();
     assert!(e.message.contains("missing field `resistance_ohm`"), "{e}");
     assert!(e.line.is_some());
@@ -114,11 +118,7 @@ fn bad_controller_files_name_the_field_and_line() {
         e.message.contains("max_temperature_c") && e.message.contains("\"off\""),
         "{e}"
     );
-    let without: String = CONTROLLER
-        .lines()
-        .filter(|l| !l.starts_with("max_temperature_c"))
-        .collect::<Vec<_>>()
-        .join("\n");
+    let without = without_lines(CONTROLLER, "max_temperature_c");
     let e = parse_controller("c.toml", &without, &wire).unwrap_err();
     assert!(
         e.message.contains("missing field `max_temperature_c`"),
@@ -155,11 +155,7 @@ fn an_error_at_a_key_names_that_keys_line_and_no_other_key() {
         "{e}"
     );
     // A missing field is not blamed on the key of the line it points at.
-    let without: String = CONTROLLER
-        .lines()
-        .filter(|l| !l.starts_with("integral_gain"))
-        .collect::<Vec<_>>()
-        .join("\n");
+    let without = without_lines(CONTROLLER, "integral_gain");
     let e = parse_controller("c.toml", &without, &wire).unwrap_err();
     assert_eq!(e.message, "missing field `integral_gain`", "{e}");
 }

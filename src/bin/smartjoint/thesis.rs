@@ -32,7 +32,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         bar.set_style(style);
     }
     let stop = signals::interrupt_flag()?;
-    // (runs done, runs in all): the bar's own count is full once it is cleared.
+    // (runs done, runs in all), kept here: a cleared bar counts every run as
+    // done, and threads may report their counts out of order (hence the max).
     let counts = (AtomicUsize::new(0), AtomicUsize::new(0));
     let result = suite::run_suite(
         &args.out,
