@@ -24,6 +24,10 @@ pub enum DriverError {
     /// The device is not the one expected.
     #[error("unsupported device: {0}")]
     WrongDevice(String),
+    /// The output guard process (its pid) has ended: no current may be set
+    /// without it.
+    #[error("the output guard (pid {0}) has ended: no current is set without it")]
+    GuardGone(u32),
     /// An output did not read back as off after switching off.
     #[error("output {0} still reads on after switching off")]
     StillOn(u8),

@@ -133,6 +133,11 @@ impl<P: Read + Write> SupplyBank<P> {
             .collect();
         Self::new(supplies, wires)
     }
+
+    /// The supplies, in the order the wire map indexes them.
+    pub fn supplies(&self) -> &[CpxSupply<P>] {
+        &self.supplies
+    }
 }
 
 impl<P: Read + Write> CurrentSource for SupplyBank<P> {

@@ -6,6 +6,7 @@ pub mod axis_sweep;
 mod guard;
 pub mod io;
 pub mod realtime;
+pub mod watchdog;
 
 use std::time::Duration;
 
@@ -41,3 +42,4 @@ pub use realtime::{
     run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, Previewed, ReferenceSource,
     LOG_HEADER,
 };
+pub use watchdog::{Guarded, OutputGuard};

@@ -34,6 +34,27 @@ impl<P: Read + Write> CpxSupply<P> {
         Ok(s)
     }
 
+    /// Takes over a line that is already connected, without identifying the
+    /// supply again (the output guard, on its duplicate of the control
+    /// process's port: [`crate::bench::watchdog`]).
+    pub fn attach(port: P, timeout: Duration) -> Self {
+        Self { port, timeout }
+    }
+
+    /// The line, e.g. for its file descriptor.
+    pub fn port(&self) -> &P {
+        &self.port
+    }
+
+    /// [`Self::all_off`] on a line another client may have left mid-command
+    /// (a process killed while writing): a newline ends any half-written
+    /// command first (the supply ignores an empty line; whatever the half
+    /// command was, switching off comes after it).
+    pub fn take_over_off(&mut self) -> Result<(), DriverError> {
+        self.port.write_all(b"\n")?;
+        self.all_off()
+    }
+
     fn send(&mut self, c: &Command) -> Result<(), DriverError> {
         self.port.write_all(c.encode().as_bytes())?;
         self.port.flush()?;

@@ -3,13 +3,13 @@
 //! and `rig --virtual --axis` read. `--virtual` sweeps the emulated bench,
 //! mounted at any orientation with `--mount-deg`.
 
-use crate::bench::{connect, mounting_from_deg, MountArg};
+use crate::bench::{connect, guarded, mounting_from_deg, MountArg};
 use crate::error::CliError;
 use crate::output::json;
 use crate::signals;
 use serde::{Deserialize, Serialize};
 use smartjoint::hw::aurora::geometry::{self, AxisFit, Vec3};
-use smartjoint::hw::bench::{self, SweepConfig, SweepReport};
+use smartjoint::hw::bench::{self, SupplyBank, SweepConfig, SweepReport};
 use smartjoint::model::{files, PlantParams};
 use smartjoint::virtual_rig::{self, VirtualRig};
 use std::path::{Path, PathBuf};
@@ -147,7 +147,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.psu.unwrap_or_default(),
             args.tracker.unwrap_or_default(),
         );
-        let (mut psu, mut tracker) = connect(&psu, &tracker)?;
+        signals::check_before_start(&stop, "reading the arguments")?;
+        let (supply, mut tracker) = connect(&psu, &tracker)?;
+        signals::check_before_start(&stop, "connecting the devices")?;
+        let bank = SupplyBank::one_per_joint(vec![supply]).map_err(CliError::Failed)?;
+        let mut psu = guarded(bank, &[psu])?;
         let handles = tracker.handles().to_vec();
         let (base, tip) = match &args.coils {
             Some(c) => {
@@ -194,10 +198,20 @@ fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Resul
     }
     let fit = match report.result {
         Ok(f) => f,
-        Err(bench::SweepError::Interrupted(sig)) => {
-            return Err(CliError::Interrupted(
-                i32::try_from(sig).unwrap_or(i32::MAX),
-            ))
+        Err(bench::SweepError::Interrupted(flag)) => {
+            let sig = signals::from_flag(flag);
+            if signals::is_terminal_stop(sig) {
+                crate::output::warn(format!(
+                    "smartjoint: calibrate-axis: {}: both outputs off (confirmed); it ends when continued",
+                    signals::name(sig)
+                ));
+                signals::suspend()?;
+            }
+            crate::output::warn(format!(
+                "smartjoint: calibrate-axis stopped by {}: both outputs off (confirmed), no axis file written",
+                signals::name(sig)
+            ));
+            return Err(CliError::Interrupted(sig));
         }
         Err(e) => {
             return Err(CliError::Failed(format!(

@@ -8,8 +8,8 @@ use smartjoint::core::JointController;
 use smartjoint::hw::aurora::geometry::{self, Quat};
 use smartjoint::hw::aurora::AuroraTracker;
 use smartjoint::hw::bench::{
-    self, DeadlinePolicy, DeviceSettings, EmtChainReader, Ending, Failure, LoopConfig, LoopReport,
-    SupplyBank, WireOutput,
+    self, DeadlinePolicy, DeviceSettings, EmtChainReader, Ending, Failure, Guarded, LoopConfig,
+    LoopReport, OutputGuard, SupplyBank, WireOutput,
 };
 use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::hw::cpx::Output;
@@ -192,7 +192,7 @@ fn open_port(path: &str) -> Result<Port, CliError> {
         .map_err(|e| CliError::Failed(format!("{path}: {e}")))
 }
 
-type Port = serialport::TTYPort;
+pub(crate) type Port = serialport::TTYPort;
 
 /// Both devices, each of which must identify itself before anything is switched on.
 pub(crate) fn connect(
@@ -223,6 +223,31 @@ fn connect_tracker(port: &str) -> Result<AuroraTracker<Port>, CliError> {
     let d = DeviceSettings::default();
     AuroraTracker::connect(open_port(port)?, true, d.timeout)
         .map_err(|e| CliError::Failed(format!("tracker on {port} refused: {e}")))
+}
+
+/// The output guard over `bank`'s lines: a second process that switches
+/// every output off if this one dies without doing so (`bench::watchdog`).
+/// No guard, no run: it is spawned before any output is switched on.
+pub(crate) fn guarded(
+    bank: SupplyBank<Port>,
+    ports: &[String],
+) -> Result<Guarded<SupplyBank<Port>>, CliError> {
+    use std::os::fd::{AsRawFd, BorrowedFd};
+    let mut program = std::process::Command::new("/proc/self/exe");
+    program.arg(crate::guard_cmd::SUBCOMMAND);
+    for port in ports {
+        program.arg("--name").arg(port);
+    }
+    // SAFETY: each descriptor stays open as long as `bank` (moved into the
+    // result, after the guard has its own duplicates).
+    let lines: Vec<_> = bank
+        .supplies()
+        .iter()
+        .map(|s| unsafe { BorrowedFd::borrow_raw(s.port().as_raw_fd()) })
+        .collect();
+    let guard = OutputGuard::spawn(program, &lines)
+        .map_err(|e| CliError::Failed(format!("cannot start the output guard: {e}")))?;
+    Ok(Guarded::new(bank, guard))
 }
 
 fn ending_text(ending: &Ending) -> String {
@@ -446,12 +471,16 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     };
     // A log directory that cannot take the log is found before any device is opened.
     smartjoint::model::files::prepare_dir(&args.out, &[])?;
+    signals::check_before_start(&stop, "reading the files")?;
     let mut supplies = Vec::with_capacity(supply_ports.len());
     for port in &supply_ports {
         supplies.push(connect_supply(port)?);
+        signals::check_before_start(&stop, "connecting the supplies")?;
     }
-    let mut bank = SupplyBank::new(supplies, wires).map_err(CliError::Usage)?;
+    let bank = SupplyBank::new(supplies, wires).map_err(CliError::Usage)?;
+    let mut bank = guarded(bank, &supply_ports)?;
     let tracker = connect_tracker(&tracker_port)?;
+    signals::check_before_start(&stop, "connecting the tracker")?;
     let chain = match chain {
         Some(c) => c,
         None => {

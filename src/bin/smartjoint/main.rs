@@ -12,6 +12,7 @@ mod bench_file;
 mod calibration_cmd;
 mod emulate;
 mod error;
+mod guard_cmd;
 mod output;
 mod params_cmd;
 mod robustness_cmd;
@@ -44,9 +45,12 @@ enum Command {
     Run(bench::RunArgs),
     CalibrateAxis(axis_cmd::Args),
     Emulate(emulate::Args),
+    #[command(name = guard_cmd::SUBCOMMAND, hide = true)]
+    OutputGuard(guard_cmd::Args),
 }
 
 fn main() -> ExitCode {
+    signals::ignore_file_size_signal();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -70,6 +74,7 @@ fn main() -> ExitCode {
         Command::Run(a) => bench::run(a),
         Command::CalibrateAxis(a) => axis_cmd::run(a),
         Command::Emulate(a) => emulate::run(a),
+        Command::OutputGuard(a) => guard_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
