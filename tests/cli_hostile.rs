@@ -389,10 +389,13 @@ fn an_input_file_that_never_ends_or_is_huge_is_refused_unread() {
         let o = bin().args(args).args(out_args).output().expect("runs");
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
-        assert!(
-            e.contains(&format!("{path}: larger than {limit}")),
-            "{args:?}: {e}"
-        );
+        // A device is refused before it is opened; a regular file by its length.
+        let says = if path.starts_with("/dev/") {
+            format!("{path}: a device, not a regular file")
+        } else {
+            format!("{path}: larger than {limit}")
+        };
+        assert!(e.contains(&says), "{args:?}: {e}");
     }
     assert!(
         !out.join("results").exists(),

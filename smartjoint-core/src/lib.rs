@@ -59,6 +59,7 @@
 )]
 
 pub mod arbiter;
+pub mod direction;
 pub mod discretize;
 pub mod dismc;
 pub mod error;

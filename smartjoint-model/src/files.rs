@@ -23,11 +23,30 @@ fn io_error(path: &Path, e: &std::io::Error) -> ModelError {
 /// shipped ones hold 1–3 KiB).
 pub const MAX_PARAMETER_FILE_BYTES: u64 = 1 << 20;
 
-/// The UTF-8 text of `path`, refused when it holds more than `max_bytes`.
-/// A regular file's length is checked before anything is read; a device or
-/// a pipe (`/dev/zero`) is read up to the limit and no further.
+/// The UTF-8 text of `path`, refused when it holds more than `max_bytes`
+/// or is not a regular file. A FIFO, a socket or a device (`/dev/zero`,
+/// `/dev/stdin` on a terminal) is refused before it is opened: opening a FIFO
+/// blocks until a writer comes, and reading one can block past any stop
+/// signal. A regular file's length is checked before anything is read.
 pub fn read_text(path: &Path, max_bytes: u64) -> std::io::Result<String> {
     use std::io::Read;
+    use std::os::unix::fs::FileTypeExt;
+    let kind = std::fs::metadata(path)?.file_type();
+    if !kind.is_file() {
+        let what = if kind.is_fifo() {
+            "a FIFO"
+        } else if kind.is_socket() {
+            "a socket"
+        } else if kind.is_char_device() || kind.is_block_device() {
+            "a device"
+        } else {
+            "a directory"
+        };
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{what}, not a regular file: give a file (a FIFO or a device could block the command past a stop signal)"),
+        ));
+    }
     let too_large = || {
         let limit = if max_bytes >= 1 << 20 {
             format!("{} MiB", max_bytes >> 20)

@@ -286,6 +286,43 @@ pub fn run_with(
     )
 }
 
+/// [`run_oracle`] that stops between draws once `stop()` is true: the draws
+/// under way finish, none starts, and the result is [`ModelError::Stopped`]
+/// (no partial study passes for a complete one).
+#[allow(clippy::too_many_arguments)]
+pub fn run_stoppable(
+    scenario: &Scenario,
+    controller: Option<ControllerParams<f64>>,
+    known: &[Known],
+    spread: f64,
+    seed: u64,
+    total_runs: u64,
+    indices: std::ops::Range<u64>,
+    progress: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Study, ModelError> {
+    let skipped = std::sync::atomic::AtomicBool::new(false);
+    let study = study(
+        scenario,
+        controller,
+        known,
+        (spread, seed, total_runs),
+        indices,
+        progress,
+        &|| {
+            let s = stop();
+            if s {
+                skipped.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+            s
+        },
+    )?;
+    if skipped.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(ModelError::Stopped);
+    }
+    Ok(study)
+}
+
 /// [`run_with`] with the controller's model taking the quantities `known`
 /// from each drawn plant (the rest stays nominal): an oracle reference for
 /// what knowing them is worth, not a robustness result. Without a parameter
@@ -301,6 +338,27 @@ pub fn run_oracle(
     total_runs: u64,
     indices: std::ops::Range<u64>,
     progress: &(dyn Fn() + Sync),
+) -> Result<Study, ModelError> {
+    study(
+        scenario,
+        controller,
+        known,
+        (spread, seed, total_runs),
+        indices,
+        progress,
+        &|| false,
+    )
+}
+
+/// The study's draws; a draw for which `skip()` is true is not run.
+fn study(
+    scenario: &Scenario,
+    controller: Option<ControllerParams<f64>>,
+    known: &[Known],
+    (spread, seed, total_runs): (f64, u64, u64),
+    indices: std::ops::Range<u64>,
+    progress: &(dyn Fn() + Sync),
+    skip: &(dyn Fn() -> bool + Sync),
 ) -> Result<Study, ModelError> {
     if !(1..=MAX_RUNS).contains(&total_runs) || indices.end > total_runs {
         return Err(ModelError::Parameter {
@@ -323,6 +381,9 @@ pub fn run_oracle(
     let mut draws: Vec<DrawResult> = indices
         .into_par_iter()
         .flat_map_iter(|i| {
+            if skip() {
+                return Vec::new();
+            }
             let mut sc = scenario.clone();
             sc.plant = draw(&scenario.plant, spread, seed, i);
             let mut params = nominal_controller;

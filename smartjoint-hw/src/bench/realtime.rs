@@ -8,6 +8,7 @@
 
 use super::guard::SafeOff;
 use super::io::{AngleSensor, CurrentSource};
+use smartjoint_core::direction::{DirectionCheck, DirectionFault, DirectionParams};
 use smartjoint_core::{FaultReason, JointController, Mode, Setpoint};
 use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -121,6 +122,24 @@ pub enum Failure {
         joint: usize,
         /// The fault.
         reason: FaultReason,
+    },
+    /// A joint moved persistently away from the reference while the wire
+    /// that should close the error was heated ([`smartjoint_core::direction`]).
+    #[error("joint {}: the angle moves away from the reference while {wire} heats, against that wire's pull: a flipped or wrong joint axis (the axis file), swapped SMA_B and SMA_R wires, or a coil on another joint; check the setup (`smartjoint calibrate-axis`)", .joint + 1)]
+    WrongDirection {
+        /// Joint index, from 0.
+        joint: usize,
+        /// "SMA_B" or "SMA_R": the wire that was heated.
+        wire: &'static str,
+    },
+    /// A joint did not move while the wire that should close a large error
+    /// was heated ([`smartjoint_core::direction`]).
+    #[error("joint {}: the angle does not move while {wire} heats, far from the reference: a joint axis orthogonal to the bend (the axis file), a wire not connected, a coil on another joint or a blocked joint; check the setup (`smartjoint calibrate-axis`)", .joint + 1)]
+    NoResponse {
+        /// Joint index, from 0.
+        joint: usize,
+        /// "SMA_B" or "SMA_R": the wire that was heated.
+        wire: &'static str,
     },
     /// A period started too late.
     #[error("deadline missed: a period started {late_ms:.1} ms late (allowed {allowed_ms:.1} ms)")]
@@ -346,6 +365,10 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
         })
         .collect();
     let mut windows: Vec<Vec<f64>> = window_len.iter().map(|&n| Vec::with_capacity(n)).collect();
+    let mut directions = match DirectionCheck::new(DirectionParams::default(), config.period_s) {
+        Ok(check) => vec![check; joints],
+        Err(e) => return Ending::Failed(Failure::Config(e.to_string())),
+    };
     let mut consecutive_overruns = 0;
     let t0 = Instant::now();
     for k in 0..steps {
@@ -400,6 +423,28 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
             .zip(&measured)
             .map(|((c, (now, ahead)), m)| c.step_preview(*now, ahead, *m))
             .collect();
+        // A setup that drives the joint the wrong way is stopped before this
+        // sample's currents are set.
+        for (j, ((check, out), (sp, m))) in directions
+            .iter_mut()
+            .zip(&outs)
+            .zip(sps.iter().zip(&measured))
+            .enumerate()
+        {
+            if check.update(*sp, *m, out.current_b_a, out.current_r_a) {
+                let (sma_b, moving) = match check.fault() {
+                    Some(DirectionFault::NoResponse { sma_b }) => (sma_b, false),
+                    Some(DirectionFault::Away { sma_b }) => (sma_b, true),
+                    None => (true, true),
+                };
+                let wire = if sma_b { "SMA_B" } else { "SMA_R" };
+                return Ending::Failed(if moving {
+                    Failure::WrongDirection { joint: j, wire }
+                } else {
+                    Failure::NoResponse { joint: j, wire }
+                });
+            }
+        }
         let asked: Vec<(f64, f64)> = outs
             .iter()
             .map(|o| (o.current_b_a, o.current_r_a))

@@ -85,19 +85,52 @@ impl From<AxisFit> for AxisFile {
     }
 }
 
-/// Reads and checks an axis file (a unit axis, finite numbers).
+/// The largest |`zero_rad`| an axis file may give, rad (45°): the joint bends
+/// through about ±40°, so coils that disagree by more with the joint straight
+/// are on the wrong joint or the file is not of this setup.
+pub const MAX_ZERO_RAD: f64 = std::f64::consts::FRAC_PI_4;
+
+impl AxisFile {
+    /// Every field checked: a unit axis, |`zero_rad`| ≤ [`MAX_ZERO_RAD`],
+    /// finite non-negative figures, at least one sample. The error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.joint_axis.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if !(n.is_finite() && (n - 1.0).abs() < 1e-6) {
+            return Err(format!(
+                "`joint_axis` must be a unit vector, not {:?} (length {n})",
+                self.joint_axis
+            ));
+        }
+        if !(self.zero_rad.is_finite() && self.zero_rad.abs() <= MAX_ZERO_RAD) {
+            return Err(format!(
+                "`zero_rad` = {:?}: allowed within ±{MAX_ZERO_RAD:.4} rad (45°; the joint's stroke is about ±40°)",
+                self.zero_rad
+            ));
+        }
+        for (name, v) in [
+            ("plane_rms_deg", self.plane_rms_deg),
+            ("max_bend_deg", self.max_bend_deg),
+            ("base_motion_deg", self.base_motion_deg),
+        ] {
+            if !(v.is_finite() && (0.0..=180.0).contains(&v)) {
+                return Err(format!("`{name}` = {v:?}: allowed 0 to 180°"));
+            }
+        }
+        if self.samples == 0 {
+            return Err("`samples` = 0: an axis is fitted from at least one sample".into());
+        }
+        Ok(())
+    }
+}
+
+/// Reads and checks an axis file ([`AxisFile::validate`]).
 pub fn read_axis(path: &Path) -> Result<AxisFile, CliError> {
     let text = files::read_text(path, files::MAX_PARAMETER_FILE_BYTES)
         .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     let a: AxisFile =
         toml::from_str(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
-    let n = a.joint_axis.iter().map(|c| c * c).sum::<f64>().sqrt();
-    if !(n.is_finite() && (n - 1.0).abs() < 1e-6 && a.zero_rad.is_finite()) {
-        return Err(CliError::Usage(format!(
-            "{}: `joint_axis` must be a unit vector and `zero_rad` finite",
-            path.display()
-        )));
-    }
+    a.validate()
+        .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     Ok(a)
 }
 
@@ -220,6 +253,11 @@ fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Resul
         }
     };
     let file = AxisFile::from(fit);
+    file.validate().map_err(|e| {
+        CliError::Failed(format!(
+            "calibrate-axis: the sweep gave an unusable axis ({e}); no axis file written (outputs confirmed off)"
+        ))
+    })?;
     let text = toml::to_string(&file).map_err(|e| CliError::Failed(format!("axis file: {e}")))?;
     smartjoint::model::files::write_atomic(out, text.as_bytes())?;
     let error_deg = truth.map(|(t, _)| geometry::angle_between(file.joint_axis, t).to_degrees());

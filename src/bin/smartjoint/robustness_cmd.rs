@@ -230,8 +230,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
             robustness::Known::names(&oracle)
         ));
     }
-    let study = pool.install(|| {
-        robustness::run_oracle(
+    let stop = crate::signals::interrupt_flag()?;
+    let drawn = pool.install(|| {
+        robustness::run_stoppable(
             &sc,
             controller,
             &oracle,
@@ -240,9 +241,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.runs,
             range,
             &|| bar.inc(1),
+            &|| stop.load(std::sync::atomic::Ordering::Relaxed) != 0,
         )
-    })?;
+    });
     bar.finish_and_clear();
+    let study = match drawn {
+        Err(smartjoint::model::ModelError::Stopped) => {
+            let sig = crate::signals::from_flag(stop.load(std::sync::atomic::Ordering::Relaxed));
+            warn(format!(
+                "smartjoint: robustness stopped by {} after {} of {} draws: no study written",
+                crate::signals::name(sig),
+                bar.position(),
+                bar.length().unwrap_or(0)
+            ));
+            return Err(CliError::Interrupted(sig));
+        }
+        other => other?,
+    };
     write_study(&study, &args.out, &stem)?;
     warn(format!(
         "{} draws in {:.1} s",
