@@ -10,6 +10,18 @@ pub enum DriverError {
     /// No complete reply before the deadline.
     #[error("timed out after {0:?} waiting for a reply")]
     Timeout(Duration),
+    /// Part of a reply came, not the rest, before the deadline: corrupt
+    /// framing (a wrong length) or a device cut off mid-reply.
+    #[error("corrupt or incomplete reply: {got} of {expected} bytes before the deadline")]
+    Incomplete {
+        /// Bytes the reply's framing announced.
+        expected: usize,
+        /// Bytes received.
+        got: usize,
+    },
+    /// Bytes came but never the line end before the deadline: a corrupt reply.
+    #[error("corrupt reply: {0} bytes without a line end before the deadline")]
+    Unterminated(usize),
     /// The transport failed (device gone, port closed).
     #[error("transport: {0}")]
     Io(#[from] io::Error),
@@ -72,7 +84,13 @@ pub(crate) fn read_until<P: Read>(
     let mut out = Vec::new();
     let mut byte = [0u8; 1];
     loop {
-        if read_some(port, &mut byte, deadline, timeout)? == 1 {
+        let n = match read_some(port, &mut byte, deadline, timeout) {
+            Err(DriverError::Timeout(_)) if !out.is_empty() => {
+                return Err(DriverError::Unterminated(out.len()))
+            }
+            other => other?,
+        };
+        if n == 1 {
             out.push(byte[0]);
             if byte[0] == terminator {
                 return Ok(out);
@@ -92,7 +110,12 @@ pub(crate) fn read_exact_by<P: Read>(
     let mut out = vec![0u8; n];
     let mut got = 0;
     while got < n {
-        got += read_some(port, &mut out[got..], deadline, timeout)?;
+        got += match read_some(port, &mut out[got..], deadline, timeout) {
+            Err(DriverError::Timeout(_)) if got > 0 => {
+                return Err(DriverError::Incomplete { expected: n, got })
+            }
+            other => other?,
+        };
     }
     Ok(out)
 }

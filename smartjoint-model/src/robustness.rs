@@ -134,6 +134,7 @@ pub fn draw(nominal: &PlantParams, spread: f64, seed: u64, index: u64) -> PlantP
 
 /// One draw's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DrawResult {
     /// Draw index.
     pub index: u64,
@@ -149,8 +150,33 @@ pub struct DrawResult {
     pub max_temperature_c: Option<f64>,
 }
 
+/// The range a true wire temperature a study records may have, °C: from a
+/// cold room's −60 to NiTi's melting point, about 1,310 °C.
+pub const TEMPERATURE_RANGE_C: std::ops::RangeInclusive<f64> = -60.0..=1310.0;
+
+impl DrawResult {
+    /// A draw's figures are physical: RMS finite and ≥ 0 (at most 2π rad),
+    /// the temperature within [`TEMPERATURE_RANGE_C`]; the error names the field.
+    pub fn check(&self) -> Result<(), String> {
+        if let Some(rms) = self.rms_error_rad {
+            if !(rms.is_finite() && (0.0..=std::f64::consts::TAU).contains(&rms)) {
+                return Err(format!("`rms_error_rad` = {rms:?}: allowed 0 to 2π rad"));
+            }
+        }
+        if let Some(t) = self.max_temperature_c {
+            if !(t.is_finite() && TEMPERATURE_RANGE_C.contains(&t)) {
+                return Err(format!(
+                    "`max_temperature_c` = {t:?}: allowed −60 to 1,310 °C"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Figures of one controller over the draws.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ControllerStats {
     /// Runs.
     pub runs: usize,
@@ -169,6 +195,7 @@ pub struct ControllerStats {
 
 /// A study (or a shard of one): its settings and every draw.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Study {
     /// Scenario name.
     pub scenario: String,
@@ -447,6 +474,24 @@ pub const MAX_RUNS: u64 = 1_000_000;
 /// field that differs or the draws missing.
 pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
     let (first_label, first) = parts.first().ok_or("nothing to merge")?.clone();
+    if !(first.spread.is_finite() && (0.0..1.0).contains(&first.spread)) {
+        return Err(format!(
+            "{first_label}: `spread` = {:?}: allowed 0 ≤ spread < 1",
+            first.spread
+        ));
+    }
+    if !(1..=MAX_RUNS).contains(&first.total_runs) {
+        return Err(format!(
+            "{first_label}: `total_runs` = {}: allowed 1 to {MAX_RUNS}",
+            first.total_runs
+        ));
+    }
+    if !(first.internal_step_s.is_finite() && (1e-4..=0.01).contains(&first.internal_step_s)) {
+        return Err(format!(
+            "{first_label}: `internal_step_s` = {:?}: allowed 1e-4 to 0.01 s",
+            first.internal_step_s
+        ));
+    }
     let mut draws = Vec::new();
     for (label, p) in parts {
         let differs = |field: &str, a: &dyn std::fmt::Display, b: &dyn std::fmt::Display| {
@@ -501,6 +546,8 @@ pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
                     d.index, first.total_runs
                 ));
             }
+            d.check()
+                .map_err(|e| format!("{label}: draw {} ({}): {e}", d.index, d.controller))?;
         }
         draws.extend(p.draws);
     }

@@ -69,6 +69,8 @@ pub struct Faults {
     pub drop_replies: u32,
     /// Corrupt the CRC of the next this-many replies.
     pub corrupt_crc: u32,
+    /// Send only the first half of the next this-many replies.
+    pub truncate_replies: u32,
 }
 
 /// The emulated tracker.
@@ -139,6 +141,11 @@ impl AuroraDevice {
             Reply::Text(body) => frame_reply(&body),
             Reply::Binary(b) => b,
         };
+        if self.faults.truncate_replies > 0 {
+            self.faults.truncate_replies -= 1;
+            bytes.truncate(bytes.len() / 2);
+            return bytes;
+        }
         if self.faults.corrupt_crc > 0 {
             self.faults.corrupt_crc -= 1;
             // Flip a bit of the first CRC digit (text) or of the last byte (binary).

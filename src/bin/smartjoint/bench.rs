@@ -185,11 +185,27 @@ fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliE
     Ok((path, BufWriter::new(f)))
 }
 
-fn open_port(path: &str) -> Result<Port, CliError> {
+/// Opens `role`'s serial port ("the supply", "the tracker"); the error
+/// names the role and the path, and says when another program holds the port.
+fn open_port(role: &str, path: &str) -> Result<Port, CliError> {
+    if path.trim().is_empty() {
+        return Err(CliError::Usage(format!(
+            "{role}'s port is empty: give its serial port's path (e.g. /dev/ttyUSB0)"
+        )));
+    }
     serialport::new(path, DeviceSettings::default().baud)
         .timeout(Duration::from_millis(20))
         .open_native()
-        .map_err(|e| CliError::Failed(format!("{path}: {e}")))
+        .map_err(|e| {
+            let text = e.to_string();
+            if text.contains("exclusive lock") || text.contains("busy") {
+                CliError::Failed(format!(
+                    "{role}'s port {path} is busy: another program (another smartjoint run?) holds it ({text})"
+                ))
+            } else {
+                CliError::Failed(format!("{role}'s port {path}: {text}"))
+            }
+        })
 }
 
 pub(crate) type Port = serialport::TTYPort;
@@ -215,13 +231,17 @@ fn distinct_ports(psu: &str, tracker: &str) -> Result<(), CliError> {
 
 fn connect_supply(port: &str) -> Result<CpxSupply<Port>, CliError> {
     let d = DeviceSettings::default();
-    CpxSupply::connect(open_port(port)?, d.compliance_volts, d.timeout)
-        .map_err(|e| CliError::Failed(format!("supply on {port} refused: {e}")))
+    CpxSupply::connect(
+        open_port("the supply", port)?,
+        d.compliance_volts,
+        d.timeout,
+    )
+    .map_err(|e| CliError::Failed(format!("supply on {port} refused: {e}")))
 }
 
 fn connect_tracker(port: &str) -> Result<AuroraTracker<Port>, CliError> {
     let d = DeviceSettings::default();
-    AuroraTracker::connect(open_port(port)?, true, d.timeout)
+    AuroraTracker::connect(open_port("the tracker", port)?, true, d.timeout)
         .map_err(|e| CliError::Failed(format!("tracker on {port} refused: {e}")))
 }
 
@@ -311,9 +331,19 @@ fn finish(
             "log {}: {e} (both outputs off, confirmed)",
             log.display()
         ))),
-        Ending::Failed(f) => Err(CliError::Bench(format!(
-            "{f} (both outputs off, confirmed; {logged})"
-        ))),
+        Ending::Failed(f) => {
+            // A stopped process finds itself late, or a device read's deadline passed meanwhile.
+            let timing = matches!(f, Failure::Deadline { .. } | Failure::Overruns(_))
+                || f.to_string().contains("timed out");
+            let cause = if timing && signals::was_continued() {
+                "the process was stopped (SIGSTOP or a debugger) and continued: "
+            } else {
+                ""
+            };
+            Err(CliError::Bench(format!(
+                "{cause}{f} (both outputs off, confirmed; {logged})"
+            )))
+        }
     }
 }
 

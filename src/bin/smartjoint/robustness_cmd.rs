@@ -127,50 +127,132 @@ fn parse_shard(s: &str, runs: u64) -> Result<(u64, u64), CliError> {
     }
 }
 
+/// The scheduler variables a job array sets (all read, so a stale one is seen).
+const SCHEDULER_VARIABLES: [&str; 6] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_STEP",
+    "JOB_COMPLETION_INDEX",
+];
+
 /// The shard `i/n` a job array gives this task, if it runs in one: Slurm
-/// (`SLURM_ARRAY_TASK_ID` from `SLURM_ARRAY_TASK_MIN`, counted by
-/// `SLURM_ARRAY_TASK_COUNT` or up to `SLURM_ARRAY_TASK_MAX`), or a Kubernetes
-/// Indexed Job (`JOB_COMPLETION_INDEX` from 0, counted by `--shard-count`).
+/// (`SLURM_ARRAY_TASK_ID` from `SLURM_ARRAY_TASK_MIN` in steps of
+/// `SLURM_ARRAY_TASK_STEP`, counted by `SLURM_ARRAY_TASK_COUNT` or up to
+/// `SLURM_ARRAY_TASK_MAX`), or a Kubernetes Indexed Job
+/// (`JOB_COMPLETION_INDEX` from 0, counted by `--shard-count`). A variable
+/// that is not a whole number (or not UTF-8), variables that disagree, both
+/// schedulers at once, or `--shard-count` without an index are errors naming
+/// the variable: never a silent full study.
 fn job_array_shard(
-    env: &dyn Fn(&str) -> Option<String>,
+    env: &dyn Fn(&str) -> Option<std::ffi::OsString>,
     shard_count: Option<u64>,
 ) -> Result<Option<String>, CliError> {
     let number = |name: &str| -> Result<Option<u64>, CliError> {
-        env(name)
-            .map(|v| {
-                v.trim()
-                    .parse::<u64>()
-                    .map_err(|_| CliError::Usage(format!("{name}={v}: expected a whole number")))
-            })
-            .transpose()
+        let Some(raw) = env(name) else {
+            return Ok(None);
+        };
+        let text = raw.to_str().ok_or_else(|| {
+            CliError::Usage(format!(
+                "{name}={raw:?}: expected a whole number (not UTF-8)"
+            ))
+        })?;
+        text.trim()
+            .parse::<u64>()
+            .map(Some)
+            .map_err(|_| CliError::Usage(format!("{name}={text}: expected a whole number")))
     };
-    if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
-        let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let count = match (number("SLURM_ARRAY_TASK_COUNT")?, number("SLURM_ARRAY_TASK_MAX")?) {
+    let values: Vec<Option<u64>> = SCHEDULER_VARIABLES
+        .iter()
+        .map(|n| number(n))
+        .collect::<Result<_, _>>()?;
+    let [id, min, max, count, step, k8s_index] = values[..] else {
+        return Err(CliError::Failed("scheduler variables".into()));
+    };
+    if id.is_none() {
+        if let Some(name) = SCHEDULER_VARIABLES[1..5]
+            .iter()
+            .zip(&values[1..5])
+            .find_map(|(n, v)| v.map(|_| n))
+        {
+            return Err(CliError::Usage(format!(
+                "{name} is set but SLURM_ARRAY_TASK_ID is not: not a Slurm array task?"
+            )));
+        }
+    }
+    if let Some(id) = id {
+        if k8s_index.is_some() {
+            return Err(CliError::Usage(
+                "SLURM_ARRAY_TASK_ID and JOB_COMPLETION_INDEX are both set: one scheduler names the shard".into(),
+            ));
+        }
+        let min = min.unwrap_or(0);
+        let step = step.unwrap_or(1);
+        if step == 0 {
+            return Err(CliError::Usage(
+                "SLURM_ARRAY_TASK_STEP=0: expected 1 or more".into(),
+            ));
+        }
+        let from_max = match max {
+            Some(max) if max >= min => Some((max - min) / step + 1),
+            Some(max) => {
+                return Err(CliError::Usage(format!(
+                    "SLURM_ARRAY_TASK_MAX={max} is below SLURM_ARRAY_TASK_MIN={min}"
+                )))
+            }
+            None => None,
+        };
+        let count = match (count, from_max) {
+            (Some(c), Some(m)) if c != m => {
+                return Err(CliError::Usage(format!(
+                    "SLURM_ARRAY_TASK_COUNT={c} disagrees with SLURM_ARRAY_TASK_MIN={min}, _MAX and _STEP={step} ({m} tasks)"
+                )))
+            }
             (Some(c), _) => c,
-            (None, Some(max)) if max >= min => max - min + 1,
-            _ => {
+            (None, Some(m)) => m,
+            (None, None) => {
                 return Err(CliError::Usage(
                     "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor a SLURM_ARRAY_TASK_MAX ≥ _MIN".into(),
                 ))
             }
         };
-        let index = id.checked_sub(min).ok_or_else(|| {
+        let offset = id.checked_sub(min).ok_or_else(|| {
             CliError::Usage(format!(
                 "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
             ))
         })?;
+        if offset % step != 0 {
+            return Err(CliError::Usage(format!(
+                "SLURM_ARRAY_TASK_ID={id} is not on the array's steps (from {min} in steps of {step})"
+            )));
+        }
+        let index = offset / step;
+        if index >= count {
+            return Err(CliError::Usage(format!(
+                "SLURM_ARRAY_TASK_ID={id} is task {} of an array of {count}",
+                index + 1
+            )));
+        }
         return Ok(Some(format!("{}/{count}", index + 1)));
     }
-    if let Some(index) = number("JOB_COMPLETION_INDEX")? {
-        let count = shard_count.ok_or_else(|| {
-            CliError::Usage(
-                "JOB_COMPLETION_INDEX is set: give the job's completions as --shard-count".into(),
-            )
-        })?;
-        return Ok(Some(format!("{}/{count}", index + 1)));
+    match (k8s_index, shard_count) {
+        (Some(index), Some(count)) => {
+            if index >= count {
+                return Err(CliError::Usage(format!(
+                    "JOB_COMPLETION_INDEX={index} is not below --shard-count {count}"
+                )));
+            }
+            Ok(Some(format!("{}/{count}", index + 1)))
+        }
+        (Some(_), None) => Err(CliError::Usage(
+            "JOB_COMPLETION_INDEX is set: give the job's completions as --shard-count".into(),
+        )),
+        (None, Some(n)) => Err(CliError::Usage(format!(
+            "--shard-count {n} without JOB_COMPLETION_INDEX: this is not an Indexed Job task (give --shard i/{n} to run one shard)"
+        ))),
+        (None, None) => Ok(None),
     }
-    Ok(None)
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -197,14 +279,26 @@ pub fn run(args: Args) -> Result<(), CliError> {
             })
         })
         .transpose()?;
-    let shard = match &args.shard {
-        Some(s) => Some(s.clone()),
-        None => job_array_shard(&|name| std::env::var(name).ok(), args.shard_count)?,
+    let (shard, from_scheduler) = match &args.shard {
+        Some(s) => (Some(s.clone()), false),
+        None => (
+            job_array_shard(&|name| std::env::var_os(name), args.shard_count)?,
+            true,
+        ),
     };
     let (range, stem) = match &shard {
         None => (0..args.runs, "robustness".to_string()),
         Some(s) => {
-            let (i, n) = parse_shard(s, args.runs)?;
+            let (i, n) = parse_shard(s, args.runs).map_err(|e| {
+                if from_scheduler {
+                    CliError::Usage(format!(
+                        "the job array makes this task shard {s}, but a study of --runs {} has at most {} shards (one draw each)",
+                        args.runs, args.runs
+                    ))
+                } else {
+                    e
+                }
+            })?;
             let range = robustness::shard_range(args.runs, i, n)
                 .ok_or_else(|| CliError::Usage(format!("--shard {s}: out of range")))?;
             (range, format!("robustness-shard-{i}-of-{n}"))

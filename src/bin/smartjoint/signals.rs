@@ -40,8 +40,25 @@ pub const STOP_SIGNALS: [i32; 16] = [
 const SUSPENDING: [i32; 3] = [SIGTSTP, SIGTTIN, SIGTTOU];
 
 /// Registers the stop signals; the flag holds 0 or the first signal's number.
+/// Also counts SIGCONT ([`was_continued`]), so a bench fault that follows a
+/// SIGSTOP can say so.
 pub fn stop_flag() -> Result<Arc<AtomicUsize>, CliError> {
+    // SAFETY: the handler does one atomic increment, which is async-signal-safe.
+    let _ = unsafe {
+        signal_hook::low_level::register(libc::SIGCONT, || {
+            CONTINUED.fetch_add(1, Ordering::SeqCst);
+        })
+    };
     flag_for(&STOP_SIGNALS)
+}
+
+/// SIGCONTs received since [`stop_flag`].
+static CONTINUED: AtomicUsize = AtomicUsize::new(0);
+
+/// Whether the process was stopped and continued (SIGSTOP, a debugger, or
+/// Ctrl-Z from outside) since the bench command began.
+pub fn was_continued() -> bool {
+    CONTINUED.load(Ordering::SeqCst) > 0
 }
 
 /// Registers the stop signals but those that suspend, for work that holds no device.
