@@ -117,6 +117,12 @@ fn tracker_faults_stop_the_loop_with_outputs_off() {
             "CRC",
         ),
         (
+            // Half a frame: a corrupt reply, not a silent device.
+            "truncated",
+            Box::new(|w: &mut VirtualRig| lock(w.tracker.device()).faults.truncate_replies = 1),
+            "corrupt or incomplete reply",
+        ),
+        (
             "disconnect",
             Box::new(|w: &mut VirtualRig| w.tracker.disconnect()),
             "tracker",

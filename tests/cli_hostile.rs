@@ -451,3 +451,224 @@ fn a_signal_stops_thesis_between_runs_and_leaves_no_summary() {
         assert!(text.ends_with('\n') && text.lines().count() > 400, "{name}");
     }
 }
+
+/// A FIFO (or a device) named as an input file is refused before it is
+/// opened: opening a FIFO would block until a writer came, and the command
+/// would then outlive any stop signal (one ran 652 s until SIGKILL).
+#[test]
+fn an_input_that_is_a_fifo_is_refused_at_once() {
+    let dir = scratch("fifo");
+    let fifo = dir.join("input.toml");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    let f = fifo.to_str().expect("utf-8 path");
+    let out = dir.join("out");
+    let out = out.to_str().expect("utf-8 path");
+    for args in [
+        &["run", "--bench", f, "--out", out][..],
+        &[
+            "run",
+            "--psu",
+            "/dev/null",
+            "--tracker",
+            "/dev/zero",
+            "--axis",
+            f,
+            "--out",
+            out,
+        ],
+        &["rig", "--virtual", "--axis", f, "--out", out],
+        &["simulate", "sine-0.04", "--plant-params", f, "--out", out],
+        &[
+            "simulate",
+            "sine-0.04",
+            "--controller-params",
+            f,
+            "--out",
+            out,
+        ],
+        &[
+            "robustness",
+            "--runs",
+            "2",
+            "--controller-params",
+            f,
+            "--out",
+            out,
+        ],
+        &["robustness", "merge", f, "--out", out],
+    ] {
+        let mut child = bin()
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("starts");
+        let start = Instant::now();
+        while child.try_wait().expect("wait").is_none() {
+            if start.elapsed() > Duration::from_secs(20) {
+                let _ = child.kill();
+                panic!("{args:?} blocked on the FIFO");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let o = child.wait_with_output().expect("output");
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains(&format!("{f}: a FIFO, not a regular file")),
+            "{args:?}: {e}"
+        );
+    }
+}
+
+/// Axis files that cannot describe a joint are refused on load, naming the field.
+#[test]
+fn an_axis_file_is_checked_field_by_field() {
+    let dir = scratch("axis-fields");
+    let good = [
+        ("joint_axis", "[1.0, 0.0, 0.0]"),
+        ("zero_rad", "0.0"),
+        ("plane_rms_deg", "0.0"),
+        ("max_bend_deg", "40.0"),
+        ("base_motion_deg", "0.0"),
+        ("samples", "100"),
+    ];
+    for (field, value, says) in [
+        ("plane_rms_deg", "nan", "`plane_rms_deg` = NaN"),
+        ("base_motion_deg", "inf", "`base_motion_deg` = inf"),
+        ("max_bend_deg", "-3.0", "`max_bend_deg` = -3.0"),
+        ("samples", "0", "`samples` = 0"),
+        ("zero_rad", "3.0", "`zero_rad` = 3.0"),
+        ("zero_rad", "nan", "`zero_rad` = NaN"),
+        (
+            "joint_axis",
+            "[0.0, 0.0, 0.0]",
+            "`joint_axis` must be a unit vector",
+        ),
+        (
+            "joint_axis",
+            "[1.0, 1.0, 0.0]",
+            "`joint_axis` must be a unit vector",
+        ),
+    ] {
+        let text: String = good
+            .iter()
+            .map(|(k, v)| format!("{k} = {}\n", if *k == field { value } else { v }))
+            .collect();
+        let path = dir.join("axis.toml");
+        std::fs::write(&path, text).expect("written");
+        let o = bin()
+            .args(["rig", "--virtual", "--axis"])
+            .arg(&path)
+            .args(["--out"])
+            .arg(dir.join("out"))
+            .output()
+            .expect("runs");
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{field} = {value}: {e}");
+        assert!(
+            e.contains(says) && e.contains("axis.toml"),
+            "{field} = {value}: {e}"
+        );
+    }
+}
+
+/// A wrong setup is a fault, not a completed run: a flipped axis (the joint
+/// moves away from the reference while the wire that should close the error
+/// heats) and an axis orthogonal to the bend (the joint never seems to move)
+/// end the emulated bench with outputs off, exit 3 and the likely causes.
+#[test]
+fn a_flipped_or_orthogonal_axis_is_a_fault_within_seconds() {
+    let dir = scratch("wrong-axis");
+    for (axis, says, within_s) in [
+        (
+            "[-1.0, 0.0, 0.0]",
+            "moves away from the reference while SMA_B heats",
+            2.5,
+        ),
+        ("[0.0, 1.0, 0.0]", "does not move while SMA_B heats", 5.0),
+    ] {
+        let path = dir.join("axis.toml");
+        std::fs::write(
+            &path,
+            format!("joint_axis = {axis}\nzero_rad = 0.0\nplane_rms_deg = 0.0\nmax_bend_deg = 40.0\nbase_motion_deg = 0.0\nsamples = 100\n"),
+        )
+        .expect("written");
+        let o = bin()
+            .args(["rig", "--virtual", "--speed", "20", "--axis"])
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.join("out"))
+            .output()
+            .expect("runs");
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(3), "{axis}: {e}");
+        assert!(e.contains(says) && e.contains("axis file"), "{axis}: {e}");
+        let r: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON report");
+        assert_eq!(r["outputs_confirmed_off"], true);
+        assert_eq!(r["emulated_outputs_on"], serde_json::json!([false, false]));
+        let samples = r["samples"].as_f64().expect("samples");
+        // τ = 50 ms: the fault came within `within_s` of the run's start.
+        assert!(samples * 0.05 <= within_s, "{axis}: {samples} samples");
+        println!("{axis}: fault after {:.2} s", samples * 0.05);
+    }
+}
+
+/// `ulimit -f` (systemd's LimitFSIZE) used to kill `thesis` with SIGXFSZ,
+/// leaving a `.tmp` file; the signal is ignored, so the write fails with
+/// EFBIG and the command ends as on a full disk (exit 5), leaving no `.tmp`.
+#[test]
+fn a_file_size_limit_is_a_write_error_not_a_death() {
+    let out = scratch("fsize");
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -f 64; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_smartjoint"))
+        .args(["thesis", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(5), "{e}");
+    assert!(e.contains("File too large"), "{e}");
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .expect("out")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!left.iter().any(|n| n.ends_with(".tmp")), "{left:?}");
+    assert!(!left.iter().any(|n| n == "summary.json"), "{left:?}");
+}
+
+/// `robustness` stops between draws on SIGTERM: the draws under way finish,
+/// none starts, and no partial study is written as if it were whole.
+#[test]
+fn a_signal_stops_robustness_between_draws_and_writes_no_study() {
+    let out = scratch("robustness-signal");
+    let child = bin()
+        .args(["robustness", "--runs", "400", "--threads", "1", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("starts");
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let started = Instant::now();
+    let o = child.wait_with_output().expect("ends");
+    let e = stderr(&o);
+    assert!(started.elapsed() < Duration::from_secs(30), "it ran on");
+    assert_eq!(o.status.code(), Some(128 + 15), "{e}");
+    assert!(
+        e.contains("robustness stopped by SIGTERM") && e.contains("no study written"),
+        "{e}"
+    );
+    assert!(!out.join("robustness.json").exists());
+}

@@ -63,6 +63,43 @@ fn draws_are_independent_of_threads_and_shards() {
         err.contains("draw index 6 is not below total_runs 6"),
         "{err}"
     );
+    // Unphysical values are refused, naming the file, the draw and the field.
+    for (field, set) in [
+        (
+            "`rms_error_rad` = -0.1",
+            Box::new(|d: &mut smartjoint_model::robustness::DrawResult| {
+                d.rms_error_rad = Some(-0.1)
+            }) as Box<dyn Fn(&mut _)>,
+        ),
+        (
+            "`rms_error_rad` = NaN",
+            Box::new(|d: &mut smartjoint_model::robustness::DrawResult| {
+                d.rms_error_rad = Some(f64::NAN)
+            }),
+        ),
+        (
+            "`max_temperature_c` = 1e308",
+            Box::new(|d: &mut smartjoint_model::robustness::DrawResult| {
+                d.max_temperature_c = Some(1e308)
+            }),
+        ),
+    ] {
+        let mut bad = parts[1].clone();
+        set(&mut bad.1.draws[1]);
+        let err = merge(vec![parts[0].clone(), bad, parts[2].clone()]).unwrap_err();
+        let draw = &parts[1].1.draws[1];
+        assert!(
+            err.contains("shard2.json")
+                && err.contains(&format!("draw {} ({})", draw.index, draw.controller))
+                && err.contains(field),
+            "{err}"
+        );
+    }
+    // A file with a key the study does not have is refused when read.
+    let text = serde_json::to_string(&parts[0].1).expect("json");
+    let extra = text.replacen("\"index\"", "\"weight\": 2, \"index\"", 1);
+    let e = serde_json::from_str::<smartjoint_model::robustness::Study>(&extra).unwrap_err();
+    assert!(e.to_string().contains("unknown field `weight`"), "{e}");
     assert_eq!(one.draws.len(), 12, "6 draws × 2 controllers");
     assert!(one.stats.iter().all(|(_, s)| s.runs == 6));
 }

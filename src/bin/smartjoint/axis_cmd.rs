@@ -274,3 +274,59 @@ fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Resul
         "outputs_confirmed_off": true,
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{AxisFile, MAX_ZERO_RAD};
+    use proptest::prelude::*;
+
+    fn number() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            6 => -400.0f64..400.0,
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::NEG_INFINITY),
+            1 => Just(f64::MAX),
+            1 => Just(0.0),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..Default::default() })]
+
+        /// Any axis file's numbers: accepted only when usable, never a panic.
+        #[test]
+        fn an_axis_file_is_accepted_only_when_usable(
+            axis in [number(), number(), number()],
+            zero in number(),
+            figures in [number(), number(), number()],
+            samples in prop_oneof![Just(0usize), 1usize..10_000],
+            as_text in any::<bool>(),
+        ) {
+            let file = AxisFile {
+                joint_axis: axis,
+                zero_rad: zero,
+                plane_rms_deg: figures[0],
+                max_bend_deg: figures[1],
+                base_motion_deg: figures[2],
+                samples,
+            };
+            // Through the file's own text (NaN and inf spelled as TOML spells them).
+            let checked = if as_text {
+                toml::to_string(&file)
+                    .map_err(|e| e.to_string())
+                    .and_then(|t| toml::from_str::<AxisFile>(&t).map_err(|e| e.to_string()))
+                    .and_then(|f| f.validate())
+            } else {
+                file.validate()
+            };
+            if checked.is_ok() {
+                let n = axis.iter().map(|c| c * c).sum::<f64>().sqrt();
+                prop_assert!((n - 1.0).abs() < 1e-6);
+                prop_assert!(zero.abs() <= MAX_ZERO_RAD);
+                prop_assert!(figures.iter().all(|v| v.is_finite() && *v >= 0.0));
+                prop_assert!(samples > 0);
+            }
+        }
+    }
+}

@@ -195,7 +195,7 @@ fn job_array_shard(
             ));
         }
         let from_max = match max {
-            Some(max) if max >= min => Some((max - min) / step + 1),
+            Some(max) if max >= min => Some(((max - min) / step).saturating_add(1)),
             Some(max) => {
                 return Err(CliError::Usage(format!(
                     "SLURM_ARRAY_TASK_MAX={max} is below SLURM_ARRAY_TASK_MIN={min}"
@@ -231,10 +231,10 @@ fn job_array_shard(
         if index >= count {
             return Err(CliError::Usage(format!(
                 "SLURM_ARRAY_TASK_ID={id} is task {} of an array of {count}",
-                index + 1
+                index.saturating_add(1)
             )));
         }
-        return Ok(Some(format!("{}/{count}", index + 1)));
+        return Ok(Some(format!("{}/{count}", index.saturating_add(1))));
     }
     match (k8s_index, shard_count) {
         (Some(index), Some(count)) => {
@@ -243,7 +243,7 @@ fn job_array_shard(
                     "JOB_COMPLETION_INDEX={index} is not below --shard-count {count}"
                 )));
             }
-            Ok(Some(format!("{}/{count}", index + 1)))
+            Ok(Some(format!("{}/{count}", index.saturating_add(1))))
         }
         (Some(_), None) => Err(CliError::Usage(
             "JOB_COMPLETION_INDEX is set: give the job's completions as --shard-count".into(),
@@ -397,4 +397,163 @@ fn merge(paths: &[PathBuf], out: &Path) -> Result<(), CliError> {
     let study = robustness::merge(parts).map_err(CliError::Usage)?;
     files::prepare_dir(out, &["robustness.json", "robustness.svg"])?;
     write_study(&study, out, "robustness")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::job_array_shard;
+    use std::ffi::OsString;
+    use std::os::unix::ffi::OsStringExt;
+
+    /// The shard (or the error) these variables give.
+    fn shard(vars: &[(&str, &str)], count: Option<u64>) -> Result<Option<String>, String> {
+        let env = |name: &str| {
+            vars.iter()
+                .find(|(k, _)| *k == name)
+                .map(|(_, v)| OsString::from(v))
+        };
+        job_array_shard(&env, count).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_stepped_slurm_array_names_each_task_once() {
+        // `--array=0-14:2`: tasks 0, 2, …, 14 are shards 1 to 8 of 8.
+        let shards: Vec<_> = (0..=14)
+            .step_by(2)
+            .map(|id| {
+                let id = id.to_string();
+                shard(
+                    &[
+                        ("SLURM_ARRAY_TASK_ID", &id),
+                        ("SLURM_ARRAY_TASK_MIN", "0"),
+                        ("SLURM_ARRAY_TASK_MAX", "14"),
+                        ("SLURM_ARRAY_TASK_STEP", "2"),
+                        ("SLURM_ARRAY_TASK_COUNT", "8"),
+                    ],
+                    None,
+                )
+                .expect("a shard")
+                .expect("in an array")
+            })
+            .collect();
+        let expected: Vec<String> = (1..=8).map(|i| format!("{i}/8")).collect();
+        assert_eq!(shards, expected);
+        // Without _COUNT the count comes from _MIN, _MAX and _STEP.
+        let s = shard(
+            &[
+                ("SLURM_ARRAY_TASK_ID", "7"),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_MAX", "9"),
+                ("SLURM_ARRAY_TASK_STEP", "3"),
+            ],
+            None,
+        );
+        assert_eq!(s, Ok(Some("3/3".into())));
+    }
+
+    #[test]
+    fn junk_or_conflicting_scheduler_variables_are_errors_naming_the_variable() {
+        let base = [
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_MAX", "14"),
+        ];
+        for (vars, count, says) in [
+            (
+                vec![("SLURM_ARRAY_TASK_ID", "x")],
+                None,
+                "SLURM_ARRAY_TASK_ID=x",
+            ),
+            (
+                vec![("SLURM_ARRAY_TASK_ID", "3"), ("SLURM_ARRAY_TASK_STEP", "2")],
+                None,
+                "not on the array's steps",
+            ),
+            (
+                vec![("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_STEP", "0")],
+                None,
+                "SLURM_ARRAY_TASK_STEP=0",
+            ),
+            (
+                vec![
+                    ("SLURM_ARRAY_TASK_ID", "2"),
+                    ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ],
+                None,
+                "SLURM_ARRAY_TASK_COUNT=4 disagrees",
+            ),
+            (
+                vec![("SLURM_ARRAY_TASK_ID", "2"), ("JOB_COMPLETION_INDEX", "1")],
+                None,
+                "both set",
+            ),
+            (
+                vec![("SLURM_ARRAY_TASK_MIN", "1")],
+                None,
+                "SLURM_ARRAY_TASK_ID is not",
+            ),
+            (
+                vec![("JOB_COMPLETION_INDEX", "4")],
+                Some(4),
+                "not below --shard-count 4",
+            ),
+            (
+                vec![],
+                Some(4),
+                "--shard-count 4 without JOB_COMPLETION_INDEX",
+            ),
+        ] {
+            let mut all: Vec<(&str, &str)> = vars.clone();
+            if vars.iter().any(|(k, _)| *k == "SLURM_ARRAY_TASK_ID") {
+                all.extend(base);
+            }
+            let e = shard(&all, count).expect_err("an error");
+            assert!(e.contains(says), "{vars:?}: {e}");
+        }
+        // Not UTF-8: named, never ignored.
+        let env = |name: &str| {
+            (name == "SLURM_ARRAY_TASK_ID").then(|| OsString::from_vec(vec![0x31, 0xff]))
+        };
+        let e = job_array_shard(&env, None)
+            .expect_err("an error")
+            .to_string();
+        assert!(
+            e.contains("SLURM_ARRAY_TASK_ID") && e.contains("not UTF-8"),
+            "{e}"
+        );
+        // No scheduler: the whole study.
+        assert_eq!(shard(&[], None), Ok(None));
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 1000, ..Default::default() })]
+
+        /// Any values of the scheduler variables, bytes included: a shard
+        /// within the array, or an error; never a panic.
+        #[test]
+        fn any_scheduler_variables_give_a_shard_or_an_error(
+            values in prop::collection::vec(
+                prop::option::of(prop_oneof![
+                    (0u64..20).prop_map(|v| v.to_string().into_bytes()),
+                    prop::collection::vec(any::<u8>(), 0..6),
+                    Just(u64::MAX.to_string().into_bytes()),
+                ]),
+                6,
+            ),
+            count in prop::option::of(0u64..20),
+        ) {
+            let names = super::SCHEDULER_VARIABLES;
+            let env = |name: &str| {
+                names.iter().position(|n| *n == name)
+                    .and_then(|i| values[i].clone())
+                    .map(OsString::from_vec)
+            };
+            if let Ok(Some(s)) = job_array_shard(&env, count) {
+                let (i, n) = s.split_once('/').expect("i/n");
+                let (i, n): (u64, u64) = (i.parse().expect("i"), n.parse().expect("n"));
+                prop_assert!(1 <= i && i <= n, "{s}");
+            }
+        }
+    }
 }
