@@ -209,6 +209,11 @@ fn a_process_stopped_behind_its_back_faults_on_the_deadline_when_continued() {
         stderr.contains("deadline missed") || stderr.contains("timed out"),
         "{stderr}"
     );
+    // And it says why: the process was stopped, not the devices slow.
+    assert!(
+        stderr.contains("the process was stopped (SIGSTOP or a debugger) and continued"),
+        "{stderr}"
+    );
     assert!(
         rows <= before + 1,
         "no catch-up burst: {before} rows, then {rows}"
