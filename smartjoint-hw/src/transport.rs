@@ -74,6 +74,35 @@ pub(crate) fn read_some<P: Read>(
     }
 }
 
+/// Ends whatever a previous client of the line left half-written (a process
+/// killed mid-command) with `terminator` (if any), then discards every byte that
+/// arrives until the line has been quiet for `quiet` (at most 20 × `quiet`):
+/// a stale reply to that client's last query must not be read as the answer
+/// to ours.
+pub(crate) fn clear_line<P: Read + std::io::Write>(
+    port: &mut P,
+    terminator: &[u8],
+    quiet: Duration,
+) -> Result<(), DriverError> {
+    if !terminator.is_empty() {
+        port.write_all(terminator)?;
+        port.flush()?;
+    }
+    let start = Instant::now();
+    let deadline = start + quiet * 20;
+    let mut last = start;
+    let mut buf = [0u8; 256];
+    while last.elapsed() < quiet {
+        match read_some(port, &mut buf, deadline, quiet) {
+            Ok(0) => {}
+            Ok(_) => last = Instant::now(),
+            Err(DriverError::Timeout(_)) => break,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
 /// Reads until `terminator` (included) or the deadline.
 pub(crate) fn read_until<P: Read>(
     port: &mut P,

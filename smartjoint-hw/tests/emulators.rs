@@ -253,3 +253,25 @@ fn read_until_cr(port: &mut serialport::TTYPort) -> Vec<u8> {
             other => panic!("{other}: {:?}", String::from_utf8_lossy(&out)),
         })
 }
+
+/// A client killed between its query and the reply leaves that reply in the
+/// line; the next client's connect clears it instead of reading it as its
+/// own answer (it used to fail with "malformed reply").
+#[test]
+fn a_stale_reply_left_by_a_killed_client_does_not_break_the_next_connect() {
+    use std::io::Write;
+    let (emu, t) = tracker(true, "AURORA Rev 015");
+    drop(t);
+    let mut dead = open(emu.path());
+    dead.write_all(b"BX 0801\r").expect("write");
+    std::thread::sleep(Duration::from_millis(100));
+    drop(dead);
+    let mut t = AuroraTracker::connect(open(emu.path()), true, TIMEOUT).expect("connects");
+    t.frame().expect("frame");
+    let psu = Emulator::spawn(CpxDevice::new()).expect("pty");
+    let mut dead = open(psu.path());
+    dead.write_all(b"*IDN?\nOP1?\n").expect("write");
+    std::thread::sleep(Duration::from_millis(100));
+    drop(dead);
+    CpxSupply::connect(open(psu.path()), 12.0, TIMEOUT).expect("connects");
+}

@@ -366,11 +366,13 @@ pub fn run_oracle(
     indices: std::ops::Range<u64>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Study, ModelError> {
-    study(
+    run_stoppable(
         scenario,
         controller,
         known,
-        (spread, seed, total_runs),
+        spread,
+        seed,
+        total_runs,
         indices,
         progress,
         &|| false,

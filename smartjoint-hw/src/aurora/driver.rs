@@ -4,7 +4,7 @@ use super::{
     parse_bx, parse_phsr, parse_text_reply, parse_tx, Command, Frame, PhsrFilter, Priority,
     BX_START,
 };
-use crate::transport::{read_exact_by, read_until, DriverError};
+use crate::transport::{clear_line, read_exact_by, read_until, DriverError};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
@@ -20,8 +20,9 @@ pub struct AuroraTracker<P> {
 }
 
 impl<P: Read + Write> AuroraTracker<P> {
-    /// INIT, initialise and enable every handle (as scikit-surgerynditracker
-    /// does), and start tracking. `binary` selects BX frames (else TX).
+    /// Clears the line of what an earlier client left in it, then INIT,
+    /// initialise and enable every handle (as scikit-surgerynditracker does),
+    /// and start tracking. `binary` selects BX frames (else TX).
     pub fn connect(port: P, binary: bool, timeout: Duration) -> Result<Self, DriverError> {
         let mut t = Self {
             port,
@@ -29,6 +30,9 @@ impl<P: Read + Write> AuroraTracker<P> {
             handles: Vec::new(),
             binary,
         };
+        // No terminator: the Aurora answers a bare CR with an error, which a
+        // slow device would send after the line looked quiet.
+        clear_line(&mut t.port, b"", Duration::from_millis(50))?;
         t.command(&Command::Init)?;
         for _ in 0..10 {
             let waiting = parse_phsr(&t.command(&Command::Phsr(PhsrFilter::NotInitialised))?)?;

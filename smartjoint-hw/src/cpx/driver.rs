@@ -1,7 +1,7 @@
 //! The CPX200DP driver: both outputs in constant-current mode over any transport.
 
 use super::{parse_reply, Command, Identity, Output, Reply};
-use crate::transport::{read_until, DriverError};
+use crate::transport::{clear_line, read_until, DriverError};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
@@ -14,10 +14,12 @@ pub struct CpxSupply<P> {
 }
 
 impl<P: Read + Write> CpxSupply<P> {
-    /// Identifies the supply (refusing anything but a CPX200DP-family unit),
-    /// switches both outputs off and sets both voltages to `compliance_volts`.
+    /// Clears the line of what an earlier client left in it, identifies the
+    /// supply (refusing anything but a CPX200DP-family unit), switches both
+    /// outputs off and sets both voltages to `compliance_volts`.
     pub fn connect(port: P, compliance_volts: f64, timeout: Duration) -> Result<Self, DriverError> {
         let mut s = Self { port, timeout };
+        clear_line(&mut s.port, b"\n", Duration::from_millis(50))?;
         let id = s.identify()?;
         if !id.is_supported() {
             return Err(DriverError::WrongDevice(id.to_string()));
