@@ -47,6 +47,8 @@ pub struct VirtualRig {
     mounting: Quat,
     /// Each coil's noise and lost frames, when the tracker is not ideal.
     frames: Option<EmtFrames>,
+    /// A miswired bench: output 1 drives SMA_R and output 2 SMA_B.
+    swapped: bool,
 }
 
 impl VirtualRig {
@@ -89,6 +91,7 @@ impl VirtualRig {
             rigs,
             mounting: mounting.map(|c| c / n),
             frames: None,
+            swapped: false,
         };
         v.publish();
         Ok(v)
@@ -104,6 +107,20 @@ impl VirtualRig {
         self.frames = Some(EmtFrames::new(sensors, seed).map_err(|e| e.to_string())?);
         self.publish();
         Ok(self)
+    }
+
+    /// A miswired bench (fault injection): every supply's output 1 drives
+    /// the joint's SMA_R and output 2 its SMA_B.
+    pub fn with_swapped_wires(mut self) -> Self {
+        self.swap_wires();
+        self
+    }
+
+    /// Swaps every joint's two wires on its supply's outputs (see
+    /// [`Self::with_swapped_wires`]; a second call restores them).
+    pub fn swap_wires(&mut self) {
+        self.swapped = !self.swapped;
+        self.publish();
     }
 
     /// The first joint's supply emulator.
@@ -142,10 +159,11 @@ impl VirtualRig {
     /// Advances the physics by `dt_s` with the currents the supplies deliver now.
     pub fn advance(&mut self, dt_s: f64) -> Result<(), ModelError> {
         for (rig, psu) in self.rigs.iter_mut().zip(&self.psus) {
-            let (ib, ir) = {
+            let (i1, i2) = {
                 let d = lock(psu.device());
                 (d.outputs[0].measured().1, d.outputs[1].measured().1)
             };
+            let (ib, ir) = if self.swapped { (i2, i1) } else { (i1, i2) };
             rig.step(ib, ir, dt_s)?;
         }
         self.publish();
@@ -164,9 +182,10 @@ impl VirtualRig {
             } else {
                 f64::INFINITY
             };
+            let (r_1, r_2) = if self.swapped { (r_r, r_b) } else { (r_b, r_r) };
             let mut d = lock(psu.device());
-            d.set_load(1, r_b);
-            d.set_load(2, r_r);
+            d.set_load(1, r_1);
+            d.set_load(2, r_2);
         }
         // Each coil: rolled about its own axis, pointed along BASE_AXIS; the
         // coil beyond joint j turned by θ_1 + … + θ_j about the joint axis

@@ -97,3 +97,34 @@ fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
         );
     }
 }
+
+/// Swapped wires (output 1 on SMA_R, output 2 on SMA_B) are refused by the
+/// sweep, naming the cause, instead of giving an axis whose sign makes the
+/// controller heat the wrong wire; both outputs end off.
+#[test]
+fn the_sweep_refuses_swapped_wires() {
+    let plant = PlantParams::thesis_joint();
+    let mut world = VirtualRig::new(plant, FREEZE_TAG)
+        .expect("emulators")
+        .with_swapped_wires();
+    let timeout = Duration::from_millis(500);
+    let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
+    let mut tracker =
+        AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
+    let config = SweepConfig {
+        speed: 200.0,
+        ..SweepConfig::thesis()
+    };
+    let report = bench::sweep_axis(
+        &mut psu,
+        &mut tracker,
+        (BASE_HANDLE, TIP_HANDLE),
+        config,
+        &AtomicUsize::new(0),
+        |_| world.advance(config.period_s).map_err(|e| e.to_string()),
+    );
+    assert!(report.outputs_confirmed_off);
+    let e = report.result.expect_err("refused").to_string();
+    assert!(e.contains("the wires are swapped"), "{e}");
+    assert!(!world.any_output_on());
+}

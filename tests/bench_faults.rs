@@ -194,3 +194,21 @@ fn a_vanished_supply_is_reported_loudly() {
     );
     assert!(o.report.shutdown_error.is_some());
 }
+
+/// Swapped wires: the controller heats output 1 for SMA_B, which now drives
+/// SMA_R against the stop, and the joint never moves its way: the direction
+/// check ends the run with outputs off, naming the likely causes.
+#[test]
+fn swapped_wires_are_a_fault_with_outputs_off() {
+    let o = run_with(1, VirtualRig::swap_wires);
+    let e = failed(&o);
+    assert!(e.contains("swapped SMA_B and SMA_R wires"), "{e}");
+    assert!(o.report.outputs_confirmed_off);
+    assert_eq!(o.psu_on, [false, false]);
+    // 20° step at 0.5 s: the fault within 5 s of heating at full current.
+    assert!(o.report.samples <= 100, "{} samples", o.report.samples);
+    println!(
+        "swapped wires: fault after {} samples: {e}",
+        o.report.samples
+    );
+}

@@ -6,7 +6,7 @@
 use super::guard::SafeOff;
 use super::io::CurrentSource;
 use crate::aurora::driver::AuroraTracker;
-use crate::aurora::geometry::{fit_joint_axis, AxisFit, AxisFitError, Vec3};
+use crate::aurora::geometry::{bend_angle, fit_joint_axis, AxisFit, AxisFitError, Vec3};
 use std::io::{Read, Write};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -84,6 +84,14 @@ pub enum SweepError {
     /// The samples do not determine an axis.
     #[error("fit: {0}")]
     Fit(#[from] AxisFitError),
+    /// The joint bent while SMA_R was heated, not while SMA_B was.
+    #[error("the joint bent {bend_r_deg:.1}° while SMA_R (output 2) was heated but only {bend_b_deg:.1}° while SMA_B (output 1) was: the wires are swapped, or SMA_B is not connected")]
+    WrongWires {
+        /// Largest bend while SMA_B was heated, °.
+        bend_b_deg: f64,
+        /// Largest bend while SMA_R was heated, °.
+        bend_r_deg: f64,
+    },
 }
 
 /// How a sweep ended.
@@ -121,7 +129,11 @@ pub fn sweep_axis<S: CurrentSource, P: Read + Write>(
             stop,
             &mut after_period,
         )
-        .and_then(|samples| Ok(fit_joint_axis(&samples)?)),
+        .and_then(|(samples, bend_samples)| {
+            let fit = fit_joint_axis(&samples)?;
+            check_wires(&samples, bend_samples, &fit)?;
+            Ok(fit)
+        }),
     };
     let shutdown = guard.shut_down();
     SweepReport {
@@ -131,7 +143,33 @@ pub fn sweep_axis<S: CurrentSource, P: Read + Write>(
     }
 }
 
-/// The periods of the sweep: (base, tip) coil axes of every frame that saw both.
+/// SMA_B must be the wire that bends the joint: the largest bend of its
+/// phase (the first `bend_samples`) at least half the sweep's, which the
+/// fit's sign makes positive. Swapped wires bend it only in SMA_R's phase.
+fn check_wires(
+    samples: &[(Vec3, Vec3)],
+    bend_samples: usize,
+    fit: &AxisFit,
+) -> Result<(), SweepError> {
+    let bend_deg = |s: &[(Vec3, Vec3)]| {
+        s.iter()
+            .filter_map(|&(b, t)| bend_angle(b, t, fit.axis))
+            .map(|a| (a - fit.zero_rad).to_degrees())
+            .fold(0.0f64, f64::max)
+    };
+    let (b_phase, r_phase) = samples.split_at(bend_samples.min(samples.len()));
+    let (bend_b_deg, bend_r_deg) = (bend_deg(b_phase), bend_deg(r_phase));
+    if bend_b_deg < 0.5 * bend_r_deg {
+        return Err(SweepError::WrongWires {
+            bend_b_deg,
+            bend_r_deg,
+        });
+    }
+    Ok(())
+}
+
+/// The periods of the sweep: (base, tip) coil axes of every frame that saw
+/// both, and how many of them came while SMA_B was heated.
 fn record<S: CurrentSource, P: Read + Write>(
     source: &mut S,
     tracker: &mut AuroraTracker<P>,
@@ -139,11 +177,12 @@ fn record<S: CurrentSource, P: Read + Write>(
     config: SweepConfig,
     stop: &AtomicUsize,
     after_period: &mut impl FnMut(f64) -> Result<(), String>,
-) -> Result<Vec<(Vec3, Vec3)>, SweepError> {
+) -> Result<(Vec<(Vec3, Vec3)>, usize), SweepError> {
     let periods = ((config.bend_s + config.reset_s) / config.period_s).round() as usize;
     let bend_periods = (config.bend_s / config.period_s).round() as usize;
     let wall = Duration::from_secs_f64(config.period_s / config.speed);
     let mut samples = Vec::with_capacity(periods + 1);
+    let mut bend_samples = 0;
     let t0 = Instant::now();
     for k in 0..=periods {
         let deadline = t0 + wall.mul_f64(k as f64);
@@ -160,6 +199,10 @@ fn record<S: CurrentSource, P: Read + Write>(
         if let (Some(b), Some(t)) = (frame.coil_axis(base), frame.coil_axis(tip)) {
             samples.push((b, t));
         }
+        if k <= bend_periods {
+            // This frame shows the motion of SMA_B's heating so far.
+            bend_samples = samples.len();
+        }
         if k == periods {
             break;
         }
@@ -173,5 +216,5 @@ fn record<S: CurrentSource, P: Read + Write>(
             .map_err(|e| SweepError::Supply(e.to_string()))?;
         after_period((k + 1) as f64 * config.period_s).map_err(SweepError::Plant)?;
     }
-    Ok(samples)
+    Ok((samples, bend_samples))
 }

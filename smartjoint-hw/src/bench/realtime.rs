@@ -134,7 +134,7 @@ pub enum Failure {
     },
     /// A joint did not move while the wire that should close a large error
     /// was heated ([`smartjoint_core::direction`]).
-    #[error("joint {}: the angle does not move while {wire} heats, far from the reference: a joint axis orthogonal to the bend (the axis file), a wire not connected, a coil on another joint or a blocked joint; check the setup (`smartjoint calibrate-axis`)", .joint + 1)]
+    #[error("joint {}: the angle does not move while {wire} heats, far from the reference: swapped SMA_B and SMA_R wires (the joint held at its stop), a wire not connected, a joint axis orthogonal to the bend (the axis file), a coil on another joint or a blocked joint; check the setup (`smartjoint calibrate-axis`)", .joint + 1)]
     NoResponse {
         /// Joint index, from 0.
         joint: usize,
