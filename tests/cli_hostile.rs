@@ -672,3 +672,49 @@ fn a_signal_stops_robustness_between_draws_and_writes_no_study() {
     );
     assert!(!out.join("robustness.json").exists());
 }
+
+/// An empty or busy port is named with the device's role and its path.
+#[test]
+fn an_empty_or_busy_port_names_the_device() {
+    let out = scratch("ports");
+    let o = bin()
+        .args(["run", "--psu", "", "--tracker", "/dev/null", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the supply's port is empty"),
+        "{}",
+        stderr(&o)
+    );
+    // A supply emulator whose port another program holds.
+    let mut psu = bin()
+        .args(["emulate", "psu"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("emulator starts");
+    let mut path = String::new();
+    BufReader::new(psu.stdout.take().expect("stdout"))
+        .read_line(&mut path)
+        .expect("path");
+    let path = path.trim().to_string();
+    let held = serialport::new(&path, 9600)
+        .open_native()
+        .expect("the test holds the port");
+    let o = bin()
+        .args(["run", "--psu", &path, "--tracker", "/dev/null", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    drop(held);
+    let _ = psu.kill();
+    let _ = psu.wait();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains(&format!("the supply's port {path} is busy")),
+        "{e}"
+    );
+}
