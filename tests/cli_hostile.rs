@@ -112,6 +112,29 @@ fn a_closed_or_full_stdout_is_an_error_not_a_panic() {
         assert_eq!(o.status.code(), Some(5), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains("stdout"), "{args:?}: {}", stderr(&o));
     }
+    // A closed stdout (`>&-`): Rust's runtime would reopen it on /dev/null
+    // and every command would exit 0 with its output lost.
+    for args in [
+        &["simulate", "list"][..],
+        &["params", "plant"],
+        &["--help"],
+        &["simulate", "obstacle"],
+        &["rig", "--virtual"],
+    ] {
+        let o = Command::new("sh")
+            .arg("-c")
+            .arg("exec \"$0\" \"$@\" >&-")
+            .arg(env!("CARGO_BIN_EXE_smartjoint"))
+            .args(args)
+            .output()
+            .expect("runs");
+        assert_eq!(o.status.code(), Some(5), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("stdout is closed"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
 }
 
 #[test]

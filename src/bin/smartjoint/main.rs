@@ -51,6 +51,10 @@ enum Command {
 
 fn main() -> ExitCode {
     signals::ignore_file_size_signal();
+    if let Err(e) = output::check_stdout_open() {
+        output::warn(format!("smartjoint: {e}"));
+        return e.exit_code();
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
