@@ -3,7 +3,8 @@
 //! megabyte lines) and answer with a value or a typed error, never a panic.
 //!
 //! Case counts: each property runs `max(25_000, PROPTEST_CASES)` cases, six
-//! properties: at least 150,000 cases per CI run.
+//! properties: at least 150,000 cases per CI run; the drivers over a hostile
+//! line, 400 (each waits out its deadlines).
 
 use proptest::prelude::*;
 use smartjoint_hw::aurora::device::AuroraDevice;
@@ -191,5 +192,73 @@ fn megabyte_lines_are_answered() {
         let _ = cpx::parse_reply(&Command::Identify, &String::from_utf8_lossy(line));
         assert!(psu.handle_line(line).is_empty());
         assert!(!tracker.handle_line(line).is_empty());
+    }
+}
+
+/// A line that answers with `bytes` (in small chunks) and then nothing:
+/// what a broken, noisy or hostile device sends, which no emulator produces.
+struct HostileLine {
+    bytes: std::collections::VecDeque<u8>,
+}
+
+impl std::io::Read for HostileLine {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.bytes.is_empty() {
+            return Err(std::io::ErrorKind::TimedOut.into());
+        }
+        let n = buf.len().min(self.bytes.len()).min(7);
+        for b in buf.iter_mut().take(n) {
+            *b = self.bytes.pop_front().unwrap_or(0);
+        }
+        Ok(n)
+    }
+}
+
+impl std::io::Write for HostileLine {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+fn line(parts: &[Vec<u8>]) -> HostileLine {
+    HostileLine {
+        bytes: parts.concat().into(),
+    }
+}
+
+proptest! {
+    // Each case waits out the drivers' deadlines (1 ms, 5 ms for a switch-off).
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    /// Both drivers over a line that sends anything (half replies, lying BX
+    /// lengths, binary junk, then silence): every call ends in a value or a
+    /// typed error within its deadline, never a panic, and the output guard's
+    /// switch-off over such a line reports an error rather than "confirmed".
+    #[test]
+    fn drivers_over_a_hostile_line_end_in_a_value_or_an_error(
+        parts in prop::collection::vec(prop_oneof![hostile(), lying_bx()], 0..6),
+    ) {
+        use smartjoint_hw::aurora::AuroraTracker;
+        use smartjoint_hw::cpx::CpxSupply;
+        use std::time::{Duration, Instant};
+        let timeout = Duration::from_millis(1);
+        let start = Instant::now();
+        if let Ok(mut t) = AuroraTracker::connect(line(&parts), true, timeout) {
+            let _ = t.frame();
+        }
+        let _ = CpxSupply::connect(line(&parts), 12.0, timeout);
+        let mut s = CpxSupply::attach(line(&parts), timeout);
+        let _ = s.measured(Output::One);
+        let _ = s.is_on(Output::Two);
+        let off = CpxSupply::attach(line(&parts), timeout).take_over_off();
+        // "Confirmed off" needs two replies that say 0: junk rarely does.
+        if off.is_ok() {
+            let text = String::from_utf8_lossy(&parts.concat()).into_owned();
+            prop_assert!(text.matches('0').count() >= 2, "{text:?}");
+        }
+        prop_assert!(start.elapsed() < Duration::from_secs(5));
     }
 }

@@ -32,7 +32,7 @@ impl<P: Read + Write> AuroraTracker<P> {
         };
         // No terminator: the Aurora answers a bare CR with an error, which a
         // slow device would send after the line looked quiet.
-        clear_line(&mut t.port, b"", Duration::from_millis(50))?;
+        clear_line(&mut t.port, b"", timeout.min(Duration::from_millis(50)))?;
         t.command(&Command::Init)?;
         for _ in 0..10 {
             let waiting = parse_phsr(&t.command(&Command::Phsr(PhsrFilter::NotInitialised))?)?;

@@ -19,7 +19,7 @@ impl<P: Read + Write> CpxSupply<P> {
     /// outputs off and sets both voltages to `compliance_volts`.
     pub fn connect(port: P, compliance_volts: f64, timeout: Duration) -> Result<Self, DriverError> {
         let mut s = Self { port, timeout };
-        clear_line(&mut s.port, b"\n", Duration::from_millis(50))?;
+        clear_line(&mut s.port, b"\n", timeout.min(Duration::from_millis(50)))?;
         let id = s.identify()?;
         if !id.is_supported() {
             return Err(DriverError::WrongDevice(id.to_string()));
