@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 /// Why a driver call failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DriverError {
     /// No complete reply before the deadline.
     #[error("timed out after {0:?} waiting for a reply")]

@@ -2,6 +2,7 @@
 
 /// What can go wrong while building or stepping the simulated rig.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// A parameter is invalid; the string names the field.
     #[error("invalid parameter `{field}`: {reason}")]

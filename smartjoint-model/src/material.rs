@@ -8,6 +8,7 @@ use smartjoint_core::WireParams;
 /// The transformation kinetics (thesis §2.2.1 compares both).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Kinetics {
     /// Liang-Rogers cosine kinetics (thesis Eq. 2); the default.
     Cosine,

@@ -23,6 +23,7 @@ use smartjoint_core::{ControllerParams, WireParams};
 /// plant into the controller's model ([`run_oracle`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Known {
     /// The convection coefficient h, W/(m²·°C).
     Convection,

@@ -8,6 +8,7 @@ use smartjoint_core::{ControllerParams, JointConfig, JointController, Mode, Prof
 
 /// Which position sensor closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum SensorKind {
     /// The bench's rotary encoder (0.6°).
     Encoder,

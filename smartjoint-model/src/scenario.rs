@@ -10,6 +10,7 @@ use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
 
 /// The controllers compared on every scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
 pub enum ControllerKind {
     /// Our DISMC with every safeguard.
     Dismc,
@@ -150,6 +151,7 @@ impl Scenario {
 
 /// The metric the thesis quotes for a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ThesisMetric {
     /// RMS tracking error.
     Rms,

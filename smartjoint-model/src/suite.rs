@@ -23,6 +23,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One safeguard taken away (or an opt-in part added), for the ablation table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Ablation {
     /// Every safeguard on.
     Full,

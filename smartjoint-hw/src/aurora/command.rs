@@ -78,6 +78,7 @@ pub fn parse_command(line: &[u8]) -> Result<ReceivedCommand, AuroraError> {
 
 /// Which handles `PHSR` lists.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PhsrFilter {
     /// Every handle (option 00).
     All,
@@ -106,6 +107,7 @@ impl PhsrFilter {
 
 /// How a tool port is tracked (`PENA`'s priority letter).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Priority {
     /// `S`: static.
     Static,
@@ -117,6 +119,7 @@ pub enum Priority {
 
 /// The serial rates `COMM` can set (8 data bits, no parity, 1 stop bit, no handshake).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Baud {
     /// 9600 (code 0, the power-on rate).
     B9600,
@@ -150,6 +153,7 @@ impl Baud {
 
 /// A command to the tracker, with typed arguments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Command {
     /// `INIT`: initialise the system.
     Init,

@@ -98,6 +98,7 @@ pub const MAX_FREEZE_TAG: usize = 64;
 
 /// Why an emulated tracker cannot be built.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DeviceConfigError {
     /// Too many sensors.
     #[error("sensors: {0} is out of range (0 to {MAX_SENSORS})")]

@@ -4,6 +4,7 @@ use super::{crc16, parse_text_reply, AuroraError};
 
 /// One handle's tracking data in a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Transform {
     /// A pose: quaternion (q0, qx, qy, qz), position in mm, RMS error in mm.
     Valid {

@@ -155,6 +155,7 @@ pub struct AxisFit {
 
 /// Why a sweep does not give an axis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum AxisFitError {
     /// Fewer than 10 samples in which both coils were seen.
     #[error("{0} usable samples (both coils seen); at least 10 are needed")]

@@ -49,6 +49,7 @@ pub fn crc16(bytes: &[u8]) -> u16 {
 
 /// Why a reply or command was rejected.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum AuroraError {
     /// The device answered `ERRORxx`.
     #[error("device error 0x{0:02X}")]

@@ -65,6 +65,7 @@ impl SweepConfig {
 
 /// Why a sweep gave no axis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SweepError {
     /// The configuration is out of range.
     #[error("sweep: {0}")]

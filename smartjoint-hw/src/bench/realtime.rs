@@ -93,6 +93,7 @@ impl LoopConfig {
 
 /// Why a run failed. Every failure ends with both outputs switched off.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum Failure {
     /// The loop's configuration is out of range.
     #[error("loop configuration: {0}")]
@@ -162,6 +163,7 @@ pub enum Failure {
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Ending {
     /// The reference ran out.
     Completed,

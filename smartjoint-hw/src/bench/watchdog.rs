@@ -133,6 +133,7 @@ impl OutputGuard {
 
 /// What the guard did.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum Verdict {
     /// The control process confirmed its outputs off: nothing to do.
     Disarmed,

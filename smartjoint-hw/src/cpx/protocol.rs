@@ -32,6 +32,7 @@ impl Output {
 
 /// The commands the driver uses (a subset of the CPX200DP set).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Command {
     /// `V<n> <v>` (or the verify form `V<n>V <v>`): voltage setpoint, V.
     SetVoltage {
@@ -134,6 +135,7 @@ impl Command {
 
 /// A parsed reply.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Reply {
     /// A setpoint echo (`V1 12.00`, `I1 0.500`), V or A.
     Setpoint(f64),
@@ -170,6 +172,7 @@ impl Identity {
 
 /// A reply that does not fit the command.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ParseError {
     /// The command gets no reply.
     #[error("`{0}` gets no reply")]

@@ -277,6 +277,7 @@ fn ending_text(ending: &Ending) -> String {
             format!("interrupted by {}", signals::name(signals::from_flag(*sig)))
         }
         Ending::Failed(f) => format!("failed: {f}"),
+        other => format!("{other:?}"),
     }
 }
 
@@ -344,6 +345,10 @@ fn finish(
                 "{cause}{f} (both outputs off, confirmed; {logged})"
             )))
         }
+        // An ending this command does not know yet is not a success.
+        other => Err(CliError::Bench(format!(
+            "ended: {other:?} (both outputs off, confirmed; {logged})"
+        ))),
     }
 }
 
