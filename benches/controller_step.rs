@@ -4,7 +4,7 @@
 //! booked for the T_max cap (`latent_stroke_rad` off), the same joint controller with the
 //! PID law, the `pid` crate's bare PID step, and a hand-written P law — in the
 //! same run, so the ratios show what the robustness costs. One run is one
-//! stack placement: `scripts/bench-placements.sh` runs several (BENCHMARKS.md).
+//! stack placement: `scripts/bench-placements.sh` runs several (BENCHMARKS-HISTORY.md).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use smartjoint::core::{

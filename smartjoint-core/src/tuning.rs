@@ -69,7 +69,7 @@ pub struct ControllerParams<T> {
     /// of the input; a smaller κ keeps the rejection of slow disturbances
     /// partly and the kicks small. Default 0.85 (chosen on the simulated
     /// rig from 0.25–1: slow sines about 1.6× better, the fastest ≈ 15 %
-    /// worse; BENCHMARKS.md has the sweep). A file without it gets 1, the
+    /// worse; BENCHMARKS-HISTORY.md has the sweep). A file without it gets 1, the
     /// law such a file was written for.
     #[cfg_attr(feature = "serde", serde(default = "crate::tuning::one"))]
     pub dob_weight: T,

@@ -3,7 +3,7 @@
 //!
 //! std formats a fixed number of decimals through an arbitrary-precision
 //! path (Grisu with a Dragon fallback); over the ≈ 2.1 million numbers (17 MB of CSV) of a
-//! `smartjoint thesis` run that was ≈ 4 % of its CPU (BENCHMARKS.md). Here |x|·10^N is
+//! `smartjoint thesis` run that was ≈ 4 % of its CPU (BENCHMARKS-HISTORY.md). Here |x|·10^N is
 //! rounded to the nearest integer exactly, in 128-bit integer arithmetic
 //! on x's mantissa and exponent, and its digits are written directly. The
 //! cases that would need more care — an exact tie (std rounds it to even),

@@ -212,7 +212,7 @@ pub struct Study {
     #[serde(default)]
     pub controller_params: Option<ControllerParams<f64>>,
     /// The rig's internal step of every draw, s: the scenario's 1 ms, or a
-    /// coarser screening step (faster, approximate; see BENCHMARKS.md).
+    /// coarser screening step (faster, approximate; see BENCHMARKS-HISTORY.md).
     /// Files from before it was recorded ran at 1 ms.
     #[serde(default = "exact_internal_step_s")]
     pub internal_step_s: f64,

@@ -48,7 +48,7 @@ pub struct Args {
     /// The rig's internal step for every draw, s (1e-4 to 0.01; default: the
     /// scenario's 0.001). Coarser is a screening mode: faster and approximate
     /// (0.005: ≈ 4× faster, the statistics within a few per cent, each draw
-    /// not; BENCHMARKS.md). The thesis table always runs at 0.001.
+    /// not; BENCHMARKS-HISTORY.md). The thesis table always runs at 0.001.
     #[arg(long)]
     internal_step_s: Option<f64>,
     /// An oracle reference instead of a robustness study: the controller's
