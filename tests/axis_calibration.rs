@@ -25,6 +25,27 @@ fn unit(v: Vec3) -> Vec3 {
     v.map(|c| c / n)
 }
 
+/// The thesis sweep at 200× on `world`, through both drivers; the tracker is handed back.
+fn sweep(world: &mut VirtualRig) -> (bench::SweepReport, AuroraTracker<serialport::TTYPort>) {
+    let timeout = Duration::from_millis(500);
+    let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
+    let mut tracker =
+        AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
+    let config = SweepConfig {
+        speed: 200.0,
+        ..SweepConfig::thesis()
+    };
+    let report = bench::sweep_axis(
+        &mut psu,
+        &mut tracker,
+        (BASE_HANDLE, TIP_HANDLE),
+        config,
+        &AtomicUsize::new(0),
+        |_| world.advance(config.period_s).map_err(|e| e.to_string()),
+    );
+    (report, tracker)
+}
+
 #[test]
 fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
     let mountings: [(&str, Quat); 3] = [
@@ -41,24 +62,7 @@ fn the_sweep_finds_the_axis_of_a_joint_mounted_at_any_orientation() {
     for (name, mounting) in mountings {
         let plant = PlantParams::thesis_joint();
         let mut world = VirtualRig::mounted(plant, FREEZE_TAG, mounting).expect("emulators");
-        let timeout = Duration::from_millis(500);
-        let mut psu =
-            CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
-        let mut tracker =
-            AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
-        let stop = AtomicUsize::new(0);
-        let config = SweepConfig {
-            speed: 200.0,
-            ..SweepConfig::thesis()
-        };
-        let report = bench::sweep_axis(
-            &mut psu,
-            &mut tracker,
-            (BASE_HANDLE, TIP_HANDLE),
-            config,
-            &stop,
-            |_| world.advance(config.period_s).map_err(|e| e.to_string()),
-        );
+        let (report, tracker) = sweep(&mut world);
         assert!(
             report.outputs_confirmed_off,
             "{name}: {:?}",
@@ -107,22 +111,7 @@ fn the_sweep_refuses_swapped_wires() {
     let mut world = VirtualRig::new(plant, FREEZE_TAG)
         .expect("emulators")
         .with_swapped_wires();
-    let timeout = Duration::from_millis(500);
-    let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
-    let mut tracker =
-        AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
-    let config = SweepConfig {
-        speed: 200.0,
-        ..SweepConfig::thesis()
-    };
-    let report = bench::sweep_axis(
-        &mut psu,
-        &mut tracker,
-        (BASE_HANDLE, TIP_HANDLE),
-        config,
-        &AtomicUsize::new(0),
-        |_| world.advance(config.period_s).map_err(|e| e.to_string()),
-    );
+    let (report, _) = sweep(&mut world);
     assert!(report.outputs_confirmed_off);
     let e = report.result.expect_err("refused").to_string();
     assert!(e.contains("the wires are swapped"), "{e}");
