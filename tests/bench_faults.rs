@@ -28,6 +28,11 @@ struct Outcome {
 
 /// Runs 10 s of a 20° step at 50× and calls `inject` once at sample `at`.
 fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
+    run_at(0.05, at, inject)
+}
+
+/// [`run_with`] with the loop at `period_s` (the controller's is 50 ms).
+fn run_at(period_s: f64, at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
     let plant = PlantParams::thesis_joint();
     let mut world = VirtualRig::new(plant, "AURORA Rev 015").expect("emulators start");
     // Generous, so a loaded CI machine never times out a healthy reply.
@@ -55,7 +60,7 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
         &mut psu,
         &mut sensor,
         LoopConfig {
-            period_s: 0.05,
+            period_s,
             speed: 50.0,
             duration_s: 10.0,
             // Lockstep at 50×: the deadline policy is tested at speed 1 in tests/bench_signals.rs.
@@ -77,7 +82,10 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
         let d = lock(world.psus[0].device());
         [d.outputs[0].on, d.outputs[1].on]
     };
-    let log_rows = String::from_utf8_lossy(&log).lines().count() - 1;
+    let log_rows = String::from_utf8_lossy(&log)
+        .lines()
+        .count()
+        .saturating_sub(1);
     Outcome {
         report,
         log_rows,
@@ -211,4 +219,18 @@ fn swapped_wires_are_a_fault_with_outputs_off() {
         "swapped wires: fault after {} samples: {e}",
         o.report.samples
     );
+}
+
+/// A loop whose period is not the controller's sample period is refused
+/// before any current (the controller's Φ, Γ and thermal decay are for its own τ).
+#[test]
+fn a_loop_at_another_period_than_the_controllers_is_refused() {
+    let o = run_at(0.1, usize::MAX, |_| {});
+    let e = failed(&o);
+    assert!(
+        e.contains("period_s = 0.1 s is not the controllers' sample period ([0.05] s)"),
+        "{e}"
+    );
+    assert_eq!(o.report.samples, 0);
+    assert!(o.report.outputs_confirmed_off && o.psu_on == [false, false]);
 }

@@ -7,9 +7,9 @@
 //! readback; if the readback fails, the report says so loudly.
 
 use super::guard::SafeOff;
-use super::io::{AngleSensor, CurrentSource};
+use super::io::{AngleSensor, CurrentSource, Reading};
 use smartjoint_core::direction::{DirectionCheck, DirectionFault, DirectionParams};
-use smartjoint_core::{FaultReason, JointController, Mode, Setpoint};
+use smartjoint_core::{FaultReason, JointController, JointOutput, Mode, Setpoint};
 use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -294,6 +294,23 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
                 guard.source.joints()
             )))
         }
+        // The controllers were designed for their sample period (Φ, Γ, the
+        // thermal decay): a loop at another period would run them wrong.
+        Ok(_)
+            if controllers.iter().any(|c| {
+                let tau = c.config().params().sample_period_s;
+                (tau - config.period_s).abs() > 1e-9 * tau.abs()
+            }) =>
+        {
+            Ending::Failed(Failure::Config(format!(
+                "period_s = {:?} s is not the controllers' sample period ({:?} s)",
+                config.period_s,
+                controllers
+                    .iter()
+                    .map(|c| c.config().params().sample_period_s)
+                    .collect::<Vec<_>>()
+            )))
+        }
         Ok(steps) => {
             // Enough for an ordinary run; a days-long one grows as it goes.
             starts.reserve(steps.min(100_000));
@@ -352,129 +369,241 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
     (starts, overruns, samples): (&mut Vec<Instant>, &mut usize, &mut usize),
 ) -> Ending {
     let wall_period = Duration::from_secs_f64(config.period_s / config.speed);
+    let mut joints = match Joints::new(controllers, config.period_s) {
+        Ok(j) => j,
+        Err(f) => return Ending::Failed(f),
+    };
     if let Err(f) = log_row(log, format_args!("{LOG_HEADER}")) {
         return Ending::Failed(f);
     }
-    let joints = controllers.len();
-    // Each joint's window: as far as its controller's preview reads.
-    let window_len: Vec<usize> = controllers
-        .iter()
-        .map(|c| {
-            c.config()
-                .params()
-                .preview
-                .map_or(1, |p| p.window_samples as usize)
-        })
-        .collect();
-    let mut windows: Vec<Vec<f64>> = window_len.iter().map(|&n| Vec::with_capacity(n)).collect();
-    let mut directions = match DirectionCheck::new(DirectionParams::default(), config.period_s) {
-        Ok(check) => vec![check; joints],
-        Err(e) => return Ending::Failed(Failure::Config(e.to_string())),
-    };
     let mut consecutive_overruns = 0;
     let t0 = Instant::now();
     for k in 0..steps {
         let deadline = t0 + wall_period.mul_f64(k as f64);
-        let now = Instant::now();
-        if now < deadline {
-            std::thread::sleep(deadline - now);
-        }
-        // Checked after the sleep, so a stop requested while waiting ends the
-        // run before another current is set.
-        match stop.load(Ordering::Relaxed) {
-            0 => {}
-            cause => return Ending::Interrupted(cause),
-        }
-        let start = Instant::now();
-        if let Some(policy) = config.deadline {
-            let late = start.saturating_duration_since(deadline);
-            let allowed = wall_period.mul_f64(policy.max_lateness_periods);
-            if late > allowed {
-                return Ending::Failed(Failure::Deadline {
-                    late_ms: late.as_secs_f64() * 1e3,
-                    allowed_ms: allowed.as_secs_f64() * 1e3,
-                });
-            }
-        }
+        let start = match begin_period(deadline, wall_period, config.deadline, stop) {
+            Ok(start) => start,
+            Err(ending) => return ending,
+        };
         starts.push(start);
         let t = k as f64 * config.period_s;
-        let mut sps = Vec::with_capacity(joints);
+        if !joints.next_references(setpoints) {
+            return Ending::Completed;
+        }
+        let period = Period {
+            t,
+            wall_s: start.duration_since(t0).as_secs_f64(),
+        };
+        if let Err(f) = joints.sample(controllers, source, sensor, log, period) {
+            return Ending::Failed(f);
+        }
+        *samples += 1;
+        if let Err(f) = joints.check_delivery(controllers) {
+            return Ending::Failed(f);
+        }
+        if let Err(e) = after_period(t + config.period_s) {
+            return Ending::Failed(Failure::Plant(e));
+        }
+        let overran = Instant::now() > deadline + wall_period;
+        *overruns += usize::from(overran);
+        consecutive_overruns = if overran { consecutive_overruns + 1 } else { 0 };
+        match config.deadline {
+            Some(policy) if consecutive_overruns >= policy.max_consecutive_overruns => {
+                return Ending::Failed(Failure::Overruns(consecutive_overruns));
+            }
+            _ => {}
+        }
+    }
+    Ending::Completed
+}
+
+/// Sleeps until `deadline`, then: a stop requested meanwhile ends the run
+/// before another current is set, and so does a period that starts later
+/// than the policy allows. The period's start otherwise.
+fn begin_period(
+    deadline: Instant,
+    wall_period: Duration,
+    policy: Option<DeadlinePolicy>,
+    stop: &AtomicUsize,
+) -> Result<Instant, Ending> {
+    let now = Instant::now();
+    if now < deadline {
+        std::thread::sleep(deadline - now);
+    }
+    match stop.load(Ordering::Relaxed) {
+        0 => {}
+        cause => return Err(Ending::Interrupted(cause)),
+    }
+    let start = Instant::now();
+    if let Some(policy) = policy {
+        let late = start.saturating_duration_since(deadline);
+        let allowed = wall_period.mul_f64(policy.max_lateness_periods);
+        if late > allowed {
+            return Err(Ending::Failed(Failure::Deadline {
+                late_ms: late.as_secs_f64() * 1e3,
+                allowed_ms: allowed.as_secs_f64() * 1e3,
+            }));
+        }
+    }
+    Ok(start)
+}
+
+/// The times of one period: loop time and wall time since the start, s.
+#[derive(Clone, Copy)]
+struct Period {
+    t: f64,
+    wall_s: f64,
+}
+
+/// What the loop keeps for its joints from period to period: each joint's
+/// preview window and direction check, and what the last sample asked,
+/// measured and got (one entry per joint, allocated once).
+struct Joints {
+    window_len: Vec<usize>,
+    windows: Vec<Vec<f64>>,
+    directions: Vec<DirectionCheck<f64>>,
+    now_rad: Vec<f64>,
+    outs: Vec<JointOutput<f64>>,
+    asked_a: Vec<(f64, f64)>,
+    measured: Vec<Option<f64>>,
+    applied: Vec<[Reading; 2]>,
+}
+
+impl Joints {
+    fn new(controllers: &[JointController<f64>], period_s: f64) -> Result<Self, Failure> {
+        let n = controllers.len();
+        // Each joint's window: as far as its controller's preview reads.
+        let window_len: Vec<usize> = controllers
+            .iter()
+            .map(|c| {
+                c.config()
+                    .params()
+                    .preview
+                    .map_or(1, |p| p.window_samples as usize)
+            })
+            .collect();
+        let check = DirectionCheck::new(DirectionParams::default(), period_s)
+            .map_err(|e| Failure::Config(e.to_string()))?;
+        Ok(Self {
+            windows: window_len.iter().map(|&w| Vec::with_capacity(w)).collect(),
+            window_len,
+            directions: vec![check; n],
+            now_rad: Vec::with_capacity(n),
+            outs: Vec::with_capacity(n),
+            asked_a: Vec::with_capacity(n),
+            measured: Vec::with_capacity(n),
+            applied: Vec::with_capacity(n),
+        })
+    }
+
+    /// Each joint's r_k and window; false when a reference has ended.
+    fn next_references<I: ReferenceSource>(&mut self, setpoints: &mut [I]) -> bool {
+        self.now_rad.clear();
         for ((g, ahead), window) in setpoints
             .iter_mut()
-            .zip(windows.iter_mut())
-            .zip(&window_len)
+            .zip(self.windows.iter_mut())
+            .zip(&self.window_len)
         {
             let Some(now) = g.next_reference(*window, ahead) else {
-                return Ending::Completed;
+                return false;
             };
-            sps.push(now);
+            self.now_rad.push(now);
         }
-        let measured = match sensor.read_angles() {
-            Ok(m) if m.len() == joints => m,
+        true
+    }
+
+    /// One sample of every joint: angles, controllers, the direction check
+    /// (a setup driving a joint the wrong way is stopped before this
+    /// sample's currents are set), the currents and their readback, the log.
+    fn sample<S: CurrentSource, A: AngleSensor, W: Write>(
+        &mut self,
+        controllers: &mut [JointController<f64>],
+        source: &mut S,
+        sensor: &mut A,
+        log: &mut W,
+        period: Period,
+    ) -> Result<(), Failure> {
+        let n = controllers.len();
+        self.measured = match sensor.read_angles() {
+            Ok(m) if m.len() == n => m,
             Ok(m) => {
-                return Ending::Failed(Failure::Tracker(format!(
-                    "{} angles for {joints} joints",
+                return Err(Failure::Tracker(format!(
+                    "{} angles for {n} joints",
                     m.len()
                 )))
             }
-            Err(e) => return Ending::Failed(Failure::Tracker(e.to_string())),
+            Err(e) => return Err(Failure::Tracker(e.to_string())),
         };
-        let outs: Vec<_> = controllers
+        self.outs.clear();
+        for ((c, (now, ahead)), m) in controllers
             .iter_mut()
-            .zip(sps.iter().zip(&windows))
-            .zip(&measured)
-            .map(|((c, (now, ahead)), m)| c.step_preview(*now, ahead, *m))
-            .collect();
-        // A setup that drives the joint the wrong way is stopped before this
-        // sample's currents are set.
-        for (j, ((check, out), (sp, m))) in directions
-            .iter_mut()
-            .zip(&outs)
-            .zip(sps.iter().zip(&measured))
-            .enumerate()
+            .zip(self.now_rad.iter().zip(&self.windows))
+            .zip(&self.measured)
         {
-            if check.update(*sp, *m, out.current_b_a, out.current_r_a) {
-                let (sma_b, moving) = match check.fault() {
-                    Some(DirectionFault::NoResponse { sma_b }) => (sma_b, false),
-                    Some(DirectionFault::Away { sma_b }) => (sma_b, true),
-                    None => (true, true),
-                };
-                let wire = if sma_b { "SMA_B" } else { "SMA_R" };
-                return Ending::Failed(if moving {
-                    Failure::WrongDirection { joint: j, wire }
-                } else {
-                    Failure::NoResponse { joint: j, wire }
-                });
-            }
+            self.outs.push(c.step_preview(*now, ahead, *m));
         }
-        let asked: Vec<(f64, f64)> = outs
-            .iter()
-            .map(|o| (o.current_b_a, o.current_r_a))
-            .collect();
-        let applied = match source.drive(&asked) {
-            Ok(a) if a.len() == joints => a,
+        self.check_directions()?;
+        self.asked_a.clear();
+        self.asked_a
+            .extend(self.outs.iter().map(|o| (o.current_b_a, o.current_r_a)));
+        self.applied = match source.drive(&self.asked_a) {
+            Ok(a) if a.len() == n => a,
             Ok(a) => {
-                return Ending::Failed(Failure::Supply(format!(
-                    "{} readbacks for {joints} joints",
+                return Err(Failure::Supply(format!(
+                    "{} readbacks for {n} joints",
                     a.len()
                 )))
             }
-            Err(e) => return Ending::Failed(Failure::Supply(e.to_string())),
+            Err(e) => return Err(Failure::Supply(e.to_string())),
         };
-        for (j, (((out, sp), (m, got)), controller)) in outs
+        self.log(controllers, log, period)
+    }
+
+    fn check_directions(&mut self) -> Result<(), Failure> {
+        for (j, ((check, out), (sp, m))) in self
+            .directions
+            .iter_mut()
+            .zip(&self.outs)
+            .zip(self.now_rad.iter().zip(&self.measured))
+            .enumerate()
+        {
+            if !check.update(*sp, *m, out.current_b_a, out.current_r_a) {
+                continue;
+            }
+            let (sma_b, moving) = match check.fault() {
+                Some(DirectionFault::NoResponse { sma_b }) => (sma_b, false),
+                Some(DirectionFault::Away { sma_b }) => (sma_b, true),
+                _ => (true, true),
+            };
+            let wire = if sma_b { "SMA_B" } else { "SMA_R" };
+            return Err(if moving {
+                Failure::WrongDirection { joint: j, wire }
+            } else {
+                Failure::NoResponse { joint: j, wire }
+            });
+        }
+        Ok(())
+    }
+
+    /// One log row per joint, flushed.
+    fn log<W: Write>(
+        &self,
+        controllers: &[JointController<f64>],
+        log: &mut W,
+        Period { t, wall_s }: Period,
+    ) -> Result<(), Failure> {
+        for (j, (((out, sp), (m, got)), controller)) in self
+            .outs
             .iter()
-            .zip(&sps)
-            .zip(measured.iter().zip(&applied))
-            .zip(controllers.iter())
+            .zip(&self.now_rad)
+            .zip(self.measured.iter().zip(&self.applied))
+            .zip(controllers)
             .enumerate()
         {
             let (latent_b_c, latent_r_c) = controller.latent_deficits_c();
-            let row = log_row(
+            log_row(
                 log,
                 format_args!(
-                    "{t:.3},{:.3},{j},{:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{},{latent_b_c:.3},{latent_r_c:.3}",
-                    start.duration_since(t0).as_secs_f64(),
-                    sp,
+                    "{t:.3},{wall_s:.3},{j},{sp:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{},{latent_b_c:.3},{latent_r_c:.3}",
                     m.map_or(String::new(), |m| format!("{m:.6}")),
                     out.current_b_a,
                     out.current_r_a,
@@ -484,26 +613,30 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
                     out.temp_r_c,
                     out.mode.as_str(),
                 ),
-            );
-            if let Err(f) = row {
-                return Ending::Failed(f);
-            }
+            )?;
         }
-        *samples += 1;
-        for (j, ((out, got), controller)) in outs
+        Ok(())
+    }
+
+    /// After the sample is logged: a supply that does not deliver what it
+    /// was asked (a trip) or a latched controller fault ends the run;
+    /// otherwise each readback is the power of the period just started (the
+    /// estimator's resistance feedback, ignored if implausible).
+    fn check_delivery(&self, controllers: &mut [JointController<f64>]) -> Result<(), Failure> {
+        for (j, ((out, got), controller)) in self
+            .outs
             .iter()
-            .zip(&applied)
+            .zip(&self.applied)
             .zip(controllers.iter_mut())
             .enumerate()
         {
-            // A supply that does not deliver what it was asked (a trip) is a fault.
             for (asked_a, got_a, wire) in [
                 (out.current_b_a, got[0].amps, "SMA_B"),
                 (out.current_r_a, got[1].amps, "SMA_R"),
             ] {
                 // A readback that is not a number counts as not delivered.
                 if asked_a > 0.05 && (got_a.is_nan() || got_a < 0.5 * asked_a) {
-                    return Ending::Failed(Failure::Trip {
+                    return Err(Failure::Trip {
                         joint: j,
                         wire,
                         asked_a,
@@ -512,26 +645,10 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
                 }
             }
             if let Mode::Fault(reason) = out.mode {
-                return Ending::Failed(Failure::Controller { joint: j, reason });
+                return Err(Failure::Controller { joint: j, reason });
             }
-            // The readback is the power of the period just started: the
-            // estimator's resistance feedback (ignored if implausible).
             controller.record_power(got[0].power_w(), got[1].power_w());
         }
-        if let Err(e) = after_period(t + config.period_s) {
-            return Ending::Failed(Failure::Plant(e));
-        }
-        if Instant::now() > deadline + wall_period {
-            *overruns += 1;
-            consecutive_overruns += 1;
-            if let Some(policy) = config.deadline {
-                if consecutive_overruns >= policy.max_consecutive_overruns {
-                    return Ending::Failed(Failure::Overruns(consecutive_overruns));
-                }
-            }
-        } else {
-            consecutive_overruns = 0;
-        }
+        Ok(())
     }
-    Ending::Completed
 }
