@@ -13,6 +13,7 @@ use smartjoint::hw::bench::{self, SupplyBank, SweepConfig, SweepReport};
 use smartjoint::model::{files, PlantParams};
 use smartjoint::virtual_rig::{self, VirtualRig};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
 
 /// Fit the joint axis from a bend-and-reset sweep (open loop, bounded current and time).
 #[derive(clap::Args)]
@@ -156,69 +157,91 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .unwrap_or(Path::new("."));
     smartjoint::model::files::prepare_dir(dir, &[])?;
     let (report, truth) = if args.virtual_rig {
-        let mounting = mounting_from_deg(&args.mount)?;
-        let plant = PlantParams::thesis_joint();
-        let mut world = VirtualRig::mounted(plant, virtual_rig::FREEZE_TAG, mounting)
-            .map_err(CliError::Failed)?;
-        if !args.ideal_sensors {
-            world = world
-                .with_sensor_noise(&plant.sensors, args.seed)
-                .map_err(CliError::Failed)?;
-        }
-        let (mut psu, mut tracker) = connect(world.psus[0].path(), world.tracker.path())?;
-        let report = bench::sweep_axis(
-            &mut psu,
-            &mut tracker,
-            (virtual_rig::BASE_HANDLE, virtual_rig::TIP_HANDLE),
-            config,
-            &stop,
-            |_| world.advance(config.period_s).map_err(|e| e.to_string()),
-        );
-        (report, Some((world.joint_axis(), args.ideal_sensors)))
+        sweep_virtual(&args, config, &stop)?
     } else {
-        let (psu, tracker) = (
-            args.psu.unwrap_or_default(),
-            args.tracker.unwrap_or_default(),
-        );
-        signals::check_before_start(&stop, "reading the arguments")?;
-        let (supply, mut tracker) = connect(&psu, &tracker)?;
-        signals::check_before_start(&stop, "connecting the devices")?;
-        let bank = SupplyBank::one_per_joint(vec![supply]).map_err(CliError::Failed)?;
-        let mut psu = guarded(bank, &[psu])?;
-        let handles = tracker.handles().to_vec();
-        let (base, tip) = match &args.coils {
-            Some(c) => {
-                let hex = |h: &String| u8::from_str_radix(h.trim(), 16).ok();
-                match c.as_slice() {
-                    [b, t] => match (hex(b), hex(t)) {
-                        (Some(b), Some(t)) if b != t && handles.contains(&b) && handles.contains(&t) => (b, t),
-                        _ => {
-                            return Err(CliError::Usage(format!(
-                                "--coils {c:?}: two different hex handles the tracker reports ({handles:02X?})"
-                            )))
-                        }
-                    },
-                    _ => return Err(CliError::Usage("--coils takes BASE,TIP (hex handles)".into())),
-                }
-            }
-            None => match handles.as_slice() {
-                [base, tip, ..] => (*base, *tip),
-                _ => {
-                    return Err(CliError::Failed(format!(
-                        "the tracker reports {} enabled sensors; a joint needs a base and a tip",
-                        handles.len()
-                    )))
-                }
-            },
-        };
-        (
-            bench::sweep_axis(&mut psu, &mut tracker, (base, tip), config, &stop, |_| {
-                Ok(())
-            }),
-            None,
-        )
+        (sweep_bench(&args, config, &stop)?, None)
     };
     finish(report, truth, &args.out)
+}
+
+/// The sweep on the emulated bench, and the true axis with whether the tracker was exact.
+fn sweep_virtual(
+    args: &Args,
+    config: SweepConfig,
+    stop: &AtomicUsize,
+) -> Result<(SweepReport, Option<(Vec3, bool)>), CliError> {
+    let mounting = mounting_from_deg(&args.mount)?;
+    let plant = PlantParams::thesis_joint();
+    let mut world =
+        VirtualRig::mounted(plant, virtual_rig::FREEZE_TAG, mounting).map_err(CliError::Failed)?;
+    if !args.ideal_sensors {
+        world = world
+            .with_sensor_noise(&plant.sensors, args.seed)
+            .map_err(CliError::Failed)?;
+    }
+    let (mut psu, mut tracker) = connect(world.psus[0].path(), world.tracker.path())?;
+    let report = bench::sweep_axis(
+        &mut psu,
+        &mut tracker,
+        (virtual_rig::BASE_HANDLE, virtual_rig::TIP_HANDLE),
+        config,
+        stop,
+        |_| world.advance(config.period_s).map_err(|e| e.to_string()),
+    );
+    Ok((report, Some((world.joint_axis(), args.ideal_sensors))))
+}
+
+/// The sweep on real ports, the output guard over the supply.
+fn sweep_bench(
+    args: &Args,
+    config: SweepConfig,
+    stop: &AtomicUsize,
+) -> Result<SweepReport, CliError> {
+    let (psu, tracker) = (
+        args.psu.clone().unwrap_or_default(),
+        args.tracker.clone().unwrap_or_default(),
+    );
+    signals::check_before_start(stop, "reading the arguments")?;
+    let (supply, mut tracker) = connect(&psu, &tracker)?;
+    signals::check_before_start(stop, "connecting the devices")?;
+    let bank = SupplyBank::one_per_joint(vec![supply]).map_err(CliError::Failed)?;
+    let mut psu = guarded(bank, &[psu])?;
+    let coils = sweep_coils(args.coils.as_deref(), tracker.handles())?;
+    Ok(bench::sweep_axis(
+        &mut psu,
+        &mut tracker,
+        coils,
+        config,
+        stop,
+        |_| Ok(()),
+    ))
+}
+
+/// The (base, tip) handles: `--coils`, or the tracker's first two.
+fn sweep_coils(coils: Option<&[String]>, handles: &[u8]) -> Result<(u8, u8), CliError> {
+    let Some(c) = coils else {
+        return match handles {
+            [base, tip, ..] => Ok((*base, *tip)),
+            _ => Err(CliError::Failed(format!(
+                "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+                handles.len()
+            ))),
+        };
+    };
+    let hex = |h: &String| u8::from_str_radix(h.trim(), 16).ok();
+    match c {
+        [b, t] => match (hex(b), hex(t)) {
+            (Some(b), Some(t)) if b != t && handles.contains(&b) && handles.contains(&t) => {
+                Ok((b, t))
+            }
+            _ => Err(CliError::Usage(format!(
+                "--coils {c:?}: two different hex handles the tracker reports ({handles:02X?})"
+            ))),
+        },
+        _ => Err(CliError::Usage(
+            "--coils takes BASE,TIP (hex handles)".into(),
+        )),
+    }
 }
 
 /// `truth`: on the virtual bench, the true axis and whether the tracker was exact.

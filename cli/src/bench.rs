@@ -19,6 +19,7 @@ use smartjoint::virtual_rig::{self, VirtualRig};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
 use std::time::Duration;
 
 /// The full stack (drivers, real-time loop, controller) over emulated devices driven by the rig's physics.
@@ -352,6 +353,47 @@ fn finish(
     }
 }
 
+/// The emulated bench of `rig --virtual`: `joints` simulated joints in series,
+/// mounted as `--mount-deg` says, with the EMT's noise unless `--ideal-sensors`.
+fn virtual_world(
+    args: &RigArgs,
+    sc: &Scenario,
+    joints: usize,
+    mounting: Quat,
+) -> Result<VirtualRig, CliError> {
+    let world = VirtualRig::chain(&vec![sc.plant; joints], virtual_rig::FREEZE_TAG, mounting)
+        .map_err(CliError::Failed)?;
+    if args.ideal_sensors {
+        return Ok(world);
+    }
+    world
+        .with_sensor_noise(&sc.plant.sensors, args.seed)
+        .map_err(CliError::Failed)
+}
+
+/// The drivers on the emulated bench: one CPX200DP per joint (joint j's
+/// wires on supply j's outputs 1 and 2) and the tracker's coil chain, read
+/// about the axis file's axis or, without one, the setup's true axis.
+fn connect_virtual(
+    world: &VirtualRig,
+    axis: Option<crate::axis_cmd::AxisFile>,
+    joints: usize,
+) -> Result<(SupplyBank<Port>, EmtChainReader<Port>), CliError> {
+    let mut supplies = Vec::with_capacity(joints);
+    for psu in &world.psus {
+        supplies.push(connect_supply(psu.path())?);
+    }
+    let bank = SupplyBank::one_per_joint(supplies).map_err(CliError::Failed)?;
+    let tracker = connect_tracker(world.tracker.path())?;
+    // The chain's joints all bend about the setup's one axis (a planar tool).
+    let (joint_axis, zero_rad) =
+        axis.map_or((world.joint_axis(), 0.0), |a| (a.joint_axis, a.zero_rad));
+    let sensor = EmtChainReader::new(tracker, world.chain_handles(), vec![joint_axis; joints])
+        .and_then(|c| c.with_zeros_rad(vec![zero_rad; joints]))
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    Ok((bank, sensor))
+}
+
 pub fn rig(args: RigArgs) -> Result<(), CliError> {
     if !args.virtual_rig {
         return Err(CliError::Usage(
@@ -383,26 +425,8 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     // A log directory that cannot take the log is found before any device starts.
     smartjoint::model::files::prepare_dir(&args.out, &[])?;
     let joints = references.len();
-    let mut world = VirtualRig::chain(&vec![sc.plant; joints], virtual_rig::FREEZE_TAG, mounting)
-        .map_err(CliError::Failed)?;
-    if !args.ideal_sensors {
-        world = world
-            .with_sensor_noise(&sc.plant.sensors, args.seed)
-            .map_err(CliError::Failed)?;
-    }
-    // One emulated CPX200DP per joint: joint j's wires on supply j's outputs 1 and 2.
-    let mut supplies = Vec::with_capacity(joints);
-    for psu in &world.psus {
-        supplies.push(connect_supply(psu.path())?);
-    }
-    let mut bank = SupplyBank::one_per_joint(supplies).map_err(CliError::Failed)?;
-    let tracker = connect_tracker(world.tracker.path())?;
-    // The chain's joints all bend about the setup's one axis (a planar tool).
-    let (joint_axis, zero_rad) =
-        axis.map_or((world.joint_axis(), 0.0), |a| (a.joint_axis, a.zero_rad));
-    let mut sensor = EmtChainReader::new(tracker, world.chain_handles(), vec![joint_axis; joints])
-        .and_then(|c| c.with_zeros_rad(vec![zero_rad; joints]))
-        .map_err(|e| CliError::Failed(e.to_string()))?;
+    let mut world = virtual_world(&args, &sc, joints, mounting)?;
+    let (mut bank, mut sensor) = connect_virtual(&world, axis, joints)?;
     let (log_path, mut log) = create_log(&args.out, &format!("rig-{}.csv", args.scenario))?;
     let mut sq = vec![0.0; joints];
     let mut n = 0usize;
@@ -448,6 +472,105 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     )
 }
 
+/// The bench `run` drives, read from a bench file or from `--psu` and
+/// `--tracker`, every file checked before any device is opened.
+struct Plan {
+    supply_ports: Vec<String>,
+    wires: Vec<[WireOutput; 2]>,
+    tracker_port: String,
+    /// The coil chain, base first (`None`: the tracker's first two handles).
+    chain: Option<Vec<u8>>,
+    axes: Vec<Option<crate::axis_cmd::AxisFile>>,
+}
+
+impl Plan {
+    fn from_args(args: &RunArgs, joints: usize) -> Result<Self, CliError> {
+        if let Some(path) = &args.bench {
+            let b = crate::bench_file::read(path)?;
+            if b.joints() != joints {
+                return Err(CliError::Usage(format!(
+                    "{}: {} joints, but `{}` has {joints}",
+                    path.display(),
+                    b.joints(),
+                    args.scenario
+                )));
+            }
+            return Ok(Self {
+                axes: b.axes()?,
+                supply_ports: b.supplies.clone(),
+                wires: b.wires(),
+                tracker_port: b.tracker.clone(),
+                chain: Some(b.chain.clone()),
+            });
+        }
+        let (Some(psu), Some(tracker)) = (&args.psu, &args.tracker) else {
+            return Err(CliError::Usage(
+                "`run` needs --bench FILE, or --psu and --tracker".into(),
+            ));
+        };
+        distinct_ports(psu, tracker)?;
+        if joints != 1 {
+            return Err(CliError::Usage(format!(
+                "`{}` has {joints} joints: describe the bench's supplies in a --bench file",
+                args.scenario
+            )));
+        }
+        let axis = args
+            .axis
+            .as_deref()
+            .map(crate::axis_cmd::read_axis)
+            .transpose()?;
+        Ok(Self {
+            supply_ports: vec![psu.clone()],
+            wires: vec![[Output::One, Output::Two].map(|output| WireOutput { supply: 0, output })],
+            tracker_port: tracker.clone(),
+            chain: None,
+            axes: vec![axis],
+        })
+    }
+
+    /// Connects the supplies (the output guard started over them before
+    /// any current) and the tracker; a stop meanwhile ends the command.
+    fn connect(
+        self,
+        stop: &AtomicUsize,
+    ) -> Result<(Guarded<SupplyBank<Port>>, EmtChainReader<Port>), CliError> {
+        let mut supplies = Vec::with_capacity(self.supply_ports.len());
+        for port in &self.supply_ports {
+            supplies.push(connect_supply(port)?);
+            signals::check_before_start(stop, "connecting the supplies")?;
+        }
+        let bank = SupplyBank::new(supplies, self.wires).map_err(CliError::Usage)?;
+        let bank = guarded(bank, &self.supply_ports)?;
+        let tracker = connect_tracker(&self.tracker_port)?;
+        signals::check_before_start(stop, "connecting the tracker")?;
+        let chain = match self.chain {
+            Some(c) => c,
+            None => match tracker.handles() {
+                [base, tip, ..] => vec![*base, *tip],
+                handles => {
+                    return Err(CliError::Failed(format!(
+                        "the tracker reports {} enabled sensors; a joint needs a base and a tip",
+                        handles.len()
+                    )))
+                }
+            },
+        };
+        if self.axes.iter().any(Option::is_none) {
+            warn("no --axis: the joint axis is taken as the tracker's x axis (`smartjoint calibrate-axis` fits it)");
+        }
+        let (joint_axes, zeros): (Vec<_>, Vec<_>) = self
+            .axes
+            .iter()
+            .map(|a| a.map_or(([1.0, 0.0, 0.0], 0.0), |a| (a.joint_axis, a.zero_rad)))
+            .unzip();
+        let sensor = EmtChainReader::new(tracker, chain, joint_axes)
+            .and_then(|c| c.with_zeros_rad(zeros))
+            .map_err(|e| CliError::Usage(e.to_string()))?;
+        Ok((bank, sensor))
+    }
+}
+
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
     let (sc, references, duration_s) = bench_scenario(&args.scenario)?;
@@ -458,89 +581,13 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         duration_s,
         deadline: Some(args.deadline.policy()),
     };
-    let joints = references.len();
-    // The bench: a bench file for any number of joints, or one supply and one tracker.
-    // Every file is read and checked before any device is opened.
-    let (supply_ports, wires, tracker_port, chain, axes) = match &args.bench {
-        Some(path) => {
-            let b = crate::bench_file::read(path)?;
-            if b.joints() != joints {
-                return Err(CliError::Usage(format!(
-                    "{}: {} joints, but `{}` has {joints}",
-                    path.display(),
-                    b.joints(),
-                    args.scenario
-                )));
-            }
-            let axes = b.axes()?;
-            (
-                b.supplies.clone(),
-                b.wires(),
-                b.tracker.clone(),
-                Some(b.chain.clone()),
-                axes,
-            )
-        }
-        None => {
-            let (Some(psu), Some(tracker)) = (&args.psu, &args.tracker) else {
-                return Err(CliError::Usage(
-                    "`run` needs --bench FILE, or --psu and --tracker".into(),
-                ));
-            };
-            distinct_ports(psu, tracker)?;
-            if joints != 1 {
-                return Err(CliError::Usage(format!(
-                    "`{}` has {joints} joints: describe the bench's supplies in a --bench file",
-                    args.scenario
-                )));
-            }
-            let axis = args
-                .axis
-                .as_deref()
-                .map(crate::axis_cmd::read_axis)
-                .transpose()?;
-            let wires =
-                vec![[Output::One, Output::Two].map(|output| WireOutput { supply: 0, output })];
-            (vec![psu.clone()], wires, tracker.clone(), None, vec![axis])
-        }
-    };
+    let plan = Plan::from_args(&args, references.len())?;
     // A log directory that cannot take the log is found before any device is opened.
     smartjoint::model::files::prepare_dir(&args.out, &[])?;
     signals::check_before_start(&stop, "reading the files")?;
-    let mut supplies = Vec::with_capacity(supply_ports.len());
-    for port in &supply_ports {
-        supplies.push(connect_supply(port)?);
-        signals::check_before_start(&stop, "connecting the supplies")?;
-    }
-    let bank = SupplyBank::new(supplies, wires).map_err(CliError::Usage)?;
-    let mut bank = guarded(bank, &supply_ports)?;
-    let tracker = connect_tracker(&tracker_port)?;
-    signals::check_before_start(&stop, "connecting the tracker")?;
-    let chain = match chain {
-        Some(c) => c,
-        None => {
-            let handles = tracker.handles().to_vec();
-            if handles.len() < 2 {
-                return Err(CliError::Failed(format!(
-                    "the tracker reports {} enabled sensors; a joint needs a base and a tip",
-                    handles.len()
-                )));
-            }
-            handles[..2].to_vec()
-        }
-    };
-    if axes.iter().any(Option::is_none) {
-        warn("no --axis: the joint axis is taken as the tracker's x axis (`smartjoint calibrate-axis` fits it)");
-    }
-    let (joint_axes, zeros): (Vec<_>, Vec<_>) = axes
-        .iter()
-        .map(|a| a.map_or(([1.0, 0.0, 0.0], 0.0), |a| (a.joint_axis, a.zero_rad)))
-        .unzip();
-    let mut sensor = EmtChainReader::new(tracker, chain, joint_axes)
-        .and_then(|c| c.with_zeros_rad(zeros))
-        .map_err(|e| CliError::Usage(e.to_string()))?;
+    let (mut bank, mut sensor) = plan.connect(&stop)?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
-    let mut controllers = vec![controller; joints];
+    let mut controllers = vec![controller; references.len()];
     // Known as functions of time: the controller's preview sees its whole window.
     let mut setpoints: Vec<_> = references
         .iter()

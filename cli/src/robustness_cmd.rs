@@ -187,54 +187,7 @@ fn job_array_shard(
                 "SLURM_ARRAY_TASK_ID and JOB_COMPLETION_INDEX are both set: one scheduler names the shard".into(),
             ));
         }
-        let min = min.unwrap_or(0);
-        let step = step.unwrap_or(1);
-        if step == 0 {
-            return Err(CliError::Usage(
-                "SLURM_ARRAY_TASK_STEP=0: expected 1 or more".into(),
-            ));
-        }
-        let from_max = match max {
-            Some(max) if max >= min => Some(((max - min) / step).saturating_add(1)),
-            Some(max) => {
-                return Err(CliError::Usage(format!(
-                    "SLURM_ARRAY_TASK_MAX={max} is below SLURM_ARRAY_TASK_MIN={min}"
-                )))
-            }
-            None => None,
-        };
-        let count = match (count, from_max) {
-            (Some(c), Some(m)) if c != m => {
-                return Err(CliError::Usage(format!(
-                    "SLURM_ARRAY_TASK_COUNT={c} disagrees with SLURM_ARRAY_TASK_MIN={min}, _MAX and _STEP={step} ({m} tasks)"
-                )))
-            }
-            (Some(c), _) => c,
-            (None, Some(m)) => m,
-            (None, None) => {
-                return Err(CliError::Usage(
-                    "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor a SLURM_ARRAY_TASK_MAX ≥ _MIN".into(),
-                ))
-            }
-        };
-        let offset = id.checked_sub(min).ok_or_else(|| {
-            CliError::Usage(format!(
-                "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
-            ))
-        })?;
-        if offset % step != 0 {
-            return Err(CliError::Usage(format!(
-                "SLURM_ARRAY_TASK_ID={id} is not on the array's steps (from {min} in steps of {step})"
-            )));
-        }
-        let index = offset / step;
-        if index >= count {
-            return Err(CliError::Usage(format!(
-                "SLURM_ARRAY_TASK_ID={id} is task {} of an array of {count}",
-                index.saturating_add(1)
-            )));
-        }
-        return Ok(Some(format!("{}/{count}", index.saturating_add(1))));
+        return slurm_shard(id, min, max, count, step).map(Some);
     }
     match (k8s_index, shard_count) {
         (Some(index), Some(count)) => {
@@ -253,6 +206,94 @@ fn job_array_shard(
         ))),
         (None, None) => Ok(None),
     }
+}
+
+/// The shard `i/n` of Slurm array task `id` (`--array=MIN-MAX:STEP`, COUNT tasks).
+fn slurm_shard(
+    id: u64,
+    min: Option<u64>,
+    max: Option<u64>,
+    count: Option<u64>,
+    step: Option<u64>,
+) -> Result<String, CliError> {
+    let min = min.unwrap_or(0);
+    let step = step.unwrap_or(1);
+    if step == 0 {
+        return Err(CliError::Usage(
+            "SLURM_ARRAY_TASK_STEP=0: expected 1 or more".into(),
+        ));
+    }
+    let from_max = match max {
+        Some(max) if max >= min => Some(((max - min) / step).saturating_add(1)),
+        Some(max) => {
+            return Err(CliError::Usage(format!(
+                "SLURM_ARRAY_TASK_MAX={max} is below SLURM_ARRAY_TASK_MIN={min}"
+            )))
+        }
+        None => None,
+    };
+    let count = match (count, from_max) {
+        (Some(c), Some(m)) if c != m => {
+            return Err(CliError::Usage(format!(
+                "SLURM_ARRAY_TASK_COUNT={c} disagrees with SLURM_ARRAY_TASK_MIN={min}, _MAX and _STEP={step} ({m} tasks)"
+            )))
+        }
+        (Some(c), _) => c,
+        (None, Some(m)) => m,
+        (None, None) => {
+            return Err(CliError::Usage(
+                "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor a SLURM_ARRAY_TASK_MAX ≥ _MIN".into(),
+            ))
+        }
+    };
+    let offset = id.checked_sub(min).ok_or_else(|| {
+        CliError::Usage(format!(
+            "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
+        ))
+    })?;
+    if offset % step != 0 {
+        return Err(CliError::Usage(format!(
+            "SLURM_ARRAY_TASK_ID={id} is not on the array's steps (from {min} in steps of {step})"
+        )));
+    }
+    let index = offset / step;
+    if index >= count {
+        return Err(CliError::Usage(format!(
+            "SLURM_ARRAY_TASK_ID={id} is task {} of an array of {count}",
+            index.saturating_add(1)
+        )));
+    }
+    Ok(format!("{}/{count}", index.saturating_add(1)))
+}
+
+/// The draws this task runs and the stem of its files: the whole study, or
+/// the shard `--shard` or the job array names.
+fn shard_of(args: &Args) -> Result<(std::ops::Range<u64>, String), CliError> {
+    let (shard, from_scheduler) = match &args.shard {
+        Some(s) => (Some(s.clone()), false),
+        None => (
+            job_array_shard(&|name| std::env::var_os(name), args.shard_count)?,
+            true,
+        ),
+    };
+    Ok(match &shard {
+        None => (0..args.runs, "robustness".to_string()),
+        Some(s) => {
+            let (i, n) = parse_shard(s, args.runs).map_err(|e| {
+                if from_scheduler {
+                    CliError::Usage(format!(
+                        "the job array makes this task shard {s}, but a study of --runs {} has at most {} shards (one draw each)",
+                        args.runs, args.runs
+                    ))
+                } else {
+                    e
+                }
+            })?;
+            let range = robustness::shard_range(args.runs, i, n)
+                .ok_or_else(|| CliError::Usage(format!("--shard {s}: out of range")))?;
+            (range, format!("robustness-shard-{i}-of-{n}"))
+        }
+    })
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -279,31 +320,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             })
         })
         .transpose()?;
-    let (shard, from_scheduler) = match &args.shard {
-        Some(s) => (Some(s.clone()), false),
-        None => (
-            job_array_shard(&|name| std::env::var_os(name), args.shard_count)?,
-            true,
-        ),
-    };
-    let (range, stem) = match &shard {
-        None => (0..args.runs, "robustness".to_string()),
-        Some(s) => {
-            let (i, n) = parse_shard(s, args.runs).map_err(|e| {
-                if from_scheduler {
-                    CliError::Usage(format!(
-                        "the job array makes this task shard {s}, but a study of --runs {} has at most {} shards (one draw each)",
-                        args.runs, args.runs
-                    ))
-                } else {
-                    e
-                }
-            })?;
-            let range = robustness::shard_range(args.runs, i, n)
-                .ok_or_else(|| CliError::Usage(format!("--shard {s}: out of range")))?;
-            (range, format!("robustness-shard-{i}-of-{n}"))
-        }
-    };
+    let (range, stem) = shard_of(&args)?;
     files::prepare_dir(
         &args.out,
         &[&format!("{stem}.json"), &format!("{stem}.svg")],
