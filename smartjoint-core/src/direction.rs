@@ -41,9 +41,10 @@ use nalgebra::RealField;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DirectionParams<T> {
     /// Motion against the heated wire's pull within `away_window_s` that is
-    /// implausible, rad (default 2.5° = 0.0436 rad: the readings are
-    /// low-passed over about four samples, and 2.5° is about six times the
-    /// filtered noise of an EMT bend whose coils carry 0.4° each).
+    /// implausible, rad (default 2° = 0.0349 rad: the readings are
+    /// low-passed over about four samples, and 2° is about five times the
+    /// filtered noise of an EMT bend whose coils carry 0.4° each; no trip in
+    /// 24 plants drawn at spread 0.3 per scenario).
     pub away_rad: T,
     /// Readings in a row that must show it (default 3: an outlier is no fault).
     pub samples: u8,
@@ -65,7 +66,7 @@ pub struct DirectionParams<T> {
 impl<T: RealField + Copy> Default for DirectionParams<T> {
     fn default() -> Self {
         Self {
-            away_rad: nalgebra::convert(2.5f64.to_radians()),
+            away_rad: nalgebra::convert(2.0f64.to_radians()),
             samples: 3,
             away_window_s: nalgebra::convert(1.0),
             far_rad: nalgebra::convert(3.0f64.to_radians()),
