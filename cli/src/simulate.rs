@@ -16,8 +16,8 @@ pub struct Args {
     /// Scenario name (e.g. sine-0.04); `smartjoint simulate list` lists them.
     scenario: String,
     /// Controller.
-    #[arg(long, value_enum, default_value_t = Controller::Dismc)]
-    controller: Controller,
+    #[arg(long, default_value = "dismc", value_parser = controller_kind())]
+    controller: ControllerKind,
     /// Override the scenario's interlock.
     #[arg(long, value_enum)]
     interlock: Option<OnOff>,
@@ -47,25 +47,11 @@ pub struct Args {
     out: PathBuf,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum Controller {
-    Dismc,
-    DismcNoDob,
-    DismcThesis,
-    Pid,
-    PidPreview,
-}
-
-impl Controller {
-    fn kind(self) -> ControllerKind {
-        match self {
-            Self::Dismc => ControllerKind::Dismc,
-            Self::DismcNoDob => ControllerKind::DismcNoDob,
-            Self::DismcThesis => ControllerKind::DismcThesis,
-            Self::Pid => ControllerKind::Pid,
-            Self::PidPreview => ControllerKind::PidPreview,
-        }
-    }
+/// `--controller`: the model's own list of controllers (`ControllerKind`), by name.
+fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(ControllerKind::ALL.map(ControllerKind::name))
+        .try_map(|name| ControllerKind::from_name(&name).ok_or("not a controller"))
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -98,13 +84,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ))
         })?;
     if let Some(path) = &args.plant_params {
-        let mut plant = config::read(&path.to_string_lossy(), config::parse_plant)?;
-        // The scenario's own mechanics (the single-wire bench, a hard stop) stay.
-        if !sc.plant.joint.resetting_wire {
-            plant = plant.single_wire_bench();
-        }
-        plant.joint.hard_stop_rad = sc.plant.joint.hard_stop_rad;
-        sc.plant = plant;
+        sc.set_plant(config::read(&path.to_string_lossy(), config::parse_plant)?);
     }
     if let Some(i) = args.interlock {
         sc.interlock = matches!(i, OnOff::On);
@@ -129,7 +109,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         })?,
         None => ControllerParams::for_wire(&model),
     };
-    let kind = args.controller.kind();
+    let kind = args.controller;
     let params = kind.params(base);
     // Asked for, a preview the controller cannot have is an error, not ignored.
     if matches!(args.preview, Some(OnOff::On)) && params.preview.is_none() {

@@ -138,6 +138,17 @@ impl Scenario {
         }
     }
 
+    /// Runs the scenario on `plant` (a parameter file's) instead of its own,
+    /// keeping the scenario's mechanics: the single-wire bench stays one, and
+    /// the hard stop stays where the scenario puts it.
+    pub fn set_plant(&mut self, mut plant: PlantParams) {
+        if !self.plant.joint.resetting_wire {
+            plant = plant.single_wire_bench();
+        }
+        plant.joint.hard_stop_rad = self.plant.joint.hard_stop_rad;
+        self.plant = plant;
+    }
+
     /// The controller the bench runs for this scenario: the default tuning on
     /// the controller's own model, with the scenario's interlock (and preview).
     pub fn bench_controller(&self) -> Result<smartjoint_core::JointConfig<f64>, ModelError> {
