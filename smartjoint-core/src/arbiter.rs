@@ -206,10 +206,29 @@ impl<T: RealField + Copy> Arbiter<T> {
         temp_r_c: T,
         cap: impl Fn(Wire, T) -> T,
     ) -> Decision<T> {
+        self.limits
+            .decide_with_cap(&mut self.last, u_a2, temp_b_c, temp_r_c, cap)
+    }
+}
+
+impl<T: RealField + Copy> ArbiterLimits<T> {
+    /// The arbiter's decision on the request `u_a2` (A²) with these limits,
+    /// given both estimated temperatures (°C), the wire selected last
+    /// (updated) and the T_max cap `cap(wire, T_max)` in A²
+    /// ([`Arbiter::decide_with_cap`]): for a state that keeps `last` itself.
+    #[inline]
+    pub fn decide_with_cap(
+        &self,
+        last: &mut Option<Wire>,
+        u_a2: T,
+        temp_b_c: T,
+        temp_r_c: T,
+        cap: impl Fn(Wire, T) -> T,
+    ) -> Decision<T> {
         if !u_a2.is_finite() {
             return Decision::off(Selection::Idle);
         }
-        let lim = &self.limits;
+        let lim = self;
         let magnitude = u_a2.abs();
         let wire = if u_a2 >= T::zero() {
             Wire::Bending
@@ -250,10 +269,10 @@ impl<T: RealField + Copy> Arbiter<T> {
             return gated;
         }
         // Any wire that is not the one last used is "idle" (both are at first).
-        if self.last != Some(wire) && magnitude <= lim.switch_threshold_a2 {
+        if *last != Some(wire) && magnitude <= lim.switch_threshold_a2 {
             return gated;
         }
-        self.last = Some(wire);
+        *last = Some(wire);
         if !antagonist_cool {
             return Decision {
                 selection: Selection::Waiting(wire),

@@ -142,10 +142,11 @@ pub enum StepError {
     NonFiniteOutput,
 }
 
-/// DISMC with disturbance observer: configuration plus its small state.
+/// The DISMC's own state (the surface, the observer and the last request),
+/// stepped against a [`DismcConfig`] it does not own: many states may share
+/// one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dismc<T, const N: usize, const M: usize> {
-    cfg: DismcConfig<T, N, M>,
+pub struct DismcState<T, const N: usize, const M: usize> {
     surface: IntegralSurface<T, M>,
     observer: DisturbanceObserver<T, N, M>,
     /// λ_k − η_k − C d̂_k of the last step, kept for back-calculation.
@@ -153,16 +154,29 @@ pub struct Dismc<T, const N: usize, const M: usize> {
     requested: SVector<T, M>,
 }
 
+/// DISMC with disturbance observer: a configuration and its state in one
+/// value, for those who want one ([`DismcState`] alone to share the configuration).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dismc<T, const N: usize, const M: usize> {
+    cfg: DismcConfig<T, N, M>,
+    state: DismcState<T, N, M>,
+}
+
 /// Whether every entry of `m` (a vector or a matrix) is finite.
 fn finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
     m.iter().all(|x| x.is_finite())
 }
 
-impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
-    /// A controller that anchors its surface at the first step.
-    pub fn new(cfg: DismcConfig<T, N, M>) -> Self {
+impl<T: RealField + Copy, const N: usize, const M: usize> Default for DismcState<T, N, M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: RealField + Copy, const N: usize, const M: usize> DismcState<T, N, M> {
+    /// A state that anchors its surface at the first step.
+    pub fn new() -> Self {
         Self {
-            cfg,
             surface: IntegralSurface::new(),
             observer: DisturbanceObserver::new(),
             lambda_rest: SVector::zeros(),
@@ -170,17 +184,13 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         }
     }
 
-    /// The configuration.
-    pub fn config(&self) -> &DismcConfig<T, N, M> {
-        &self.cfg
-    }
-
     /// Requested input for state `x` (x_k), reference `r_now` (r_k) and the
-    /// next reference `r_next` (r_{k+1}). Until [`Dismc::applied`] says
-    /// otherwise, the request is taken as the applied input.
+    /// next reference `r_next` (r_{k+1}) under the law `cfg`. Until
+    /// [`Self::applied`] says otherwise, the request is taken as the applied input.
     #[inline]
     pub fn step(
         &mut self,
+        cfg: &DismcConfig<T, N, M>,
         x: &SVector<T, N>,
         r_now: &SVector<T, M>,
         r_next: &SVector<T, M>,
@@ -189,7 +199,6 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         if !(finite(x) && finite(r_now) && finite(r_next)) {
             return Err(StepError::NonFiniteInput);
         }
-        let cfg = &self.cfg;
         // Work on copies: a step that overflows must leave no trace.
         let mut surface = self.surface;
         let mut observer = self.observer;
@@ -221,7 +230,12 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
     /// vector twice when there is no distinction. A non-finite entry is
     /// taken as 0 (the safe assumption: outputs off).
     #[inline]
-    pub fn applied(&mut self, applied: &SVector<T, M>, limited: &SVector<T, M>) {
+    pub fn applied(
+        &mut self,
+        cfg: &DismcConfig<T, N, M>,
+        applied: &SVector<T, M>,
+        limited: &SVector<T, M>,
+    ) {
         let finite_or_zero = |u: &SVector<T, M>| {
             if finite(u) {
                 *u
@@ -231,9 +245,9 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         };
         self.observer.record_applied(&finite_or_zero(applied));
         let limited = finite_or_zero(limited);
-        if self.cfg.anti_windup == AntiWindup::BackCalculation && limited != self.requested {
+        if cfg.anti_windup == AntiWindup::BackCalculation && limited != self.requested {
             // The η for which the law would have asked for u: C Γ u − (λ − η − C d̂).
-            let eta = self.cfg.c_gamma * limited - self.lambda_rest;
+            let eta = cfg.c_gamma * limited - self.lambda_rest;
             if finite(&eta) {
                 self.surface.reanchor(&eta);
             }
@@ -250,22 +264,74 @@ impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
         self.surface.pause();
     }
 
-    /// Forgets all history (as new).
-    pub fn reset(&mut self) {
-        *self = Self::new(self.cfg);
-    }
-
     /// The current sliding variable η.
     pub fn eta(&self) -> SVector<T, M> {
         self.surface.eta()
     }
 
-    /// The current disturbance estimate d̂ (zero when the observer is off).
-    pub fn d_hat(&self) -> SVector<T, N> {
-        if self.cfg.dob_enabled {
+    /// The current disturbance estimate d̂ under `cfg` (zero when its observer is off).
+    pub fn d_hat(&self, cfg: &DismcConfig<T, N, M>) -> SVector<T, N> {
+        if cfg.dob_enabled {
             self.observer.estimate()
         } else {
             SVector::zeros()
         }
+    }
+}
+
+impl<T: RealField + Copy, const N: usize, const M: usize> Dismc<T, N, M> {
+    /// A controller that anchors its surface at the first step.
+    pub fn new(cfg: DismcConfig<T, N, M>) -> Self {
+        Self {
+            cfg,
+            state: DismcState::new(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DismcConfig<T, N, M> {
+        &self.cfg
+    }
+
+    /// The state.
+    pub fn state(&self) -> &DismcState<T, N, M> {
+        &self.state
+    }
+
+    /// [`DismcState::step`] on this configuration.
+    #[inline]
+    pub fn step(
+        &mut self,
+        x: &SVector<T, N>,
+        r_now: &SVector<T, M>,
+        r_next: &SVector<T, M>,
+    ) -> Result<DismcStep<T, N, M>, StepError> {
+        self.state.step(&self.cfg, x, r_now, r_next)
+    }
+
+    /// [`DismcState::applied`] on this configuration.
+    #[inline]
+    pub fn applied(&mut self, applied: &SVector<T, M>, limited: &SVector<T, M>) {
+        self.state.applied(&self.cfg, applied, limited);
+    }
+
+    /// [`DismcState::hold`].
+    pub fn hold(&mut self) {
+        self.state.hold();
+    }
+
+    /// Forgets all history (as new).
+    pub fn reset(&mut self) {
+        self.state = DismcState::new();
+    }
+
+    /// The current sliding variable η.
+    pub fn eta(&self) -> SVector<T, M> {
+        self.state.eta()
+    }
+
+    /// The current disturbance estimate d̂ (zero when the observer is off).
+    pub fn d_hat(&self) -> SVector<T, N> {
+        self.state.d_hat(&self.cfg)
     }
 }

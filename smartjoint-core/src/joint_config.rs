@@ -162,6 +162,15 @@ impl<T: RealField + Copy> JointConfig<T> {
     pub fn thermal_bound(&self) -> Option<&ThermalBound<T>> {
         self.thermal_bound.as_ref()
     }
+    /// The sample period τ the whole configuration is discretized for, s.
+    pub fn sample_period_s(&self) -> T {
+        self.params.sample_period_s
+    }
+    /// The nominal model's input gain Γ = B τ, rad per A² held one sample
+    /// (θ⁺ = θ + Γ u).
+    pub fn gamma_rad_per_a2(&self) -> T {
+        self.dismc.plant().gamma.x
+    }
     /// Stall window in samples.
     pub fn stall_samples(&self) -> u32 {
         self.stall_samples

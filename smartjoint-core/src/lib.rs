@@ -8,7 +8,7 @@
 //! generic over `f32`/`f64` (`T: RealField + Copy`).
 //!
 //! ## One sample
-//! 1. [`JointController::step`] checks the reference and the measured angle
+//! 1. [`JointState::step`] checks the reference and the measured angle
 //!    (a fault latches on NaN/±∞, out of range, too many missing samples).
 //! 2. The observer forms d̂_k = θ_k − θ_{k−1} − Γ u_{k−1} from the input
 //!    actually applied ([`observer`]).
@@ -25,23 +25,27 @@
 //!    ([`ThermalBound`]), which the T_max cap then acts on.
 //!
 //! Configuration is validated once ([`JointConfig::try_new`], errors name the
-//! field) and holds every derived constant; stepping never re-validates.
+//! field) and holds every derived constant; stepping never re-validates. It
+//! is kept apart from the state: a [`JointState`] per joint (260 B in `f32`;
+//! `cargo run -p smartjoint-core --example sizes`) is stepped as
+//! `state.step(&config, …)`, so joints of the same wire share one
+//! configuration ([`JointArray`]); [`JointController`] holds one of each.
 //!
 //! ## Example
 //! ```
-//! use smartjoint_core::{JointConfig, JointController, Mode, Profile, ReferenceGenerator};
+//! use smartjoint_core::{JointConfig, JointState, Mode, Profile, ReferenceGenerator};
 //!
 //! let cfg = JointConfig::<f32>::thesis_default()?;
-//! let mut controller = JointController::new(cfg);
+//! let mut state = JointState::new(&cfg);
 //! // 0 → 20° step at t = 1 s, sampled every 50 ms with one-step look-ahead.
 //! let profile = Profile::step(0.0, 20f32.to_radians(), 1.0)?;
-//! let mut reference = ReferenceGenerator::new(profile, cfg.params().sample_period_s)?;
+//! let mut reference = ReferenceGenerator::new(profile, cfg.sample_period_s())?;
 //!
 //! // A stand-in plant: the controller's own nominal model θ⁺ = θ + Γ u.
-//! let gamma = cfg.dismc().plant().gamma.x;
+//! let gamma = cfg.gamma_rad_per_a2();
 //! let mut angle_rad = 0.0f32;
 //! for _ in 0..200 {
-//!     let out = controller.step(reference.next_setpoint(), Some(angle_rad));
+//!     let out = state.step(&cfg, reference.next_setpoint(), Some(angle_rad));
 //!     assert!(out.current_b_a == 0.0 || out.current_r_a == 0.0);
 //!     assert!(!matches!(out.mode, Mode::Fault(_)));
 //!     angle_rad += gamma * out.u_applied_a2;
@@ -80,14 +84,14 @@ pub mod wire;
 
 pub use arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
 pub use discretize::{zoh, Discrete};
-pub use dismc::{AntiWindup, Dismc, DismcConfig, DismcStep, StepError};
+pub use dismc::{AntiWindup, Dismc, DismcConfig, DismcState, DismcStep, StepError};
 pub use error::ConfigError;
-pub use joint::{JointController, JointOutput};
+pub use joint::{JointController, JointOutput, JointState};
 pub use joint_array::JointArray;
 pub use joint_config::JointConfig;
 pub use mode::{FaultReason, Mode};
 pub use observer::DisturbanceObserver;
-pub use pid::{Pid, PidConfig, PidGains};
+pub use pid::{Pid, PidConfig, PidGains, PidState};
 pub use plant::{simplified_angle_rad, GainForm, LinearizedPlant};
 pub use preview::{PreviewParams, MAX_PREVIEW_SAMPLES};
 pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};

@@ -86,21 +86,33 @@ impl<T: RealField + Copy> PidConfig<T> {
     }
 }
 
-/// PID state.
+/// The PID's own state (integral, last error, last request), stepped
+/// against a [`PidConfig`] it does not own.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pid<T> {
-    cfg: PidConfig<T>,
+pub struct PidState<T> {
     integral: T,
     last_increment: T,
     e_prev: Option<T>,
     requested: T,
 }
 
-impl<T: RealField + Copy> Pid<T> {
-    /// A PID with empty integral.
-    pub fn new(cfg: PidConfig<T>) -> Self {
+/// A PID configuration and its state in one value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pid<T> {
+    cfg: PidConfig<T>,
+    state: PidState<T>,
+}
+
+impl<T: RealField + Copy> Default for PidState<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: RealField + Copy> PidState<T> {
+    /// An empty integral.
+    pub fn new() -> Self {
         Self {
-            cfg,
             integral: T::zero(),
             last_increment: T::zero(),
             e_prev: None,
@@ -109,15 +121,14 @@ impl<T: RealField + Copy> Pid<T> {
     }
 
     /// Requested input for the measured angle θ_k and references r_k, r_{k+1}
-    /// (all finite: the joint controller checks them), A².
-    pub fn step(&mut self, theta_rad: T, r_now: T, r_next: T) -> Option<T> {
-        let c = &self.cfg;
-        let g = &c.gains;
+    /// (all finite: the joint controller checks them) under `cfg`, A².
+    pub fn step(&mut self, cfg: &PidConfig<T>, theta_rad: T, r_now: T, r_next: T) -> Option<T> {
+        let g = &cfg.gains;
         let e = r_now - theta_rad;
-        self.last_increment = e * c.period_s;
+        self.last_increment = e * cfg.period_s;
         self.integral += self.last_increment;
         let derivative = match self.e_prev {
-            Some(p) => (e - p) / c.period_s,
+            Some(p) => (e - p) / cfg.period_s,
             None => T::zero(),
         };
         self.e_prev = Some(e);
@@ -125,7 +136,7 @@ impl<T: RealField + Copy> Pid<T> {
             + g.ki_a2_per_rad_s * self.integral
             + g.kd_a2_s_per_rad * derivative;
         if g.feed_forward {
-            u += c.hold_input_a2(r_next) + (r_next - r_now) / c.gamma_rad_per_a2;
+            u += cfg.hold_input_a2(r_next) + (r_next - r_now) / cfg.gamma_rad_per_a2;
         }
         if !(u.is_finite() && self.integral.is_finite()) {
             self.integral -= self.last_increment;
@@ -149,14 +160,44 @@ impl<T: RealField + Copy> Pid<T> {
         self.e_prev = None;
     }
 
+    /// The integral Σ e τ, rad·s.
+    pub fn integral(&self) -> T {
+        self.integral
+    }
+}
+
+impl<T: RealField + Copy> Pid<T> {
+    /// A PID with empty integral.
+    pub fn new(cfg: PidConfig<T>) -> Self {
+        Self {
+            cfg,
+            state: PidState::new(),
+        }
+    }
+
+    /// [`PidState::step`] on this configuration.
+    pub fn step(&mut self, theta_rad: T, r_now: T, r_next: T) -> Option<T> {
+        self.state.step(&self.cfg, theta_rad, r_now, r_next)
+    }
+
+    /// [`PidState::applied`].
+    pub fn applied(&mut self, limited: T) {
+        self.state.applied(limited);
+    }
+
+    /// [`PidState::hold`].
+    pub fn hold(&mut self) {
+        self.state.hold();
+    }
+
     /// Forgets all history.
     pub fn reset(&mut self) {
-        *self = Self::new(self.cfg);
+        self.state = PidState::new();
     }
 
     /// The integral Σ e τ, rad·s.
     pub fn integral(&self) -> T {
-        self.integral
+        self.state.integral()
     }
 }
 

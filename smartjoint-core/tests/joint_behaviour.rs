@@ -324,9 +324,8 @@ fn stall_trips_after_the_stall_time_and_not_before() {
 fn joint_array_steps_each_joint_independently() {
     let (wire, p) = table1();
     let cfg = JointConfig::try_new(wire, p).expect("valid");
-    let single = JointController::new(cfg);
-    let mut array = JointArray::new([single, single]);
-    let mut reference = single;
+    let mut array = JointArray::<f64, 2>::new(cfg);
+    let mut reference = JointController::new(cfg);
     let outs = array.step(
         &[Setpoint::hold(0.6), Setpoint::hold(0.0)],
         &[Some(0.0), Some(0.6)],
@@ -341,6 +340,38 @@ fn joint_array_steps_each_joint_independently() {
     );
     assert!(matches!(outs[0].mode, Mode::Fault(_)));
     assert_eq!(outs[1].mode, Mode::Resetting);
+    // Resetting one state clears its fault alone.
+    array.states_mut()[0].reset();
+    assert_eq!(array.states()[0].fault(), None);
+    assert_eq!(array.states()[1].fault(), None);
+}
+
+#[test]
+fn a_state_stepped_on_a_shared_config_matches_the_owner() {
+    let (wire, p) = table1();
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let mut owner = JointController::new(cfg);
+    let mut state = smartjoint_core::JointState::new(&cfg);
+    for k in 0..400 {
+        let sp = Setpoint::hold(if k < 200 { 0.5 } else { -0.2 });
+        let theta = Some(0.001 * f64::from(k % 37));
+        assert_eq!(state.step(&cfg, sp, theta), owner.step(sp, theta));
+    }
+    assert_eq!(&state, owner.state());
+}
+
+#[test]
+fn a_state_stepped_with_the_other_law_restarts_it() {
+    let (wire, p) = table1();
+    let dismc = JointConfig::try_new(wire, p).expect("valid");
+    let pid = JointConfig::try_new(wire, p.pid(PidGains::baseline())).expect("valid");
+    let mut state = smartjoint_core::JointState::new(&dismc);
+    state.step(&dismc, Setpoint::hold(0.4), Some(0.0));
+    // The PID's first sample from a fresh law, no fault, as a fresh PID state.
+    let fresh = smartjoint_core::JointState::new(&pid).step(&pid, Setpoint::hold(0.4), Some(0.0));
+    let out = state.step(&pid, Setpoint::hold(0.4), Some(0.0));
+    assert!(!matches!(out.mode, Mode::Fault(_)));
+    assert_eq!(out.u_requested_a2, fresh.u_requested_a2);
 }
 
 #[test]
@@ -886,4 +917,12 @@ fn without_a_resetting_wire_a_reset_request_idles() {
         .all(|o| o.current_r_a == 0.0 && o.temp_r_c == ambient));
     assert_eq!(without[40].mode, Mode::Bending, "{:?}", without[40]);
     assert!(without[40].current_b_a > 0.0);
+}
+
+#[test]
+fn a_joint_state_fits_firmware_ram_budget() {
+    // Issue 29's budget: a joint's RAM at most 320 B in f32 (the
+    // configuration, 464 B, may be shared or kept in flash).
+    let bytes = core::mem::size_of::<smartjoint_core::JointState<f32>>();
+    assert!(bytes <= 320, "JointState<f32> is {bytes} bytes");
 }
