@@ -204,7 +204,8 @@ fn sweep_bench(
     signals::check_before_start(stop, "reading the arguments")?;
     let (supply, mut tracker) = connect(&psu, &tracker)?;
     signals::check_before_start(stop, "connecting the devices")?;
-    let bank = SupplyBank::one_per_joint(vec![supply]).map_err(CliError::Failed)?;
+    let bank =
+        SupplyBank::one_per_joint(vec![supply]).map_err(|e| CliError::Failed(e.to_string()))?;
     let mut psu = guarded(bank, &[psu])?;
     let coils = sweep_coils(args.coils.as_deref(), tracker.handles())?;
     Ok(bench::sweep_axis(

@@ -383,7 +383,7 @@ fn connect_virtual(
     for psu in &world.psus {
         supplies.push(connect_supply(psu.path())?);
     }
-    let bank = SupplyBank::one_per_joint(supplies).map_err(CliError::Failed)?;
+    let bank = SupplyBank::one_per_joint(supplies).map_err(|e| CliError::Failed(e.to_string()))?;
     let tracker = connect_tracker(world.tracker.path())?;
     // The chain's joints all bend about the setup's one axis (a planar tool).
     let (joint_axis, zero_rad) =
@@ -540,7 +540,8 @@ impl Plan {
             supplies.push(connect_supply(port)?);
             signals::check_before_start(stop, "connecting the supplies")?;
         }
-        let bank = SupplyBank::new(supplies, self.wires).map_err(CliError::Usage)?;
+        let bank =
+            SupplyBank::new(supplies, self.wires).map_err(|e| CliError::Usage(e.to_string()))?;
         let bank = guarded(bank, &self.supply_ports)?;
         let tracker = connect_tracker(&self.tracker_port)?;
         signals::check_before_start(stop, "connecting the tracker")?;
@@ -601,7 +602,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         config,
         &mut log,
         &stop,
-        |_| Ok(()),
+        |_| Ok::<(), std::convert::Infallible>(()),
     );
     drop(log);
     finish(&args.scenario, &report, &log_path, serde_json::json!({}))

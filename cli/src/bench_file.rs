@@ -144,7 +144,7 @@ pub fn read(path: &Path) -> Result<BenchFile, CliError> {
         }
     }
     // The rules across wires are the supply bank's own, checked before any port opens.
-    check_wire_map(&b.wires(), b.supplies.len()).map_err(bad)?;
+    check_wire_map(&b.wires(), b.supplies.len()).map_err(|e| bad(e.to_string()))?;
     // One device under two names would put two joints' wires on the same
     // outputs (or the supply's commands on the tracker's line).
     let ports: Vec<(&str, &str)> = b

@@ -110,42 +110,64 @@ pub(crate) fn read_until<P: Read>(
     terminator: u8,
     timeout: Duration,
 ) -> Result<Vec<u8>, DriverError> {
-    let deadline = Instant::now() + timeout;
     let mut out = Vec::new();
+    read_until_into(port, terminator, timeout, &mut out)?;
+    Ok(out)
+}
+
+/// [`read_until`] appending to `out` (whose capacity a driver keeps: no
+/// allocation per reply once it has held the longest).
+pub(crate) fn read_until_into<P: Read>(
+    port: &mut P,
+    terminator: u8,
+    timeout: Duration,
+    out: &mut Vec<u8>,
+) -> Result<(), DriverError> {
+    let deadline = Instant::now() + timeout;
+    let start = out.len();
     let mut byte = [0u8; 1];
     loop {
         let n = match read_some(port, &mut byte, deadline, timeout) {
-            Err(DriverError::Timeout(_)) if !out.is_empty() => {
-                return Err(DriverError::Unterminated(out.len()))
+            Err(DriverError::Timeout(_)) if out.len() > start => {
+                return Err(DriverError::Unterminated(out.len() - start))
             }
             other => other?,
         };
         if n == 1 {
             out.push(byte[0]);
             if byte[0] == terminator {
-                return Ok(out);
+                return Ok(());
             }
         }
     }
 }
 
-/// Reads exactly `n` bytes or fails at the deadline.
+/// Reads exactly `n` more bytes onto the end of `out`, or fails at the deadline
+/// (`out` keeps its capacity across calls: no allocation once it has held the longest).
 #[cfg(feature = "aurora")]
-pub(crate) fn read_exact_by<P: Read>(
+pub(crate) fn read_exact_into<P: Read>(
     port: &mut P,
     n: usize,
     deadline: Instant,
     timeout: Duration,
-) -> Result<Vec<u8>, DriverError> {
-    let mut out = vec![0u8; n];
+    out: &mut Vec<u8>,
+) -> Result<(), DriverError> {
+    let start = out.len();
+    out.resize(start + n, 0);
     let mut got = 0;
     while got < n {
-        got += match read_some(port, &mut out[got..], deadline, timeout) {
+        let dest = out.get_mut(start + got..).unwrap_or_default();
+        got += match read_some(port, dest, deadline, timeout) {
             Err(DriverError::Timeout(_)) if got > 0 => {
-                return Err(DriverError::Incomplete { expected: n, got })
+                out.truncate(start + got);
+                return Err(DriverError::Incomplete { expected: n, got });
             }
-            other => other?,
+            Err(e) => {
+                out.truncate(start + got);
+                return Err(e);
+            }
+            Ok(k) => k,
         };
     }
-    Ok(out)
+    Ok(())
 }

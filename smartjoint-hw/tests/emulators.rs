@@ -151,12 +151,17 @@ fn three_sensors_measure_two_joints_in_series() {
         vec![[1.0, 0.0, 0.0]; 2],
     )
     .expect("3 sensors, 2 joints");
-    let angles = chain.read_angles().expect("frame");
+    assert_eq!(chain.joints(), 2);
+    let mut angles = [None; 2];
+    chain.read_angles(&mut angles).expect("frame");
     assert!((angles[0].expect("seen") - j1).abs() < 1e-5);
     assert!((angles[1].expect("seen") - j2).abs() < 1e-5);
+    // A buffer for another number of joints is refused, not half filled.
+    assert!(chain.read_angles(&mut [None; 3]).is_err());
     // The middle sensor lost: neither joint can be measured.
     lock(emu.device()).sensors[1].missing = true;
-    assert_eq!(chain.read_angles().expect("frame"), vec![None, None]);
+    chain.read_angles(&mut angles).expect("frame");
+    assert_eq!(angles, [None, None]);
 }
 
 /// Reads CR LF-terminated lines from `port` until `n` are in or `limit` passes.

@@ -6,20 +6,34 @@ use super::{crc16, hex_u16, AuroraError};
 /// Encodes a command. With `crc`, `NAME:ARGS` + CRC + CR (what ndicapi sends);
 /// without, the space form `NAME ARGS` + CR.
 pub fn encode_command(name: &str, args: &str, crc: bool) -> Vec<u8> {
-    let mut out = if crc {
-        format!("{name}:{args}")
-    } else if args.is_empty() {
-        name.to_string()
-    } else {
-        format!("{name} {args}")
-    }
-    .into_bytes();
+    let mut out = Vec::new();
+    encode_command_into(name, args.as_bytes(), crc, &mut out);
+    out
+}
+
+/// [`encode_command`] into `out` (cleared first; its capacity is kept, so a
+/// driver that reuses it allocates nothing per command).
+pub fn encode_command_into(name: &str, args: &[u8], crc: bool, out: &mut Vec<u8>) {
+    out.clear();
+    out.extend_from_slice(name.as_bytes());
     if crc {
-        let c = crc16(&out);
-        out.extend_from_slice(format!("{c:04X}").as_bytes());
+        out.push(b':');
+    } else if !args.is_empty() {
+        out.push(b' ');
+    }
+    out.extend_from_slice(args);
+    if crc {
+        let c = crc16(out);
+        out.extend_from_slice(&hex_digits(c));
     }
     out.push(b'\r');
-    out
+}
+
+/// `value` as 4 upper-case hex digits.
+fn hex_digits(value: u16) -> [u8; 4] {
+    const HEX: &[u8; 16] = b"0123456789ABCDEF";
+    let digit = |shift: u16| HEX[usize::from((value >> shift) & 0xF)];
+    [digit(12), digit(8), digit(4), digit(0)]
 }
 
 /// A received command, as the device sees it.
@@ -202,14 +216,24 @@ impl Command {
 
     /// The arguments as sent (`0801` for TX with options 0x0801, …).
     pub fn args(&self) -> String {
-        match *self {
-            Self::Init | Self::Tstart | Self::Tstop => String::new(),
-            Self::Ver(n) => n.to_string(),
-            Self::Comm(baud) => format!("{}0000", baud.code()),
-            Self::Beep(n) => n.clamp(1, 9).to_string(),
-            Self::Phsr(filter) => format!("{:02X}", filter.code()),
-            Self::Pinit(h) | Self::Pdis(h) => format!("{h:02X}"),
-            Self::Pena(h, p) => format!(
+        let mut out = ArgBuf::default();
+        self.write_args(&mut out);
+        String::from_utf8_lossy(out.bytes()).into_owned()
+    }
+
+    /// The arguments into a fixed buffer (no allocation).
+    fn write_args(&self, out: &mut ArgBuf) {
+        use std::fmt::Write as _;
+        // ArgBuf's 16 bytes hold the longest arguments (`COMM` 5, `VER` 3, `TX` 4).
+        let _ = match *self {
+            Self::Init | Self::Tstart | Self::Tstop => Ok(()),
+            Self::Ver(n) => write!(out, "{n}"),
+            Self::Comm(baud) => write!(out, "{}0000", baud.code()),
+            Self::Beep(n) => write!(out, "{}", n.clamp(1, 9)),
+            Self::Phsr(filter) => write!(out, "{:02X}", filter.code()),
+            Self::Pinit(h) | Self::Pdis(h) => write!(out, "{h:02X}"),
+            Self::Pena(h, p) => write!(
+                out,
                 "{h:02X}{}",
                 match p {
                     Priority::Static => 'S',
@@ -219,12 +243,45 @@ impl Command {
             ),
             // 4 hex digits: `TX:0801` asks for transforms (0x0001) of every handle,
             // out-of-volume ones included (0x0800).
-            Self::Tx(options) | Self::Bx(options) => format!("{options:04X}"),
-        }
+            Self::Tx(options) | Self::Bx(options) => write!(out, "{options:04X}"),
+        };
     }
 
     /// The bytes to send: `NAME:ARGS` + CRC + CR with `crc`, else `NAME ARGS` + CR.
     pub fn encode(&self, crc: bool) -> Vec<u8> {
-        encode_command(self.name(), &self.args(), crc)
+        let mut out = Vec::new();
+        self.encode_into(crc, &mut out);
+        out
+    }
+
+    /// [`Self::encode`] into `out` (cleared first; no allocation once its
+    /// capacity holds the command).
+    pub fn encode_into(&self, crc: bool, out: &mut Vec<u8>) {
+        let mut args = ArgBuf::default();
+        self.write_args(&mut args);
+        encode_command_into(self.name(), args.bytes(), crc, out);
+    }
+}
+
+/// A command's arguments, formatted without allocating.
+#[derive(Default)]
+struct ArgBuf {
+    bytes: [u8; 16],
+    len: usize,
+}
+
+impl ArgBuf {
+    fn bytes(&self) -> &[u8] {
+        self.bytes.get(..self.len).unwrap_or_default()
+    }
+}
+
+impl std::fmt::Write for ArgBuf {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        let dest = self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?;
+        dest.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
     }
 }

@@ -1,10 +1,10 @@
 //! The Aurora driver: the connect sequence, tracking frames, tracking stop.
 
 use super::{
-    parse_bx, parse_phsr, parse_text_reply, parse_tx, Command, Frame, PhsrFilter, Priority,
+    parse_bx_into, parse_phsr, parse_text_reply, parse_tx, Command, Frame, PhsrFilter, Priority,
     BX_START,
 };
-use crate::transport::{clear_line, read_exact_by, read_until, DriverError};
+use crate::transport::{clear_line, read_exact_into, read_until, read_until_into, DriverError};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
@@ -17,6 +17,10 @@ pub struct AuroraTracker<P> {
     timeout: Duration,
     handles: Vec<u8>,
     binary: bool,
+    /// The last command sent and the last reply read, kept so that a BX
+    /// frame costs no allocation once running.
+    tx: Vec<u8>,
+    rx: Vec<u8>,
 }
 
 impl<P: Read + Write> AuroraTracker<P> {
@@ -29,6 +33,8 @@ impl<P: Read + Write> AuroraTracker<P> {
             timeout,
             handles: Vec::new(),
             binary,
+            tx: Vec::new(),
+            rx: Vec::new(),
         };
         // No terminator: the Aurora answers a bare CR with an error, which a
         // slow device would send after the line looked quiet.
@@ -69,32 +75,45 @@ impl<P: Read + Write> AuroraTracker<P> {
 
     /// One tracking frame (MISSING and DISABLED handles are values, not errors).
     pub fn frame(&mut self) -> Result<Frame, DriverError> {
+        let mut frame = Frame {
+            handles: Vec::new(),
+            system_status: 0,
+        };
+        self.frame_into(&mut frame)?;
+        Ok(frame)
+    }
+
+    /// [`Self::frame`] into `frame`, reusing its handle list: in BX mode no
+    /// allocation per frame once running (TX text frames allocate).
+    pub fn frame_into(&mut self, frame: &mut Frame) -> Result<(), DriverError> {
         if !self.binary {
             let body = self.command(&Command::Tx(FRAME_OPTIONS))?;
-            return Ok(parse_tx(&body)?);
+            *frame = parse_tx(&body)?;
+            return Ok(());
         }
-        self.port
-            .write_all(&Command::Bx(FRAME_OPTIONS).encode(true))?;
+        Command::Bx(FRAME_OPTIONS).encode_into(true, &mut self.tx);
+        self.port.write_all(&self.tx)?;
         self.port.flush()?;
         let deadline = Instant::now() + self.timeout;
-        let head = read_exact_by(&mut self.port, 6, deadline, self.timeout)?;
+        self.rx.clear();
+        read_exact_into(&mut self.port, 6, deadline, self.timeout, &mut self.rx)?;
+        let head = [self.rx[0], self.rx[1], self.rx[2], self.rx[3]];
         if u16::from_le_bytes([head[0], head[1]]) != BX_START {
             // A text error reply (e.g. ERROR0C outside tracking).
-            let mut text = head;
-            if !text.ends_with(b"\r") {
-                text.extend(read_until(&mut self.port, b'\r', self.timeout)?);
+            if !self.rx.ends_with(b"\r") {
+                read_until_into(&mut self.port, b'\r', self.timeout, &mut self.rx)?;
             }
-            return Ok(parse_bx(&text)?);
+            return Ok(parse_bx_into(&self.rx, frame)?);
         }
         let len = usize::from(u16::from_le_bytes([head[2], head[3]]));
-        let mut all = head;
-        all.extend(read_exact_by(
+        read_exact_into(
             &mut self.port,
             len + 2,
             deadline,
             self.timeout,
-        )?);
-        Ok(parse_bx(&all)?)
+            &mut self.rx,
+        )?;
+        Ok(parse_bx_into(&self.rx, frame)?)
     }
 
     /// Stops tracking.

@@ -234,11 +234,29 @@ impl Reader<'_> {
 /// Parses a whole `BX` reply (header, body, CRC; option 0x0001), checking both CRCs.
 /// A text `ERRORxx` reply (as sent outside tracking) is recognised too.
 pub fn parse_bx(bytes: &[u8]) -> Result<Frame, AuroraError> {
+    let mut frame = Frame {
+        handles: Vec::new(),
+        system_status: 0,
+    };
+    parse_bx_into(bytes, &mut frame)?;
+    Ok(frame)
+}
+
+/// [`parse_bx`] into `frame`, reusing its handle list (no allocation once it
+/// has held as many handles). On an error `frame` holds no handles.
+pub fn parse_bx_into(bytes: &[u8], frame: &mut Frame) -> Result<(), AuroraError> {
+    frame.handles.clear();
+    frame.system_status = 0;
+    let parsed = fill_bx(bytes, frame);
+    if parsed.is_err() {
+        frame.handles.clear();
+    }
+    parsed
+}
+
+fn fill_bx(bytes: &[u8], frame: &mut Frame) -> Result<(), AuroraError> {
     if bytes.starts_with(b"ERROR") {
-        return parse_text_reply(bytes).map(|_| Frame {
-            handles: vec![],
-            system_status: 0,
-        });
+        return parse_text_reply(bytes).map(|_| ());
     }
     let mut r = Reader(bytes);
     if r.u16()? != BX_START {
@@ -270,7 +288,8 @@ pub fn parse_bx(bytes: &[u8]) -> Result<Frame, AuroraError> {
     }
     let mut r = Reader(body);
     let count = r.u8()?;
-    let mut handles = Vec::with_capacity(usize::from(count));
+    let handles = &mut frame.handles;
+    handles.reserve(usize::from(count));
     for _ in 0..count {
         let handle = r.u8()?;
         let status = r.u8()?;
@@ -296,11 +315,8 @@ pub fn parse_bx(bytes: &[u8]) -> Result<Frame, AuroraError> {
         };
         handles.push((handle, data));
     }
-    let system_status = r.u16()?;
-    Ok(Frame {
-        handles,
-        system_status,
-    })
+    frame.system_status = r.u16()?;
+    Ok(())
 }
 
 /// Encodes a whole `BX` reply (option 0x0001).

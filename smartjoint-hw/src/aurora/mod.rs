@@ -35,7 +35,9 @@ pub use command::{
     encode_command, parse_command, Baud, Command, PhsrFilter, Priority, ReceivedCommand,
 };
 pub use driver::AuroraTracker;
-pub use frame::{encode_bx, encode_tx, parse_bx, parse_tx, Frame, Transform, BX_START};
+pub use frame::{
+    encode_bx, encode_tx, parse_bx, parse_bx_into, parse_tx, Frame, Transform, BX_START,
+};
 pub use reply::{encode_phsr, frame_reply, parse_phsr, parse_text_reply, PortHandle};
 
 use crc::{Crc, CRC_16_ARC};

@@ -4,7 +4,7 @@
 //! switched off and confirmed on every way out, as in the control loop.
 
 use super::guard::SafeOff;
-use super::io::CurrentSource;
+use super::io::{CurrentSource, Reading};
 use crate::aurora::driver::AuroraTracker;
 use crate::aurora::geometry::{bend_angle, fit_joint_axis, AxisFit, AxisFitError, Vec3};
 use std::io::{Read, Write};
@@ -213,7 +213,7 @@ fn record<S: CurrentSource, P: Read + Write>(
             (0.0, config.current_a)
         };
         source
-            .drive(&[(i_b, i_r)])
+            .drive(&[(i_b, i_r)], &mut [[Reading::default(); 2]])
             .map_err(|e| SweepError::Supply(e.to_string()))?;
         after_period((k + 1) as f64 * config.period_s).map_err(SweepError::Plant)?;
     }

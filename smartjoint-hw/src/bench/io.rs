@@ -4,6 +4,7 @@
 
 use crate::aurora::driver::AuroraTracker;
 use crate::aurora::geometry::{bend_angle, Vec3};
+use crate::aurora::Frame;
 use crate::cpx::driver::CpxSupply;
 use crate::cpx::Output;
 use crate::transport::DriverError;
@@ -14,14 +15,19 @@ pub trait CurrentSource {
     /// How many joints it drives.
     fn joints(&self) -> usize;
     /// Drives each joint's (SMA_B, SMA_R) currents (A), one pair per joint, and
-    /// returns what the outputs measure, [SMA_B, SMA_R] per joint in the same order.
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError>;
+    /// writes what the outputs measure into `readings`, [SMA_B, SMA_R] per
+    /// joint in the same order (both slices hold one entry per joint).
+    fn drive(
+        &mut self,
+        currents_a: &[(f64, f64)],
+        readings: &mut [[Reading; 2]],
+    ) -> Result<(), DriverError>;
     /// Every output off, confirmed by readback.
     fn all_off(&mut self) -> Result<(), DriverError>;
 }
 
 /// One output's readback: voltage and current at the output.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reading {
     /// Output voltage, V.
     pub volts: f64,
@@ -46,6 +52,22 @@ impl From<(f64, f64)> for Reading {
     }
 }
 
+/// `currents` and `readings` both one per joint of `joints`, or the error.
+fn check_counts(
+    what: &str,
+    joints: usize,
+    currents: usize,
+    readings: usize,
+) -> Result<(), DriverError> {
+    if currents != joints {
+        return Err(wrong_count(what, joints, currents));
+    }
+    if readings != joints {
+        return Err(wrong_count(what, joints, readings));
+    }
+    Ok(())
+}
+
 fn wrong_count(what: &str, expected: usize, got: usize) -> DriverError {
     DriverError::WrongDevice(format!(
         "{what} serves {expected} joint(s), asked for {got}"
@@ -57,16 +79,22 @@ impl<P: Read + Write> CurrentSource for CpxSupply<P> {
     fn joints(&self) -> usize {
         1
     }
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError> {
-        let [(b, r)] = currents_a else {
+    fn drive(
+        &mut self,
+        currents_a: &[(f64, f64)],
+        readings: &mut [[Reading; 2]],
+    ) -> Result<(), DriverError> {
+        check_counts("a CPX200DP", 1, currents_a.len(), readings.len())?;
+        let ([(b, r)], [reading]) = (currents_a, readings) else {
             return Err(wrong_count("a CPX200DP", 1, currents_a.len()));
         };
         self.set_current(Output::One, *b)?;
         self.set_current(Output::Two, *r)?;
-        Ok(vec![[
+        *reading = [
             self.measured(Output::One)?.into(),
             self.measured(Output::Two)?.into(),
-        ]])
+        ];
+        Ok(())
     }
     fn all_off(&mut self) -> Result<(), DriverError> {
         CpxSupply::all_off(self)
@@ -89,30 +117,58 @@ pub struct SupplyBank<P> {
     wires: Vec<[WireOutput; 2]>,
 }
 
+/// Why a map of wires onto supply outputs cannot be driven.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WireMapError {
+    /// No joint at all.
+    #[error("a bench needs at least one joint")]
+    NoJoint,
+    /// A wire names a supply the bank does not have.
+    #[error("joint {joint}: supply {supply} does not exist ({supplies} supplies)")]
+    NoSuchSupply {
+        /// The joint, from 1.
+        joint: usize,
+        /// The supply index named.
+        supply: usize,
+        /// How many supplies there are.
+        supplies: usize,
+    },
+    /// Two wires on one output.
+    #[error("joint {joint}: supply {supply} output {output} already drives another wire")]
+    OutputTwice {
+        /// The joint, from 1.
+        joint: usize,
+        /// The supply index.
+        supply: usize,
+        /// The output, 1 or 2.
+        output: u8,
+    },
+}
+
 /// Checks a map of joints' (SMA_B, SMA_R) wires onto `supplies` supplies:
 /// at least one joint, every supply index in range, no output driving two
 /// wires. [`SupplyBank::new`] applies it; a bench file can check its map
 /// with it before any port is opened.
-pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), String> {
+pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), WireMapError> {
     if wires.is_empty() {
-        return Err("a bench needs at least one joint".into());
+        return Err(WireMapError::NoJoint);
     }
     for (j, pair) in wires.iter().enumerate() {
         for (k, w) in pair.iter().enumerate() {
             if w.supply >= supplies {
-                return Err(format!(
-                    "joint {}: supply {} does not exist ({supplies} supplies)",
-                    j + 1,
-                    w.supply
-                ));
+                return Err(WireMapError::NoSuchSupply {
+                    joint: j + 1,
+                    supply: w.supply,
+                    supplies,
+                });
             }
             if wires.iter().flatten().take(2 * j + k).any(|e| e == w) {
-                return Err(format!(
-                    "joint {}: supply {} output {} already drives another wire",
-                    j + 1,
-                    w.supply,
-                    w.output.number()
-                ));
+                return Err(WireMapError::OutputTwice {
+                    joint: j + 1,
+                    supply: w.supply,
+                    output: w.output.number(),
+                });
             }
         }
     }
@@ -121,13 +177,16 @@ pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), 
 
 impl<P: Read + Write> SupplyBank<P> {
     /// `wires[j]` = (SMA_B, SMA_R) of joint j, checked by [`check_wire_map`].
-    pub fn new(supplies: Vec<CpxSupply<P>>, wires: Vec<[WireOutput; 2]>) -> Result<Self, String> {
+    pub fn new(
+        supplies: Vec<CpxSupply<P>>,
+        wires: Vec<[WireOutput; 2]>,
+    ) -> Result<Self, WireMapError> {
         check_wire_map(&wires, supplies.len())?;
         Ok(Self { supplies, wires })
     }
 
     /// One supply per joint: joint j's SMA_B on supply j's output 1, SMA_R on its output 2.
-    pub fn one_per_joint(supplies: Vec<CpxSupply<P>>) -> Result<Self, String> {
+    pub fn one_per_joint(supplies: Vec<CpxSupply<P>>) -> Result<Self, WireMapError> {
         let wires = (0..supplies.len())
             .map(|supply| [Output::One, Output::Two].map(|output| WireOutput { supply, output }))
             .collect();
@@ -144,30 +203,28 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
     fn joints(&self) -> usize {
         self.wires.len()
     }
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError> {
-        if currents_a.len() != self.wires.len() {
-            return Err(wrong_count(
-                "the supply bank",
-                self.wires.len(),
-                currents_a.len(),
-            ));
-        }
+    fn drive(
+        &mut self,
+        currents_a: &[(f64, f64)],
+        readings: &mut [[Reading; 2]],
+    ) -> Result<(), DriverError> {
+        let joints = self.wires.len();
+        check_counts("the supply bank", joints, currents_a.len(), readings.len())?;
         // Every current first, then every readback: the wires switch together.
         for (pair, &(b, r)) in self.wires.iter().zip(currents_a) {
             for (w, amps) in [(pair[0], b), (pair[1], r)] {
                 self.supplies[w.supply].set_current(w.output, amps)?;
             }
         }
-        let mut measured = Vec::with_capacity(self.wires.len());
-        for pair in &self.wires {
+        for (pair, reading) in self.wires.iter().zip(readings.iter_mut()) {
             let mut read = |w: WireOutput| {
                 self.supplies[w.supply]
                     .measured(w.output)
                     .map(Reading::from)
             };
-            measured.push([read(pair[0])?, read(pair[1])?]);
+            *reading = [read(pair[0])?, read(pair[1])?];
         }
-        Ok(measured)
+        Ok(())
     }
     /// Every supply off and confirmed, all of them tried even if one fails
     /// (the first error is returned).
@@ -186,8 +243,11 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
 
 /// Something that measures the joints' angles.
 pub trait AngleSensor {
-    /// Every joint's angle, rad (`None`: no measurement this sample, e.g. a sensor MISSING).
-    fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError>;
+    /// How many joints it measures.
+    fn joints(&self) -> usize;
+    /// Every joint's angle into `angles_rad` (one entry per joint), rad
+    /// (`None`: no measurement this sample, e.g. a sensor MISSING).
+    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DriverError>;
 }
 
 /// The joint angle from two 5-DOF sensors on the tracker: base and tip, about
@@ -201,12 +261,7 @@ impl<P: Read + Write> EmtJoint<P> {
     /// Base and tip handles and the joint axis (unit) in tracker coordinates.
     pub fn new(tracker: AuroraTracker<P>, base: u8, tip: u8, joint_axis: Vec3) -> Self {
         Self {
-            chain: EmtChainReader {
-                tracker,
-                chain: vec![base, tip],
-                joint_axes: vec![joint_axis],
-                zeros_rad: vec![0.0],
-            },
+            chain: EmtChainReader::from_parts(tracker, vec![base, tip], vec![joint_axis]),
         }
     }
 
@@ -219,13 +274,18 @@ impl<P: Read + Write> EmtJoint<P> {
 
     /// The joint's angle, rad (`None` when either coil is not seen).
     pub fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
-        Ok(self.chain.read_angles()?.first().copied().flatten())
+        let mut angle = [None];
+        self.chain.read_angles(&mut angle)?;
+        Ok(angle[0])
     }
 }
 
 impl<P: Read + Write> AngleSensor for EmtJoint<P> {
-    fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
-        self.chain.read_angles()
+    fn joints(&self) -> usize {
+        1
+    }
+    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DriverError> {
+        self.chain.read_angles(angles_rad)
     }
 }
 
@@ -237,6 +297,10 @@ pub struct EmtChainReader<P> {
     chain: Vec<u8>,
     joint_axes: Vec<Vec3>,
     zeros_rad: Vec<f64>,
+    /// The last frame and each sensor's axis in it, kept so that a reading
+    /// costs no allocation once running.
+    frame: Frame,
+    coil_axes: Vec<Option<Vec3>>,
 }
 
 impl<P: Read + Write> EmtChainReader<P> {
@@ -253,13 +317,22 @@ impl<P: Read + Write> EmtChainReader<P> {
                 joint_axes.len()
             )));
         }
-        let zeros_rad = vec![0.0; joint_axes.len()];
-        Ok(Self {
+        Ok(Self::from_parts(tracker, chain, joint_axes))
+    }
+
+    /// For a chain one sensor longer than its axes.
+    fn from_parts(tracker: AuroraTracker<P>, chain: Vec<u8>, joint_axes: Vec<Vec3>) -> Self {
+        Self {
             tracker,
+            zeros_rad: vec![0.0; joint_axes.len()],
+            coil_axes: Vec::with_capacity(chain.len()),
             chain,
             joint_axes,
-            zeros_rad,
-        })
+            frame: Frame {
+                handles: Vec::new(),
+                system_status: 0,
+            },
+        }
     }
 
     /// Each joint's straight-joint offset, rad (from its axis calibration).
@@ -277,18 +350,34 @@ impl<P: Read + Write> EmtChainReader<P> {
 }
 
 impl<P: Read + Write> AngleSensor for EmtChainReader<P> {
+    fn joints(&self) -> usize {
+        self.joint_axes.len()
+    }
     /// Every joint's angle, rad (`None` where either of its sensors is not seen).
-    fn read_angles(&mut self) -> Result<Vec<Option<f64>>, DriverError> {
-        let f = self.tracker.frame()?;
-        let axes: Vec<Option<Vec3>> = self.chain.iter().map(|h| f.coil_axis(*h)).collect();
-        Ok(axes
-            .windows(2)
-            .zip(self.joint_axes.iter().zip(&self.zeros_rad))
-            .map(|(pair, (a, zero))| match (pair[0], pair[1]) {
+    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DriverError> {
+        if angles_rad.len() != self.joint_axes.len() {
+            return Err(wrong_count(
+                "the sensor chain",
+                self.joint_axes.len(),
+                angles_rad.len(),
+            ));
+        }
+        self.tracker.frame_into(&mut self.frame)?;
+        let frame = &self.frame;
+        self.coil_axes.clear();
+        self.coil_axes
+            .extend(self.chain.iter().map(|h| frame.coil_axis(*h)));
+        for (angle, (pair, (a, zero))) in angles_rad.iter_mut().zip(
+            self.coil_axes
+                .windows(2)
+                .zip(self.joint_axes.iter().zip(&self.zeros_rad)),
+        ) {
+            *angle = match (pair[0], pair[1]) {
                 (Some(b), Some(t)) => bend_angle(b, t, *a).map(|th| th - zero),
                 _ => None,
-            })
-            .collect())
+            };
+        }
+        Ok(())
     }
 }
 

@@ -36,10 +36,10 @@ impl Default for DeviceSettings {
 pub use axis_sweep::{sweep_axis, SweepConfig, SweepError, SweepReport};
 pub use io::{
     check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, Reading, SupplyBank,
-    WireOutput,
+    WireMapError, WireOutput,
 };
 pub use realtime::{
-    run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopReport, Previewed, ReferenceSource,
-    LOG_HEADER,
+    run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopConfigError, LoopReport, Previewed,
+    ReferenceSource, LOG_HEADER,
 };
 pub use watchdog::{Guarded, OutputGuard};

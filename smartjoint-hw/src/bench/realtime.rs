@@ -58,37 +58,79 @@ pub const MAX_PERIODS: f64 = 1e7;
 pub const SPEED_RANGE: core::ops::RangeInclusive<f64> = 1e-3..=1e3;
 
 impl LoopConfig {
-    /// Checks every field; the error names it and the allowed range.
-    pub fn validate(&self) -> Result<usize, String> {
+    /// Checks every field and returns the number of periods; the error
+    /// names the field and the allowed range.
+    pub fn validate(&self) -> Result<usize, LoopConfigError> {
+        let bad = |field: &'static str, value: f64, allowed: &'static str| {
+            Err(LoopConfigError::OutOfRange {
+                field,
+                value,
+                allowed,
+            })
+        };
         if !(self.period_s.is_finite() && self.period_s >= 1e-4 && self.period_s <= 10.0) {
-            return Err(format!(
-                "period_s = {:?}: allowed 1e-4 to 10 s",
-                self.period_s
-            ));
+            return bad("period_s", self.period_s, "1e-4 to 10 s");
         }
         if !SPEED_RANGE.contains(&self.speed) {
-            return Err(format!("speed = {:?}: allowed 0.001 to 1000", self.speed));
+            return bad("speed", self.speed, "0.001 to 1000");
         }
         let periods = self.duration_s / self.period_s;
         if !(self.duration_s.is_finite() && self.duration_s >= 0.0 && periods <= MAX_PERIODS) {
-            return Err(format!(
-                "duration_s = {:?}: allowed 0 to {MAX_PERIODS:e} periods",
-                self.duration_s
-            ));
+            return bad("duration_s", self.duration_s, "0 to 1e7 periods");
         }
         if let Some(d) = self.deadline {
             if !(d.max_lateness_periods.is_finite() && d.max_lateness_periods > 0.0) {
-                return Err(format!(
-                    "max_lateness_periods = {:?}: allowed above 0",
-                    d.max_lateness_periods
-                ));
+                return bad("max_lateness_periods", d.max_lateness_periods, "above 0");
             }
             if d.max_consecutive_overruns == 0 {
-                return Err("max_consecutive_overruns = 0: allowed 1 or more".into());
+                return bad("max_consecutive_overruns", 0.0, "1 or more");
             }
         }
         Ok(periods.round() as usize)
     }
+}
+
+/// Why a loop cannot start: a field out of range, or controllers, references
+/// and devices that do not fit together.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoopConfigError {
+    /// A field of [`LoopConfig`] out of its range.
+    #[error("{field} = {value:?}: allowed {allowed}")]
+    OutOfRange {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// Not one controller, reference, driven and measured joint each.
+    #[error("{controllers} controllers, {references} references, a current source for {driven} joints and a sensor for {measured}")]
+    JointCounts {
+        /// Controllers given.
+        controllers: usize,
+        /// References given.
+        references: usize,
+        /// Joints the current source drives.
+        driven: usize,
+        /// Joints the sensor measures.
+        measured: usize,
+    },
+    /// The loop's period is not the one the controllers were designed for
+    /// (Φ, Γ, the thermal decay).
+    #[error(
+        "period_s = {period_s:?} s is not the controllers' sample period ({controller_s:?} s)"
+    )]
+    PeriodMismatch {
+        /// The loop's period, s.
+        period_s: f64,
+        /// A controller's sample period, s.
+        controller_s: f64,
+    },
+    /// The direction check could not be set up for this period.
+    #[error("direction check: {0}")]
+    DirectionCheck(smartjoint_core::ConfigError),
 }
 
 /// Why a run failed. Every failure ends with both outputs switched off.
@@ -97,7 +139,7 @@ impl LoopConfig {
 pub enum Failure {
     /// The loop's configuration is out of range.
     #[error("loop configuration: {0}")]
-    Config(String),
+    Config(LoopConfigError),
     /// The tracker failed (timeout, CRC, disconnect, …).
     #[error("tracker: {0}")]
     Tracker(String),
@@ -267,7 +309,7 @@ pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,cur
 /// that value. Any fault of any joint ends the run for all; on every exit
 /// every output is switched off and confirmed by readback before this returns.
 #[allow(clippy::too_many_arguments)]
-pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
+pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource, E: std::fmt::Display>(
     controllers: &mut [JointController<f64>],
     setpoints: &mut [I],
     source: &mut S,
@@ -275,7 +317,7 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
     config: LoopConfig,
     log: &mut W,
     stop: &AtomicUsize,
-    mut after_period: impl FnMut(f64) -> Result<(), String>,
+    mut after_period: impl FnMut(f64) -> Result<(), E>,
 ) -> LoopReport {
     let mut guard = SafeOff {
         source,
@@ -285,31 +327,32 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
     let mut overruns = 0;
     let mut samples = 0;
     let joints = controllers.len();
+    // The controllers were designed for their sample period (Φ, Γ, the
+    // thermal decay): a loop at another period would run them wrong.
+    let mismatch = controllers
+        .iter()
+        .map(|c| c.config().sample_period_s())
+        .find(|tau| (tau - config.period_s).abs() > 1e-9 * tau.abs());
     let ending = match config.validate() {
         Err(e) => Ending::Failed(Failure::Config(e)),
-        Ok(_) if joints == 0 || setpoints.len() != joints || guard.source.joints() != joints => {
-            Ending::Failed(Failure::Config(format!(
-                "{joints} controllers, {} references and a source for {} joints",
-                setpoints.len(),
-                guard.source.joints()
-            )))
-        }
-        // The controllers were designed for their sample period (Φ, Γ, the
-        // thermal decay): a loop at another period would run them wrong.
         Ok(_)
-            if controllers.iter().any(|c| {
-                let tau = c.config().params().sample_period_s;
-                (tau - config.period_s).abs() > 1e-9 * tau.abs()
-            }) =>
+            if joints == 0
+                || setpoints.len() != joints
+                || guard.source.joints() != joints
+                || sensor.joints() != joints =>
         {
-            Ending::Failed(Failure::Config(format!(
-                "period_s = {:?} s is not the controllers' sample period ({:?} s)",
-                config.period_s,
-                controllers
-                    .iter()
-                    .map(|c| c.config().params().sample_period_s)
-                    .collect::<Vec<_>>()
-            )))
+            Ending::Failed(Failure::Config(LoopConfigError::JointCounts {
+                controllers: joints,
+                references: setpoints.len(),
+                driven: guard.source.joints(),
+                measured: sensor.joints(),
+            }))
+        }
+        Ok(_) if mismatch.is_some() => {
+            Ending::Failed(Failure::Config(LoopConfigError::PeriodMismatch {
+                period_s: config.period_s,
+                controller_s: mismatch.unwrap_or_default(),
+            }))
         }
         Ok(steps) => {
             // Enough for an ordinary run; a days-long one grows as it goes.
@@ -357,7 +400,13 @@ fn log_row<W: Write>(log: &mut W, row: std::fmt::Arguments<'_>) -> Result<(), Fa
 
 /// The periods of one run; returns how it ended (outputs still as last set).
 #[allow(clippy::too_many_arguments)]
-fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
+fn run_periods<
+    S: CurrentSource,
+    A: AngleSensor,
+    W: Write,
+    I: ReferenceSource,
+    E: std::fmt::Display,
+>(
     (controllers, setpoints): (&mut [JointController<f64>], &mut [I]),
     source: &mut S,
     sensor: &mut A,
@@ -365,7 +414,7 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
     steps: usize,
     log: &mut W,
     stop: &AtomicUsize,
-    after_period: &mut impl FnMut(f64) -> Result<(), String>,
+    after_period: &mut impl FnMut(f64) -> Result<(), E>,
     (starts, overruns, samples): (&mut Vec<Instant>, &mut usize, &mut usize),
 ) -> Ending {
     let wall_period = Duration::from_secs_f64(config.period_s / config.speed);
@@ -401,7 +450,7 @@ fn run_periods<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource>(
             return Ending::Failed(f);
         }
         if let Err(e) = after_period(t + config.period_s) {
-            return Ending::Failed(Failure::Plant(e));
+            return Ending::Failed(Failure::Plant(e.to_string()));
         }
         let overran = Instant::now() > deadline + wall_period;
         *overruns += usize::from(overran);
@@ -454,6 +503,19 @@ struct Period {
     wall_s: f64,
 }
 
+/// A measurement in the log: rad to 6 places, or an empty field for none
+/// (formatted in place: a log row allocates nothing).
+struct Blank(Option<f64>);
+
+impl std::fmt::Display for Blank {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some(m) => write!(f, "{m:.6}"),
+            None => Ok(()),
+        }
+    }
+}
+
 /// What the loop keeps for its joints from period to period: each joint's
 /// preview window and direction check, and what the last sample asked,
 /// measured and got (one entry per joint, allocated once).
@@ -482,7 +544,7 @@ impl Joints {
             })
             .collect();
         let check = DirectionCheck::new(DirectionParams::default(), period_s)
-            .map_err(|e| Failure::Config(e.to_string()))?;
+            .map_err(|e| Failure::Config(LoopConfigError::DirectionCheck(e)))?;
         Ok(Self {
             windows: window_len.iter().map(|&w| Vec::with_capacity(w)).collect(),
             window_len,
@@ -490,8 +552,8 @@ impl Joints {
             now_rad: Vec::with_capacity(n),
             outs: Vec::with_capacity(n),
             asked_a: Vec::with_capacity(n),
-            measured: Vec::with_capacity(n),
-            applied: Vec::with_capacity(n),
+            measured: vec![None; n],
+            applied: vec![[Reading::default(); 2]; n],
         })
     }
 
@@ -522,17 +584,9 @@ impl Joints {
         log: &mut W,
         period: Period,
     ) -> Result<(), Failure> {
-        let n = controllers.len();
-        self.measured = match sensor.read_angles() {
-            Ok(m) if m.len() == n => m,
-            Ok(m) => {
-                return Err(Failure::Tracker(format!(
-                    "{} angles for {n} joints",
-                    m.len()
-                )))
-            }
-            Err(e) => return Err(Failure::Tracker(e.to_string())),
-        };
+        sensor
+            .read_angles(&mut self.measured)
+            .map_err(|e| Failure::Tracker(e.to_string()))?;
         self.outs.clear();
         for ((c, (now, ahead)), m) in controllers
             .iter_mut()
@@ -545,16 +599,9 @@ impl Joints {
         self.asked_a.clear();
         self.asked_a
             .extend(self.outs.iter().map(|o| (o.current_b_a, o.current_r_a)));
-        self.applied = match source.drive(&self.asked_a) {
-            Ok(a) if a.len() == n => a,
-            Ok(a) => {
-                return Err(Failure::Supply(format!(
-                    "{} readbacks for {n} joints",
-                    a.len()
-                )))
-            }
-            Err(e) => return Err(Failure::Supply(e.to_string())),
-        };
+        source
+            .drive(&self.asked_a, &mut self.applied)
+            .map_err(|e| Failure::Supply(e.to_string()))?;
         self.log(controllers, log, period)
     }
 
@@ -604,7 +651,7 @@ impl Joints {
                 log,
                 format_args!(
                     "{t:.3},{wall_s:.3},{j},{sp:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{},{latent_b_c:.3},{latent_r_c:.3}",
-                    m.map_or(String::new(), |m| format!("{m:.6}")),
+                    Blank(*m),
                     out.current_b_a,
                     out.current_r_a,
                     got[0].amps,

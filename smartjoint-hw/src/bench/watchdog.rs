@@ -197,12 +197,16 @@ impl<S: CurrentSource> CurrentSource for Guarded<S> {
     fn joints(&self) -> usize {
         self.source.joints()
     }
-    fn drive(&mut self, currents_a: &[(f64, f64)]) -> Result<Vec<[Reading; 2]>, DriverError> {
+    fn drive(
+        &mut self,
+        currents_a: &[(f64, f64)],
+        readings: &mut [[Reading; 2]],
+    ) -> Result<(), DriverError> {
         if !self.guard.is_alive() {
             return Err(DriverError::GuardGone(self.guard.pid()));
         }
         self.driven = true;
-        self.source.drive(currents_a)
+        self.source.drive(currents_a, readings)
     }
     fn all_off(&mut self) -> Result<(), DriverError> {
         self.source.all_off()?;

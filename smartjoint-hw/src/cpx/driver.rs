@@ -1,7 +1,7 @@
 //! The CPX200DP driver: both outputs in constant-current mode over any transport.
 
 use super::{parse_reply, Command, Identity, Output, Reply};
-use crate::transport::{clear_line, read_until, DriverError};
+use crate::transport::{clear_line, read_until_into, DriverError};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
@@ -11,6 +11,10 @@ use std::time::{Duration, Instant};
 pub struct CpxSupply<P> {
     port: P,
     timeout: Duration,
+    /// The last line sent and the last reply read, kept so that driving and
+    /// reading back cost no allocation once running.
+    tx: String,
+    rx: Vec<u8>,
 }
 
 impl<P: Read + Write> CpxSupply<P> {
@@ -18,7 +22,7 @@ impl<P: Read + Write> CpxSupply<P> {
     /// supply (refusing anything but a CPX200DP-family unit), switches both
     /// outputs off and sets both voltages to `compliance_volts`.
     pub fn connect(port: P, compliance_volts: f64, timeout: Duration) -> Result<Self, DriverError> {
-        let mut s = Self { port, timeout };
+        let mut s = Self::attach(port, timeout);
         clear_line(&mut s.port, b"\n", timeout.min(Duration::from_millis(50)))?;
         let id = s.identify()?;
         if !id.is_supported() {
@@ -40,7 +44,12 @@ impl<P: Read + Write> CpxSupply<P> {
     /// supply again (the output guard, on its duplicate of the control
     /// process's port: [`crate::bench::watchdog`]).
     pub fn attach(port: P, timeout: Duration) -> Self {
-        Self { port, timeout }
+        Self {
+            port,
+            timeout,
+            tx: String::new(),
+            rx: Vec::new(),
+        }
     }
 
     /// The line, e.g. for its file descriptor.
@@ -58,15 +67,23 @@ impl<P: Read + Write> CpxSupply<P> {
     }
 
     fn send(&mut self, c: &Command) -> Result<(), DriverError> {
-        self.port.write_all(c.encode().as_bytes())?;
+        c.encode_into(&mut self.tx);
+        self.port.write_all(self.tx.as_bytes())?;
         self.port.flush()?;
         Ok(())
     }
 
+    /// Reads one reply line into the receive buffer, within `timeout`.
+    fn read_line(&mut self, timeout: Duration) -> Result<(), DriverError> {
+        self.rx.clear();
+        read_until_into(&mut self.port, b'\n', timeout, &mut self.rx)
+    }
+
     fn query(&mut self, c: &Command) -> Result<Reply, DriverError> {
         self.send(c)?;
-        let line = read_until(&mut self.port, b'\n', self.timeout)?;
-        Ok(parse_reply(c, &String::from_utf8_lossy(&line))?)
+        self.read_line(self.timeout)?;
+        // Borrowed when the reply is UTF-8 (always, from a healthy supply).
+        Ok(parse_reply(c, &String::from_utf8_lossy(&self.rx))?)
     }
 
     /// `*IDN?`.
@@ -121,9 +138,9 @@ impl<P: Read + Write> CpxSupply<P> {
                 if left.is_zero() {
                     return Err(DriverError::Timeout(self.timeout * 5));
                 }
-                let line = read_until(&mut self.port, b'\n', left)?;
+                self.read_line(left)?;
                 if let Ok(Reply::OutputOn(on)) =
-                    parse_reply(&query, &String::from_utf8_lossy(&line))
+                    parse_reply(&query, &String::from_utf8_lossy(&self.rx))
                 {
                     break on;
                 }

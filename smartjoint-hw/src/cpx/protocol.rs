@@ -86,35 +86,47 @@ pub enum Command {
 impl Command {
     /// The line to send, LF-terminated.
     pub fn encode(&self) -> String {
+        let mut out = String::new();
+        self.encode_into(&mut out);
+        out
+    }
+
+    /// [`Self::encode`] into `out` (cleared first; no allocation once its
+    /// capacity holds the line).
+    pub fn encode_into(&self, out: &mut String) {
+        use std::fmt::Write as _;
+        out.clear();
         let n = |o: &Output| o.number();
-        match self {
+        // Writing to a String cannot fail.
+        let _ = match self {
             Self::SetVoltage {
                 output,
                 volts,
                 verify,
             } => {
-                format!(
-                    "V{}{} {:.2}\n",
+                writeln!(
+                    out,
+                    "V{}{} {:.2}",
                     n(output),
                     if *verify { "V" } else { "" },
                     volts
                 )
             }
-            Self::SetCurrent { output, amps } => format!("I{} {:.3}\n", n(output), amps),
-            Self::SetOutput { output, on } => format!("OP{} {}\n", n(output), u8::from(*on)),
-            Self::SetAllOutputs(on) => format!("OPALL {}\n", u8::from(*on)),
-            Self::VoltageSetpoint(o) => format!("V{}?\n", n(o)),
-            Self::CurrentSetpoint(o) => format!("I{}?\n", n(o)),
-            Self::VoltageOutput(o) => format!("V{}O?\n", n(o)),
-            Self::CurrentOutput(o) => format!("I{}O?\n", n(o)),
-            Self::OutputState(o) => format!("OP{}?\n", n(o)),
-            Self::LimitStatus(o) => format!("LSR{}?\n", n(o)),
-            Self::Identify => "*IDN?\n".into(),
-            Self::ResetTrips => "TRIPRST\n".into(),
-            Self::ClearStatus => "*CLS\n".into(),
-            Self::ExecutionError => "EER?\n".into(),
-            Self::Local => "LOCAL\n".into(),
-        }
+            Self::SetCurrent { output, amps } => writeln!(out, "I{} {:.3}", n(output), amps),
+            Self::SetOutput { output, on } => writeln!(out, "OP{} {}", n(output), u8::from(*on)),
+            Self::SetAllOutputs(on) => writeln!(out, "OPALL {}", u8::from(*on)),
+            Self::VoltageSetpoint(o) => writeln!(out, "V{}?", n(o)),
+            Self::CurrentSetpoint(o) => writeln!(out, "I{}?", n(o)),
+            Self::VoltageOutput(o) => writeln!(out, "V{}O?", n(o)),
+            Self::CurrentOutput(o) => writeln!(out, "I{}O?", n(o)),
+            Self::OutputState(o) => writeln!(out, "OP{}?", n(o)),
+            Self::LimitStatus(o) => writeln!(out, "LSR{}?", n(o)),
+            Self::Identify => writeln!(out, "*IDN?"),
+            Self::ResetTrips => writeln!(out, "TRIPRST"),
+            Self::ClearStatus => writeln!(out, "*CLS"),
+            Self::ExecutionError => writeln!(out, "EER?"),
+            Self::Local => writeln!(out, "LOCAL"),
+        };
     }
 
     /// Whether the unit answers this command (queries do; settings do not).
