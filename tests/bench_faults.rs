@@ -228,7 +228,7 @@ fn a_loop_at_another_period_than_the_controllers_is_refused() {
     let o = run_at(0.1, usize::MAX, |_| {});
     let e = failed(&o);
     assert!(
-        e.contains("period_s = 0.1 s is not the controllers' sample period ([0.05] s)"),
+        e.contains("period_s = 0.1 s is not the controllers' sample period (0.05 s)"),
         "{e}"
     );
     assert_eq!(o.report.samples, 0);

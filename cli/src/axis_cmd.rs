@@ -7,9 +7,8 @@ use crate::bench::{connect, guarded, mounting_from_deg, MountArg};
 use crate::error::CliError;
 use crate::output::json;
 use crate::signals;
-use serde::{Deserialize, Serialize};
-use smartjoint::hw::aurora::geometry::{self, AxisFit, Vec3};
-use smartjoint::hw::bench::{self, SupplyBank, SweepConfig, SweepReport};
+use smartjoint::hw::aurora::geometry::{self, Vec3};
+use smartjoint::hw::bench::{self, AxisFile, SupplyBank, SweepConfig, SweepReport};
 use smartjoint::model::{files, PlantParams};
 use smartjoint::virtual_rig::{self, VirtualRig};
 use std::path::{Path, PathBuf};
@@ -55,84 +54,11 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// What `calibrate-axis` writes and `--axis` reads.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AxisFile {
-    /// The joint axis in tracker coordinates (unit).
-    pub joint_axis: Vec3,
-    /// The bend the coils show with the joint straight, rad.
-    pub zero_rad: f64,
-    /// RMS distance of the tip's axis from the fitted plane, °.
-    pub plane_rms_deg: f64,
-    /// Largest bend of the sweep, °.
-    pub max_bend_deg: f64,
-    /// Largest motion of the base coil during the sweep, °.
-    pub base_motion_deg: f64,
-    /// Samples used.
-    pub samples: usize,
-}
-
-impl From<AxisFit> for AxisFile {
-    fn from(f: AxisFit) -> Self {
-        Self {
-            joint_axis: f.axis,
-            zero_rad: f.zero_rad,
-            plane_rms_deg: f.plane_rms_deg,
-            max_bend_deg: f.max_bend_deg,
-            base_motion_deg: f.base_motion_deg,
-            samples: f.samples,
-        }
-    }
-}
-
-/// The largest |`zero_rad`| an axis file may give, rad (45°): the joint bends
-/// through about ±40°, so coils that disagree by more with the joint straight
-/// are on the wrong joint or the file is not of this setup.
-pub const MAX_ZERO_RAD: f64 = std::f64::consts::FRAC_PI_4;
-
-impl AxisFile {
-    /// Every field checked: a unit axis, |`zero_rad`| ≤ [`MAX_ZERO_RAD`],
-    /// finite non-negative figures, at least one sample. The error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        let n = self.joint_axis.iter().map(|c| c * c).sum::<f64>().sqrt();
-        if !(n.is_finite() && (n - 1.0).abs() < 1e-6) {
-            return Err(format!(
-                "`joint_axis` must be a unit vector, not {:?} (length {n})",
-                self.joint_axis
-            ));
-        }
-        if !(self.zero_rad.is_finite() && self.zero_rad.abs() <= MAX_ZERO_RAD) {
-            return Err(format!(
-                "`zero_rad` = {:?}: allowed within ±{MAX_ZERO_RAD:.4} rad (45°; the joint's stroke is about ±40°)",
-                self.zero_rad
-            ));
-        }
-        for (name, v) in [
-            ("plane_rms_deg", self.plane_rms_deg),
-            ("max_bend_deg", self.max_bend_deg),
-            ("base_motion_deg", self.base_motion_deg),
-        ] {
-            if !(v.is_finite() && (0.0..=180.0).contains(&v)) {
-                return Err(format!("`{name}` = {v:?}: allowed 0 to 180°"));
-            }
-        }
-        if self.samples == 0 {
-            return Err("`samples` = 0: an axis is fitted from at least one sample".into());
-        }
-        Ok(())
-    }
-}
-
-/// Reads and checks an axis file ([`AxisFile::validate`]).
+/// Reads and checks an axis file ([`AxisFile::from_toml`]); the error names the file.
 pub fn read_axis(path: &Path) -> Result<AxisFile, CliError> {
     let text = files::read_text(path, files::MAX_PARAMETER_FILE_BYTES)
         .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
-    let a: AxisFile =
-        toml::from_str(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
-    a.validate()
-        .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
-    Ok(a)
+    AxisFile::from_toml(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -277,12 +203,11 @@ fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Resul
         }
     };
     let file = AxisFile::from(fit);
-    file.validate().map_err(|e| {
+    let text = file.to_toml().map_err(|e| {
         CliError::Failed(format!(
             "calibrate-axis: the sweep gave an unusable axis ({e}); no axis file written (outputs confirmed off)"
         ))
     })?;
-    let text = toml::to_string(&file).map_err(|e| CliError::Failed(format!("axis file: {e}")))?;
     smartjoint::model::files::write_atomic(out, text.as_bytes())?;
     let error_deg = truth.map(|(t, _)| geometry::angle_between(file.joint_axis, t).to_degrees());
     json(&serde_json::json!({
@@ -297,60 +222,4 @@ fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Resul
         "ideal_sensors": truth.map(|(_, ideal)| ideal),
         "outputs_confirmed_off": true,
     }))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{AxisFile, MAX_ZERO_RAD};
-    use proptest::prelude::*;
-
-    fn number() -> impl Strategy<Value = f64> {
-        prop_oneof![
-            6 => -400.0f64..400.0,
-            1 => Just(f64::NAN),
-            1 => Just(f64::INFINITY),
-            1 => Just(f64::NEG_INFINITY),
-            1 => Just(f64::MAX),
-            1 => Just(0.0),
-        ]
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig { cases: 2000, ..Default::default() })]
-
-        /// Any axis file's numbers: accepted only when usable, never a panic.
-        #[test]
-        fn an_axis_file_is_accepted_only_when_usable(
-            axis in [number(), number(), number()],
-            zero in number(),
-            figures in [number(), number(), number()],
-            samples in prop_oneof![Just(0usize), 1usize..10_000],
-            as_text in any::<bool>(),
-        ) {
-            let file = AxisFile {
-                joint_axis: axis,
-                zero_rad: zero,
-                plane_rms_deg: figures[0],
-                max_bend_deg: figures[1],
-                base_motion_deg: figures[2],
-                samples,
-            };
-            // Through the file's own text (NaN and inf spelled as TOML spells them).
-            let checked = if as_text {
-                toml::to_string(&file)
-                    .map_err(|e| e.to_string())
-                    .and_then(|t| toml::from_str::<AxisFile>(&t).map_err(|e| e.to_string()))
-                    .and_then(|f| f.validate())
-            } else {
-                file.validate()
-            };
-            if checked.is_ok() {
-                let n = axis.iter().map(|c| c * c).sum::<f64>().sqrt();
-                prop_assert!((n - 1.0).abs() < 1e-6);
-                prop_assert!(zero.abs() <= MAX_ZERO_RAD);
-                prop_assert!(figures.iter().all(|v| v.is_finite() && *v >= 0.0));
-                prop_assert!(samples > 0);
-            }
-        }
-    }
 }

@@ -8,11 +8,13 @@ use smartjoint::core::JointController;
 use smartjoint::hw::aurora::geometry::{self, Quat};
 use smartjoint::hw::aurora::AuroraTracker;
 use smartjoint::hw::bench::{
-    self, DeadlinePolicy, DeviceSettings, EmtChainReader, Ending, Failure, Guarded, LoopConfig,
-    LoopReport, OutputGuard, SupplyBank, WireOutput,
+    self, connect_supply, connect_tracker, AxisFile, BenchDescription, DeadlinePolicy,
+    EmtChainReader, Ending, Failure, Guarded, LoopConfig, LoopReport, OutputGuard, Port,
+    SupplyBank, WireOutput,
 };
 use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::hw::cpx::Output;
+use smartjoint::model::files;
 use smartjoint::model::run::JointReference;
 use smartjoint::model::scenario::{self, Scenario};
 use smartjoint::virtual_rig::{self, VirtualRig};
@@ -20,7 +22,6 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
-use std::time::Duration;
 
 /// The full stack (drivers, real-time loop, controller) over emulated devices driven by the rig's physics.
 #[derive(clap::Args)]
@@ -186,64 +187,21 @@ fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliE
     Ok((path, BufWriter::new(f)))
 }
 
-/// Opens `role`'s serial port ("the supply", "the tracker"); the error
-/// names the role and the path, and says when another program holds the port.
-fn open_port(role: &str, path: &str) -> Result<Port, CliError> {
-    if path.trim().is_empty() {
-        return Err(CliError::Usage(format!(
-            "{role}'s port is empty: give its serial port's path (e.g. /dev/ttyUSB0)"
-        )));
-    }
-    serialport::new(path, DeviceSettings::default().baud)
-        .timeout(Duration::from_millis(20))
-        .open_native()
-        .map_err(|e| {
-            let text = e.to_string();
-            if text.contains("exclusive lock") || text.contains("busy") {
-                CliError::Failed(format!(
-                    "{role}'s port {path} is busy: another program (another smartjoint run?) holds it ({text})"
-                ))
-            } else {
-                CliError::Failed(format!("{role}'s port {path}: {text}"))
-            }
-        })
-}
-
-pub(crate) type Port = serialport::TTYPort;
-
 /// Both devices, each of which must identify itself before anything is switched on.
 pub(crate) fn connect(
     psu: &str,
     tracker: &str,
 ) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
-    distinct_ports(psu, tracker)?;
-    Ok((connect_supply(psu)?, connect_tracker(tracker)?))
+    Ok(bench::connect_pair(psu, tracker)?)
 }
 
-/// The supply and the tracker on one port would each read the other's replies.
-fn distinct_ports(psu: &str, tracker: &str) -> Result<(), CliError> {
-    if crate::bench_file::same_device(psu, tracker) {
-        return Err(CliError::Usage(format!(
-            "--psu {psu} and --tracker {tracker} are one device: each needs its own port"
-        )));
-    }
-    Ok(())
-}
-
-fn connect_supply(port: &str) -> Result<CpxSupply<Port>, CliError> {
-    let d = DeviceSettings::default();
-    CpxSupply::connect(
-        open_port("the supply", port)?,
-        d.compliance_volts,
-        d.timeout,
-    )
-    .map_err(|e| CliError::Failed(format!("supply on {port} refused: {e}")))
-}
-
-fn connect_tracker(port: &str) -> Result<AuroraTracker<Port>, CliError> {
-    let d = DeviceSettings::default();
-    AuroraTracker::connect(open_port("the tracker", port)?, true, d.timeout)
-        .map_err(|e| CliError::Failed(format!("tracker on {port} refused: {e}")))
+/// Reads and checks a bench file ([`BenchDescription`]); every error names the file.
+fn read_bench(path: &Path) -> Result<BenchDescription, CliError> {
+    let bad = |what: String| CliError::Usage(format!("{}: {what}", path.display()));
+    let text =
+        files::read_text(path, files::MAX_PARAMETER_FILE_BYTES).map_err(|e| bad(e.to_string()))?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    BenchDescription::from_toml(&text, dir).map_err(|e| bad(e.to_string()))
 }
 
 /// The output guard over `bank`'s lines: a second process that switches
@@ -376,7 +334,7 @@ fn virtual_world(
 /// about the axis file's axis or, without one, the setup's true axis.
 fn connect_virtual(
     world: &VirtualRig,
-    axis: Option<crate::axis_cmd::AxisFile>,
+    axis: Option<AxisFile>,
     joints: usize,
 ) -> Result<(SupplyBank<Port>, EmtChainReader<Port>), CliError> {
     let mut supplies = Vec::with_capacity(joints);
@@ -480,13 +438,13 @@ struct Plan {
     tracker_port: String,
     /// The coil chain, base first (`None`: the tracker's first two handles).
     chain: Option<Vec<u8>>,
-    axes: Vec<Option<crate::axis_cmd::AxisFile>>,
+    axes: Vec<Option<AxisFile>>,
 }
 
 impl Plan {
     fn from_args(args: &RunArgs, joints: usize) -> Result<Self, CliError> {
         if let Some(path) = &args.bench {
-            let b = crate::bench_file::read(path)?;
+            let b = read_bench(path)?;
             if b.joints() != joints {
                 return Err(CliError::Usage(format!(
                     "{}: {} joints, but `{}` has {joints}",
@@ -496,11 +454,15 @@ impl Plan {
                 )));
             }
             return Ok(Self {
-                axes: b.axes()?,
-                supply_ports: b.supplies.clone(),
-                wires: b.wires(),
-                tracker_port: b.tracker.clone(),
-                chain: Some(b.chain.clone()),
+                axes: b
+                    .axis_paths()
+                    .iter()
+                    .map(|p| p.as_deref().map(crate::axis_cmd::read_axis).transpose())
+                    .collect::<Result<_, _>>()?,
+                supply_ports: b.supplies().to_vec(),
+                wires: b.wires().to_vec(),
+                tracker_port: b.tracker().to_owned(),
+                chain: Some(b.chain().to_vec()),
             });
         }
         let (Some(psu), Some(tracker)) = (&args.psu, &args.tracker) else {
@@ -508,7 +470,11 @@ impl Plan {
                 "`run` needs --bench FILE, or --psu and --tracker".into(),
             ));
         };
-        distinct_ports(psu, tracker)?;
+        if bench::setup::same_device(psu, tracker) {
+            return Err(CliError::Usage(format!(
+                "--psu {psu} and --tracker {tracker} are one device: each needs its own port"
+            )));
+        }
         if joints != 1 {
             return Err(CliError::Usage(format!(
                 "`{}` has {joints} joints: describe the bench's supplies in a --bench file",

@@ -38,6 +38,16 @@ pub enum CliError {
     Interrupted(i32),
 }
 
+impl From<smartjoint::hw::bench::SetupError> for CliError {
+    fn from(e: smartjoint::hw::bench::SetupError) -> Self {
+        if e.is_usage() {
+            Self::Usage(e.to_string())
+        } else {
+            Self::Failed(e.to_string())
+        }
+    }
+}
+
 impl CliError {
     /// The process exit code: 1 failed, 2 bad input, 3 bench fault, 4 danger,
     /// 5 output not written, 128 + N signal N.

@@ -8,7 +8,6 @@
 
 mod axis_cmd;
 mod bench;
-mod bench_file;
 mod calibration_cmd;
 mod emulate;
 mod error;

@@ -1,11 +1,18 @@
-//! The bench: the real-time loop that runs a joint controller against a
-//! current source and an angle sensor, and the joint-axis calibration sweep,
-//! both with safe shutdown on every way out.
+//! The bench as a library: its description ([`description`]: ports, coil
+//! chain, the wires on the supplies' outputs; [`axis_file`]: each joint's
+//! calibrated axis), device setup ([`setup`]), the real-time loop that runs
+//! joint controllers against a current source and an angle sensor
+//! ([`realtime`], no allocation per period), the joint-axis calibration
+//! sweep ([`axis_sweep`]) and the output guard ([`watchdog`]), with safe
+//! shutdown on every way out.
 
+pub mod axis_file;
 pub mod axis_sweep;
+pub mod description;
 mod guard;
 pub mod io;
 pub mod realtime;
+pub mod setup;
 pub mod watchdog;
 
 use std::time::Duration;
@@ -33,7 +40,9 @@ impl Default for DeviceSettings {
     }
 }
 
+pub use axis_file::{AxisFile, AxisFileError, MAX_ZERO_RAD};
 pub use axis_sweep::{sweep_axis, SweepConfig, SweepError, SweepReport};
+pub use description::{BenchDescription, DescriptionError};
 pub use io::{
     check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, Reading, SupplyBank,
     WireMapError, WireOutput,
@@ -42,4 +51,5 @@ pub use realtime::{
     run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopConfigError, LoopReport, Previewed,
     ReferenceSource, LOG_HEADER,
 };
+pub use setup::{connect_pair, connect_supply, connect_tracker, open_port, Port, SetupError};
 pub use watchdog::{Guarded, OutputGuard};
