@@ -51,40 +51,66 @@ pub struct VirtualRig {
     swapped: bool,
 }
 
+/// Why the emulated bench could not start.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum VirtualRigError {
+    /// Not 1 to [`MAX_JOINTS`] joints.
+    #[error("the virtual rig emulates 1 to {MAX_JOINTS} joints, not {0}")]
+    JointCount(usize),
+    /// A mounting quaternion that is zero or not finite.
+    #[error("the mounting quaternion must be finite and non-zero")]
+    Mounting,
+    /// A plant's parameters, or the sensors' noise, rejected by the rig.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// An emulator's pseudo-terminal could not be opened.
+    #[error("emulator: {0}")]
+    Pty(#[from] std::io::Error),
+    /// The tracker emulator refused its configuration.
+    #[error("tracker emulator: {0}")]
+    Tracker(#[from] smartjoint_hw::aurora::device::DeviceConfigError),
+}
+
 impl VirtualRig {
     /// One joint at rest, the setup as the tracker's axes.
-    pub fn new(plant: PlantParams, freeze_tag: &str) -> Result<Self, String> {
+    pub fn new(plant: PlantParams, freeze_tag: &str) -> Result<Self, VirtualRigError> {
         Self::mounted(plant, freeze_tag, [1.0, 0.0, 0.0, 0.0])
     }
 
     /// One joint, the whole setup turned by `mounting` (a unit quaternion) in
     /// the tracker's frame.
-    pub fn mounted(plant: PlantParams, freeze_tag: &str, mounting: Quat) -> Result<Self, String> {
+    pub fn mounted(
+        plant: PlantParams,
+        freeze_tag: &str,
+        mounting: Quat,
+    ) -> Result<Self, VirtualRigError> {
         Self::chain(&[plant], freeze_tag, mounting)
     }
 
     /// Joints in series, one plant each (1 to [`MAX_JOINTS`]), mounted by `mounting`.
-    pub fn chain(plants: &[PlantParams], freeze_tag: &str, mounting: Quat) -> Result<Self, String> {
+    pub fn chain(
+        plants: &[PlantParams],
+        freeze_tag: &str,
+        mounting: Quat,
+    ) -> Result<Self, VirtualRigError> {
         if !(1..=MAX_JOINTS).contains(&plants.len()) {
-            return Err(format!(
-                "the virtual rig emulates 1 to {MAX_JOINTS} joints, not {}",
-                plants.len()
-            ));
+            return Err(VirtualRigError::JointCount(plants.len()));
         }
         let n = mounting.iter().map(|c| c * c).sum::<f64>().sqrt();
         if !(n.is_finite() && n > 1e-9) {
-            return Err("the mounting quaternion must be finite and non-zero".into());
+            return Err(VirtualRigError::Mounting);
         }
         let rigs = plants
             .iter()
-            .map(|p| Rig::new(*p).map_err(|e| e.to_string()))
+            .map(|p| Rig::new(*p))
             .collect::<Result<Vec<_>, _>>()?;
         let psus = plants
             .iter()
-            .map(|_| Emulator::spawn(CpxDevice::new()).map_err(|e| e.to_string()))
+            .map(|_| Emulator::spawn(CpxDevice::new()))
             .collect::<Result<Vec<_>, _>>()?;
-        let device = AuroraDevice::new(plants.len() + 1, freeze_tag).map_err(|e| e.to_string())?;
-        let tracker = Emulator::spawn(device).map_err(|e| e.to_string())?;
+        let device = AuroraDevice::new(plants.len() + 1, freeze_tag)?;
+        let tracker = Emulator::spawn(device)?;
         let mut v = Self {
             psus,
             tracker,
@@ -103,8 +129,12 @@ impl VirtualRig {
     /// every [`Self::advance`] from `seed`, as `simulate --sensor emt` draws
     /// them. The rig then owns every coil's `missing` flag (fault injection
     /// through it is for the exact tracker).
-    pub fn with_sensor_noise(mut self, sensors: &SensorParams, seed: u64) -> Result<Self, String> {
-        self.frames = Some(EmtFrames::new(sensors, seed).map_err(|e| e.to_string())?);
+    pub fn with_sensor_noise(
+        mut self,
+        sensors: &SensorParams,
+        seed: u64,
+    ) -> Result<Self, VirtualRigError> {
+        self.frames = Some(EmtFrames::new(sensors, seed)?);
         self.publish();
         Ok(self)
     }

@@ -98,12 +98,12 @@ fn sweep_virtual(
 ) -> Result<(SweepReport, Option<(Vec3, bool)>), CliError> {
     let mounting = mounting_from_deg(&args.mount)?;
     let plant = PlantParams::thesis_joint();
-    let mut world =
-        VirtualRig::mounted(plant, virtual_rig::FREEZE_TAG, mounting).map_err(CliError::Failed)?;
+    let mut world = VirtualRig::mounted(plant, virtual_rig::FREEZE_TAG, mounting)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     if !args.ideal_sensors {
         world = world
             .with_sensor_noise(&plant.sensors, args.seed)
-            .map_err(CliError::Failed)?;
+            .map_err(|e| CliError::Failed(e.to_string()))?;
     }
     let (mut psu, mut tracker) = connect(world.psus[0].path(), world.tracker.path())?;
     let report = bench::sweep_axis(
@@ -140,7 +140,7 @@ fn sweep_bench(
         coils,
         config,
         stop,
-        |_| Ok(()),
+        |_| Ok::<(), std::convert::Infallible>(()),
     ))
 }
 

@@ -320,13 +320,13 @@ fn virtual_world(
     mounting: Quat,
 ) -> Result<VirtualRig, CliError> {
     let world = VirtualRig::chain(&vec![sc.plant; joints], virtual_rig::FREEZE_TAG, mounting)
-        .map_err(CliError::Failed)?;
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     if args.ideal_sensors {
         return Ok(world);
     }
     world
         .with_sensor_noise(&sc.plant.sensors, args.seed)
-        .map_err(CliError::Failed)
+        .map_err(|e| CliError::Failed(e.to_string()))
 }
 
 /// The drivers on the emulated bench: one CPX200DP per joint (joint j's

@@ -382,7 +382,8 @@ fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
     let text =
         serde_json::to_string_pretty(study).map_err(|e| CliError::Failed(format!("JSON: {e}")))?;
     files::write_atomic(&out.join(format!("{stem}.json")), text.as_bytes())?;
-    robustness::histogram_svg(&out.join(format!("{stem}.svg")), study).map_err(CliError::Output)?;
+    robustness::histogram_svg(&out.join(format!("{stem}.svg")), study)
+        .map_err(|e| CliError::Output(e.to_string()))?;
     let stats: serde_json::Map<String, serde_json::Value> = study
         .stats
         .iter()
@@ -411,7 +412,7 @@ fn merge(paths: &[PathBuf], out: &Path) -> Result<(), CliError> {
             Ok::<_, CliError>((f.display().to_string(), study))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let study = robustness::merge(parts).map_err(CliError::Usage)?;
+    let study = robustness::merge(parts).map_err(|e| CliError::Usage(e.to_string()))?;
     files::prepare_dir(out, &["robustness.json", "robustness.svg"])?;
     write_study(&study, out, "robustness")
 }

@@ -138,7 +138,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         &format!("{} — {}", sc.name, kind.name()),
         &run,
     )
-    .map_err(CliError::Output)?;
+    .map_err(|e| CliError::Output(e.to_string()))?;
     let m = metrics::metrics(&run);
     json(&report::ScenarioSummary::new(&sc, kind.name(), &m))
 }

@@ -91,16 +91,28 @@ fn legend(chart: &mut Panel<'_>) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
+/// Why a figure was not made.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FigureError {
+    /// The plotting library failed to draw it.
+    #[error("{0}")]
+    Draw(String),
+    /// The file could not be written.
+    #[error("{0}")]
+    Write(String),
+}
+
 /// Writes the run's figure (see [`svg`]) to `path`, atomically.
-pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), String> {
+pub fn write_svg(path: &Path, title: &str, run: &ScenarioRun) -> Result<(), FigureError> {
     let text = svg(title, run)?;
-    crate::files::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+    crate::files::write_atomic(path, text.as_bytes()).map_err(|e| FigureError::Write(e.to_string()))
 }
 
 /// The run as an SVG figure: angles on top, currents in the middle, temperatures below.
-pub fn svg(title: &str, run: &ScenarioRun) -> Result<String, String> {
+pub fn svg(title: &str, run: &ScenarioRun) -> Result<String, FigureError> {
     let mut text = String::new();
-    draw_svg(&mut text, title, run)?;
+    draw_svg(&mut text, title, run).map_err(FigureError::Draw)?;
     Ok(text)
 }
 

@@ -158,22 +158,46 @@ pub const TEMPERATURE_RANGE_C: std::ops::RangeInclusive<f64> = -60.0..=1310.0;
 impl DrawResult {
     /// A draw's figures are physical: RMS finite and ≥ 0 (at most 2π rad),
     /// the temperature within [`TEMPERATURE_RANGE_C`]; the error names the field.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), DrawCheckError> {
         if let Some(rms) = self.rms_error_rad {
             if !(rms.is_finite() && (0.0..=std::f64::consts::TAU).contains(&rms)) {
-                return Err(format!("`rms_error_rad` = {rms:?}: allowed 0 to 2π rad"));
+                return Err(DrawCheckError {
+                    field: "rms_error_rad",
+                    value: rms,
+                    allowed: "0 to 2π rad",
+                });
             }
         }
         if let Some(t) = self.max_temperature_c {
             if !(t.is_finite() && TEMPERATURE_RANGE_C.contains(&t)) {
-                return Err(format!(
-                    "`max_temperature_c` = {t:?}: allowed −60 to 1,310 °C"
-                ));
+                return Err(DrawCheckError {
+                    field: "max_temperature_c",
+                    value: t,
+                    allowed: "−60 to 1,310 °C",
+                });
             }
         }
         Ok(())
     }
 }
+
+/// A draw's figure that is not physical ([`DrawResult::check`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("`{field}` = {value:?}: allowed {allowed}")]
+pub struct DrawCheckError {
+    /// The field.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The allowed range.
+    pub allowed: &'static str,
+}
+
+/// Why shards do not make one study ([`merge`]): the message names the part,
+/// the field that differs or the draws missing.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct MergeError(String);
 
 /// Figures of one controller over the draws.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -475,7 +499,11 @@ pub const MAX_RUNS: u64 = 1_000_000;
 /// total_runs, no draw twice, and together every draw of the study for every
 /// controller; the error names the part (by its label, e.g. its file), the
 /// field that differs or the draws missing.
-pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, String> {
+pub fn merge(parts: Vec<(String, Study)>) -> Result<Study, MergeError> {
+    merge_parts(parts).map_err(MergeError)
+}
+
+fn merge_parts(parts: Vec<(String, Study)>) -> Result<Study, String> {
     let (first_label, first) = parts.first().ok_or("nothing to merge")?.clone();
     if !(first.spread.is_finite() && (0.0..1.0).contains(&first.spread)) {
         return Err(format!(
@@ -635,10 +663,14 @@ pub fn shard_range(total: u64, i: u64, n: u64) -> Option<std::ops::Range<u64>> {
 }
 
 /// Draws the RMS histograms of both controllers.
-pub fn histogram_svg(path: &std::path::Path, study: &Study) -> Result<(), String> {
+pub fn histogram_svg(
+    path: &std::path::Path,
+    study: &Study,
+) -> Result<(), crate::report::FigureError> {
+    use crate::report::FigureError;
     let mut text = String::new();
-    draw_histogram(&mut text, study)?;
-    crate::files::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+    draw_histogram(&mut text, study).map_err(FigureError::Draw)?;
+    crate::files::write_atomic(path, text.as_bytes()).map_err(|e| FigureError::Write(e.to_string()))
 }
 
 fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {

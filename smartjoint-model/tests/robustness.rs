@@ -38,15 +38,21 @@ fn draws_are_independent_of_threads_and_shards() {
         .collect();
     assert_eq!(merge(parts.clone()).expect("disjoint"), one);
     // Overlapping shards are refused.
-    let err = merge(vec![parts[0].clone(), parts[0].clone()]).unwrap_err();
+    let err = merge(vec![parts[0].clone(), parts[0].clone()])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("appears twice"), "{err}");
     // An incomplete set names the draws it lacks.
-    let err = merge(vec![parts[0].clone(), parts[2].clone()]).unwrap_err();
+    let err = merge(vec![parts[0].clone(), parts[2].clone()])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("2 of 6 draws missing (indices 2-3)"), "{err}");
     // A shard of another study names the field and the file.
     let mut other = parts[1].clone();
     other.1.total_runs = 7;
-    let err = merge(vec![parts[0].clone(), other, parts[2].clone()]).unwrap_err();
+    let err = merge(vec![parts[0].clone(), other, parts[2].clone()])
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("shard2.json") && err.contains("total_runs is 7"),
         "{err}"
@@ -54,11 +60,15 @@ fn draws_are_independent_of_threads_and_shards() {
     // Unknown controllers and indices beyond the study are refused.
     let mut alien = parts[1].clone();
     alien.1.draws[0].controller = "lqr".into();
-    let err = merge(vec![parts[0].clone(), alien, parts[2].clone()]).unwrap_err();
+    let err = merge(vec![parts[0].clone(), alien, parts[2].clone()])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("unknown controller `lqr`"), "{err}");
     let mut beyond = parts[1].clone();
     beyond.1.draws[0].index = 6;
-    let err = merge(vec![parts[0].clone(), beyond, parts[2].clone()]).unwrap_err();
+    let err = merge(vec![parts[0].clone(), beyond, parts[2].clone()])
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("draw index 6 is not below total_runs 6"),
         "{err}"
@@ -86,7 +96,9 @@ fn draws_are_independent_of_threads_and_shards() {
     ] {
         let mut bad = parts[1].clone();
         set(&mut bad.1.draws[1]);
-        let err = merge(vec![parts[0].clone(), bad, parts[2].clone()]).unwrap_err();
+        let err = merge(vec![parts[0].clone(), bad, parts[2].clone()])
+            .unwrap_err()
+            .to_string();
         let draw = &parts[1].1.draws[1];
         assert!(
             err.contains("shard2.json")
@@ -355,7 +367,8 @@ fn a_study_records_its_controller_parameters_and_temperatures() {
         ("a.json".into(), with_file),
         ("b.json".into(), defaults),
     ])
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("b.json") && err.contains("controller_params"),
         "{err}"
@@ -398,7 +411,8 @@ fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
         ("exact.json".into(), half(&exact_sc, 0..4)),
         ("screening.json".into(), half(&screening_sc, 4..8)),
     ])
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("screening.json") && err.contains("internal_step_s is 0.005"),
         "{err}"
@@ -471,7 +485,9 @@ fn an_oracle_study_knows_each_drawn_plant_and_says_so() {
     let back: smartjoint_model::robustness::Study = serde_json::from_str(&text).expect("parses");
     assert_eq!(back, oracle);
     let rest = run(&sc, 0.3, 1, 1000, 185..186, &|| {}).expect("runs");
-    let err = merge(vec![("a.json".into(), oracle), ("b.json".into(), rest)]).unwrap_err();
+    let err = merge(vec![("a.json".into(), oracle), ("b.json".into(), rest)])
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("b.json") && err.contains("oracle is none"),
         "{err}"

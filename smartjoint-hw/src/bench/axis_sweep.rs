@@ -40,12 +40,17 @@ impl SweepConfig {
     }
 
     /// Checks every field against its range; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        let check = |v: f64, lo: f64, hi: f64, name: &str, unit: &str| {
-            if v.is_finite() && (lo..=hi).contains(&v) {
+    pub fn validate(&self) -> Result<(), SweepConfigError> {
+        let check = |value: f64, lo: f64, hi: f64, field: &'static str, unit: &'static str| {
+            if value.is_finite() && (lo..=hi).contains(&value) {
                 Ok(())
             } else {
-                Err(format!("`{name}` must be {lo} to {hi} {unit}, not {v:?}"))
+                Err(SweepConfigError {
+                    field,
+                    value,
+                    range: (lo, hi),
+                    unit,
+                })
             }
         };
         check(self.current_a, 0.05, 1.5, "current_a", "A")?;
@@ -63,13 +68,27 @@ impl SweepConfig {
     }
 }
 
+/// A field of [`SweepConfig`] out of its range.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("`{field}` must be {} to {} {unit}, not {value:?}", .range.0, .range.1)]
+pub struct SweepConfigError {
+    /// The field.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The allowed range, inclusive.
+    pub range: (f64, f64),
+    /// The range's unit.
+    pub unit: &'static str,
+}
+
 /// Why a sweep gave no axis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SweepError {
     /// The configuration is out of range.
     #[error("sweep: {0}")]
-    Config(String),
+    Config(SweepConfigError),
     /// The tracker failed (its error).
     #[error("tracker: {0}")]
     Tracker(String),
@@ -108,13 +127,13 @@ pub struct SweepReport {
 
 /// Runs the sweep and fits the axis. `after_period(t)` is called after each
 /// period's currents are set (the virtual rig advances its physics there).
-pub fn sweep_axis<S: CurrentSource, P: Read + Write>(
+pub fn sweep_axis<S: CurrentSource, P: Read + Write, E: std::fmt::Display>(
     source: &mut S,
     tracker: &mut AuroraTracker<P>,
     (base, tip): (u8, u8),
     config: SweepConfig,
     stop: &AtomicUsize,
-    mut after_period: impl FnMut(f64) -> Result<(), String>,
+    mut after_period: impl FnMut(f64) -> Result<(), E>,
 ) -> SweepReport {
     let mut guard = SafeOff {
         source,
@@ -171,13 +190,13 @@ fn check_wires(
 
 /// The periods of the sweep: (base, tip) coil axes of every frame that saw
 /// both, and how many of them came while SMA_B was heated.
-fn record<S: CurrentSource, P: Read + Write>(
+fn record<S: CurrentSource, P: Read + Write, E: std::fmt::Display>(
     source: &mut S,
     tracker: &mut AuroraTracker<P>,
     (base, tip): (u8, u8),
     config: SweepConfig,
     stop: &AtomicUsize,
-    after_period: &mut impl FnMut(f64) -> Result<(), String>,
+    after_period: &mut impl FnMut(f64) -> Result<(), E>,
 ) -> Result<(Vec<(Vec3, Vec3)>, usize), SweepError> {
     let periods = ((config.bend_s + config.reset_s) / config.period_s).round() as usize;
     let bend_periods = (config.bend_s / config.period_s).round() as usize;
@@ -215,7 +234,8 @@ fn record<S: CurrentSource, P: Read + Write>(
         source
             .drive(&[(i_b, i_r)], &mut [[Reading::default(); 2]])
             .map_err(|e| SweepError::Supply(e.to_string()))?;
-        after_period((k + 1) as f64 * config.period_s).map_err(SweepError::Plant)?;
+        after_period((k + 1) as f64 * config.period_s)
+            .map_err(|e| SweepError::Plant(e.to_string()))?;
     }
     Ok((samples, bend_samples))
 }

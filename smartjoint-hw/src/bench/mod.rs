@@ -41,7 +41,7 @@ impl Default for DeviceSettings {
 }
 
 pub use axis_file::{AxisFile, AxisFileError, MAX_ZERO_RAD};
-pub use axis_sweep::{sweep_axis, SweepConfig, SweepError, SweepReport};
+pub use axis_sweep::{sweep_axis, SweepConfig, SweepConfigError, SweepError, SweepReport};
 pub use description::{BenchDescription, DescriptionError};
 pub use io::{
     check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, Reading, SupplyBank,
