@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use smartjoint::core::ControllerParams;
-use smartjoint::model::{report, scenario, suite};
+use smartjoint::experiments::{report, scenario, suite};
 use std::time::Duration;
 
 fn scenarios(c: &mut Criterion) {

@@ -9,7 +9,7 @@ use crate::output::json;
 use crate::signals;
 use smartjoint::hw::aurora::geometry::{self, Vec3};
 use smartjoint::hw::bench::{self, AxisFile, SupplyBank, SweepConfig, SweepReport};
-use smartjoint::model::{files, PlantParams};
+use smartjoint::model::PlantParams;
 use smartjoint::virtual_rig::{self, VirtualRig};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
@@ -54,13 +54,6 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// Reads and checks an axis file ([`AxisFile::from_toml`]); the error names the file.
-pub fn read_axis(path: &Path) -> Result<AxisFile, CliError> {
-    let text = files::read_text(path, files::MAX_PARAMETER_FILE_BYTES)
-        .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
-    AxisFile::from_toml(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))
-}
-
 pub fn run(args: Args) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
     let mut config = SweepConfig {
@@ -81,7 +74,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    smartjoint::model::files::prepare_dir(dir, &[])?;
+    smartjoint::experiments::files::prepare_dir(dir, &[])?;
     let (report, truth) = if args.virtual_rig {
         sweep_virtual(&args, config, &stop)?
     } else {
@@ -208,7 +201,7 @@ fn finish(report: SweepReport, truth: Option<(Vec3, bool)>, out: &Path) -> Resul
             "calibrate-axis: the sweep gave an unusable axis ({e}); no axis file written (outputs confirmed off)"
         ))
     })?;
-    smartjoint::model::files::write_atomic(out, text.as_bytes())?;
+    smartjoint::experiments::files::write_atomic(out, text.as_bytes())?;
     let error_deg = truth.map(|(t, _)| geometry::angle_between(file.joint_axis, t).to_degrees());
     json(&serde_json::json!({
         "axis_file": out.display().to_string(),

@@ -5,6 +5,9 @@ use crate::error::CliError;
 use crate::output::{json, warn};
 use crate::signals;
 use smartjoint::core::JointController;
+use smartjoint::experiments::files;
+use smartjoint::experiments::run::JointReference;
+use smartjoint::experiments::scenario::{self, Scenario};
 use smartjoint::hw::aurora::geometry::{self, Quat};
 use smartjoint::hw::aurora::AuroraTracker;
 use smartjoint::hw::bench::{
@@ -14,9 +17,6 @@ use smartjoint::hw::bench::{
 };
 use smartjoint::hw::cpx::CpxSupply;
 use smartjoint::hw::cpx::Output;
-use smartjoint::model::files;
-use smartjoint::model::run::JointReference;
-use smartjoint::model::scenario::{self, Scenario};
 use smartjoint::virtual_rig::{self, VirtualRig};
 use std::fs::File;
 use std::io::BufWriter;
@@ -193,6 +193,13 @@ pub(crate) fn connect(
     tracker: &str,
 ) -> Result<(CpxSupply<Port>, AuroraTracker<Port>), CliError> {
     Ok(bench::connect_pair(psu, tracker)?)
+}
+
+/// Reads and checks an axis file ([`AxisFile::from_toml`]); the error names the file.
+fn read_axis(path: &Path) -> Result<AxisFile, CliError> {
+    let text = files::read_text(path, files::MAX_PARAMETER_FILE_BYTES)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+    AxisFile::from_toml(&text).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))
 }
 
 /// Reads and checks a bench file ([`BenchDescription`]); every error names the file.
@@ -374,14 +381,10 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     config
         .validate()
         .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
-    let axis = args
-        .axis
-        .as_deref()
-        .map(crate::axis_cmd::read_axis)
-        .transpose()?;
+    let axis = args.axis.as_deref().map(read_axis).transpose()?;
     let mounting = mounting_from_deg(&args.mount)?;
     // A log directory that cannot take the log is found before any device starts.
-    smartjoint::model::files::prepare_dir(&args.out, &[])?;
+    smartjoint::experiments::files::prepare_dir(&args.out, &[])?;
     let joints = references.len();
     let mut world = virtual_world(&args, &sc, joints, mounting)?;
     let (mut bank, mut sensor) = connect_virtual(&world, axis, joints)?;
@@ -457,7 +460,7 @@ impl Plan {
                 axes: b
                     .axis_paths()
                     .iter()
-                    .map(|p| p.as_deref().map(crate::axis_cmd::read_axis).transpose())
+                    .map(|p| p.as_deref().map(read_axis).transpose())
                     .collect::<Result<_, _>>()?,
                 supply_ports: b.supplies().to_vec(),
                 wires: b.wires().to_vec(),
@@ -481,11 +484,7 @@ impl Plan {
                 args.scenario
             )));
         }
-        let axis = args
-            .axis
-            .as_deref()
-            .map(crate::axis_cmd::read_axis)
-            .transpose()?;
+        let axis = args.axis.as_deref().map(read_axis).transpose()?;
         Ok(Self {
             supply_ports: vec![psu.clone()],
             wires: vec![[Output::One, Output::Two].map(|output| WireOutput { supply: 0, output })],
@@ -550,7 +549,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     };
     let plan = Plan::from_args(&args, references.len())?;
     // A log directory that cannot take the log is found before any device is opened.
-    smartjoint::model::files::prepare_dir(&args.out, &[])?;
+    smartjoint::experiments::files::prepare_dir(&args.out, &[])?;
     signals::check_before_start(&stop, "reading the files")?;
     let (mut bank, mut sensor) = plan.connect(&stop)?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;

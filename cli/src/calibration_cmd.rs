@@ -3,7 +3,8 @@
 
 use crate::error::CliError;
 use crate::output::say;
-use smartjoint::model::{calibration, config, PlantParams};
+use smartjoint::experiments::config;
+use smartjoint::model::{calibration, PlantParams};
 use std::path::PathBuf;
 
 /// Rerun the open-loop experiments the rig is calibrated against.

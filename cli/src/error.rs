@@ -1,7 +1,7 @@
 //! The command's one error type and its exit codes (listed in README.md).
 
 use smartjoint::core::ConfigError;
-use smartjoint::model::config::FileError;
+use smartjoint::experiments::config::FileError;
 use smartjoint::model::ModelError;
 use std::process::ExitCode;
 
@@ -34,7 +34,7 @@ pub enum CliError {
     Output(String),
     /// Stopped by a signal (its number): a bench with both outputs confirmed
     /// off, or `thesis` between runs; the command has said so (exit 128 + N).
-    #[error("stopped by {}", crate::signals::name(*.0))]
+    #[error("stopped by {}", signal_name(*.0))]
     Interrupted(i32),
 }
 
@@ -64,4 +64,14 @@ impl CliError {
             Self::Interrupted(n) => u8::try_from(128 + n).unwrap_or(128),
         })
     }
+}
+
+/// `SIGTERM`, `SIGINT`, … (or `signal N`).
+pub fn signal_name(sig: i32) -> String {
+    match sig {
+        libc::SIGSTKFLT => return "SIGSTKFLT".into(),
+        libc::SIGPWR => return "SIGPWR".into(),
+        _ => {}
+    }
+    signal_hook::low_level::signal_name(sig).map_or_else(|| format!("signal {sig}"), String::from)
 }

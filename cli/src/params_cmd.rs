@@ -3,7 +3,8 @@
 use crate::error::CliError;
 use crate::output::say;
 use smartjoint::core::ControllerParams;
-use smartjoint::model::{config, PlantParams};
+use smartjoint::experiments::config;
+use smartjoint::model::PlantParams;
 
 /// Print a complete parameter file with the defaults, to edit.
 #[derive(clap::Args)]

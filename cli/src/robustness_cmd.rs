@@ -3,8 +3,8 @@
 use crate::error::CliError;
 use crate::output::{json, warn};
 use indicatif::ProgressBar;
-use smartjoint::model::robustness::{self, Study, MAX_RUNS};
-use smartjoint::model::{config, files, scenario};
+use smartjoint::experiments::robustness::{self, Study, MAX_RUNS};
+use smartjoint::experiments::{config, files, scenario};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -125,12 +125,4 @@ pub fn suspend() -> Result<(), CliError> {
         .map_err(|e| CliError::Failed(format!("cannot stop the process: {e}")))
 }
 
-/// `SIGTERM`, `SIGINT`, … (or `signal N`).
-pub fn name(sig: i32) -> String {
-    match sig {
-        SIGSTKFLT => return "SIGSTKFLT".into(),
-        SIGPWR => return "SIGPWR".into(),
-        _ => {}
-    }
-    signal_hook::low_level::signal_name(sig).map_or_else(|| format!("signal {sig}"), String::from)
-}
+pub use crate::error::signal_name as name;

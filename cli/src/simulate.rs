@@ -4,9 +4,9 @@ use crate::error::CliError;
 use crate::output::{json, say};
 use indicatif::ProgressBar;
 use smartjoint::core::ControllerParams;
-use smartjoint::model::run::SensorKind;
-use smartjoint::model::scenario::{self, ControllerKind};
-use smartjoint::model::{config, files, metrics, report};
+use smartjoint::experiments::run::SensorKind;
+use smartjoint::experiments::scenario::{self, ControllerKind};
+use smartjoint::experiments::{config, files, metrics, report};
 use std::path::PathBuf;
 use std::time::Duration;
 

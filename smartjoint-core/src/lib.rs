@@ -150,6 +150,12 @@ pub(crate) mod off_or_value {
     }
 }
 
+/// serde's default for a switch that is on unless a file says otherwise.
+#[cfg(feature = "serde")]
+pub(crate) fn yes() -> bool {
+    true
+}
+
 /// `f64` constant to the scalar type.
 #[inline]
 pub(crate) fn c<T: nalgebra::RealField + Copy>(x: f64) -> T {

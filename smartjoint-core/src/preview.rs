@@ -63,7 +63,7 @@ pub struct PreviewParams<T> {
     /// than tracking one sample longer and holding from there
     /// ([`PreviewParams::worth_waiting`]). Off: the wait is centred on the
     /// reversal. Default on.
-    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
+    #[cfg_attr(feature = "serde", serde(default = "crate::yes"))]
     pub least_squares_waits: bool,
 }
 

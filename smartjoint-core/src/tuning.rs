@@ -135,13 +135,13 @@ pub struct ControllerParams<T> {
     /// ([`crate::JointController::record_power`]) in the thermal estimate and
     /// the wire's measured resistance in the T_max cap (default on; without
     /// readings the estimator runs on the nominal resistance either way).
-    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
+    #[cfg_attr(feature = "serde", serde(default = "crate::yes"))]
     pub power_feedback: bool,
     /// Whether an SMA_R is wired (default on). Without one (the single-wire
     /// bench of thesis §3.5) a request to reset is a request to idle — the
     /// wire cools on its own, the law is told nothing was applied — and the
     /// missing wire is never heated or pre-heated (its estimate only cools).
-    #[cfg_attr(feature = "serde", serde(default = "crate::tuning::yes"))]
+    #[cfg_attr(feature = "serde", serde(default = "crate::yes"))]
     pub resetting_wire: bool,
     /// The T_max cap on an upper bound of the temperature over this
     /// uncertainty of the thermal model ([`crate::thermal::ThermalBound`]),
@@ -211,12 +211,6 @@ pub(crate) fn one_second<T: RealField + Copy>() -> Option<T> {
 #[cfg(feature = "serde")]
 pub(crate) fn one<T: RealField + Copy>() -> T {
     T::one()
-}
-
-/// serde's default for a switch that is on unless a file says otherwise.
-#[cfg(feature = "serde")]
-pub(crate) fn yes() -> bool {
-    true
 }
 
 impl<T: RealField + Copy> ControllerParams<T> {

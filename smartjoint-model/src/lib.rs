@@ -4,25 +4,24 @@
 //! than the controller's linearized model on purpose, since that mismatch is
 //! what the thesis' disturbance observer is for.
 //!
-//! The physics (wires, joint, rig, sensors, the open-loop calibration
-//! experiments) is always built. The experiment harness — the closed-loop
-//! runner, the thesis scenarios, metrics, report and plots, `smartjoint
-//! thesis`, the robustness study, parameter files — is the default feature
-//! `experiments` (rayon, plotters, toml, serde_json). It stays in this crate
-//! because the scenarios and the calibrated preset are one body of evidence:
-//! the preset's constants are fitted by the experiments beside them. A user
-//! who wants the plant alone takes `default-features = false`.
+//! This crate is the physics alone (wires, joint, rig, sensors, the
+//! open-loop calibration experiments the preset is fitted to): no rayon,
+//! plotters or toml. The experiment harness — the closed-loop runner, the
+//! thesis scenarios, metrics, report and plots, `smartjoint thesis`, the
+//! robustness study, parameter files — is `smartjoint-experiments`.
 //!
 //! ## Example
 //! ```
-//! use smartjoint_core::ControllerParams;
-//! use smartjoint_model::{metrics::metrics, scenario};
+//! use smartjoint_model::{PlantParams, Rig};
 //!
-//! let sc = scenario::by_name("obstacle")?.expect("a thesis scenario");
-//! let run = scenario::run(&sc, ControllerParams::for_wire(&sc.controller_model), 1)?;
-//! let m = metrics(&run);
-//! assert_eq!(m.faults, ["stall"]); // the hard stop at 20° is detected
-//! assert!(m.max_temperature_c <= 90.0);
+//! // The thesis joint at rest, SMA_B heated at 1 A for 3 s: the joint bends.
+//! let mut rig = Rig::new(PlantParams::thesis_joint())?;
+//! for _ in 0..3000 {
+//!     rig.step(1.0, 0.0, 1e-3)?;
+//! }
+//! assert!(rig.angle_rad() > 0.1);
+//! let (temp_b_c, _) = rig.temperatures_c();
+//! assert!(temp_b_c > 60.0);
 //! # Ok::<(), smartjoint_model::ModelError>(())
 //! ```
 //!
@@ -139,7 +138,6 @@
 
 #![warn(missing_docs)]
 
-// The physics: always built.
 pub mod calibration;
 pub mod error;
 pub mod joint;
@@ -148,36 +146,10 @@ pub mod rig;
 pub mod sensors;
 pub mod wire;
 
-// The experiment harness (feature `experiments`, on by default).
-#[cfg(feature = "experiments")]
-pub mod config;
-#[cfg(feature = "experiments")]
-mod decimal;
-#[cfg(feature = "experiments")]
-pub mod files;
-#[cfg(feature = "experiments")]
-pub mod metrics;
-#[cfg(feature = "experiments")]
-pub mod report;
-#[cfg(feature = "experiments")]
-pub mod robustness;
-#[cfg(feature = "experiments")]
-pub mod run;
-#[cfg(feature = "experiments")]
-pub mod scenario;
-#[cfg(feature = "experiments")]
-pub mod suite;
-#[cfg(feature = "experiments")]
-mod suite_report;
-
 pub use error::ModelError;
 pub use joint::{Joint, JointParams, JointState};
 pub use material::Material;
-pub use rig::{DamageParams, PlantParams, Rig};
-#[cfg(feature = "experiments")]
-pub use run::{
-    run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,
-};
+pub use rig::{DamageParams, PlantParams, Rig, RigSnapshot};
 pub use sensors::{EmtChain, EmtFrames, Encoder, SensorParams};
 pub use wire::{Wire, WireState};
 

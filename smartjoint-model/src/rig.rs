@@ -162,14 +162,22 @@ pub struct Rig {
 }
 
 /// Everything of a [`Rig`] that [`Rig::step`] changes: a rig restored to it
-/// continues exactly (bit for bit) as the rig it was taken from. Only the
-/// experiments' reuse of recorded steps (`run`) takes one.
-#[cfg(feature = "experiments")]
+/// continues exactly (bit for bit) as the rig it was taken from (the
+/// experiments' reuse of recorded steps takes one).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct RigSnapshot {
-    pub(crate) state: JointState,
+pub struct RigSnapshot {
+    state: JointState,
     time_s: f64,
     energy_j: f64,
+}
+
+impl RigSnapshot {
+    /// The same state with the joint angle moved by `delta_rad`: a fault
+    /// injected into a recording, to prove a replay follows it.
+    pub fn with_angle_moved_rad(mut self, delta_rad: f64) -> Self {
+        self.state.theta_rad += delta_rad;
+        self
+    }
 }
 
 impl Rig {
@@ -246,8 +254,7 @@ impl Rig {
     }
 
     /// The part of the rig a step changes.
-    #[cfg(feature = "experiments")]
-    pub(crate) fn snapshot(&self) -> RigSnapshot {
+    pub fn snapshot(&self) -> RigSnapshot {
         RigSnapshot {
             state: self.state,
             time_s: self.time_s,
@@ -256,8 +263,7 @@ impl Rig {
     }
 
     /// Puts the rig where `snapshot` was taken (a rig of the same parameters).
-    #[cfg(feature = "experiments")]
-    pub(crate) fn restore(&mut self, snapshot: &RigSnapshot) {
+    pub fn restore(&mut self, snapshot: &RigSnapshot) {
         self.state = snapshot.state;
         self.time_s = snapshot.time_s;
         self.energy_j = snapshot.energy_j;

@@ -12,7 +12,7 @@
 //! endless device or a huge file is an error that says so, not a process
 //! that exhausts the machine's memory.
 
-use crate::error::ModelError;
+use smartjoint_model::error::ModelError;
 use std::path::{Path, PathBuf};
 
 fn io_error(path: &Path, e: &std::io::Error) -> ModelError {

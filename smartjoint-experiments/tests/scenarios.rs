@@ -1,11 +1,11 @@
 //! The thesis scenarios on the rig: the closed-loop effects the thesis reports.
 
 use smartjoint_core::{ControllerParams, Mode};
-use smartjoint_model::metrics::metrics;
-use smartjoint_model::scenario::{self, ControllerKind};
+use smartjoint_experiments::metrics::metrics;
+use smartjoint_experiments::scenario::{self, ControllerKind};
 
 /// The scenario of that name (the test fails if there is none).
-fn named(name: &str) -> smartjoint_model::scenario::Scenario {
+fn named(name: &str) -> smartjoint_experiments::scenario::Scenario {
     scenario::by_name(name)
         .expect("scenarios build")
         .expect("scenario exists")
@@ -16,8 +16,8 @@ fn run(
     kind: ControllerKind,
     interlock: Option<bool>,
 ) -> (
-    smartjoint_model::scenario::ScenarioRun,
-    smartjoint_model::metrics::Metrics,
+    smartjoint_experiments::scenario::ScenarioRun,
+    smartjoint_experiments::metrics::Metrics,
 ) {
     let mut sc = named(name);
     if let Some(i) = interlock {
@@ -160,7 +160,7 @@ fn the_single_wire_pre_heats_without_moving_the_joint() {
 /// at once (co-contraction at high stress); the 26 °C interlock prevents it.
 #[test]
 fn the_interlock_prevents_co_contraction_on_large_steps() {
-    let both_hot_s = |r: &smartjoint_model::scenario::ScenarioRun| {
+    let both_hot_s = |r: &smartjoint_experiments::scenario::ScenarioRun| {
         r.samples
             .iter()
             .filter(|s| s.temp_b_c > 35.0 && s.temp_r_c > 35.0)
@@ -279,7 +279,7 @@ fn preheating_samples_drive_only_the_coming_wire() {
 /// estimate below the true wire while that is above A_f.
 #[test]
 fn power_feedback_keeps_the_true_temperature_under_the_cap() {
-    let shortfall = |r: &smartjoint_model::scenario::ScenarioRun| {
+    let shortfall = |r: &smartjoint_experiments::scenario::ScenarioRun| {
         r.samples
             .iter()
             .flat_map(|s| [(s.temp_b_c, s.est_b_c), (s.temp_r_c, s.est_r_c)])
@@ -418,7 +418,7 @@ fn samples_record_the_latent_heat_booked_for_the_cap() {
             assert_eq!(s.latent_r_c, 0.0, "{s:?}");
         }
     }
-    let csv = String::from_utf8(smartjoint_model::report::csv(&r)).expect("utf-8");
+    let csv = String::from_utf8(smartjoint_experiments::report::csv(&r)).expect("utf-8");
     let header = csv.lines().next().expect("a header");
     assert!(header.ends_with(",mode,latent_b_c,latent_r_c"), "{header}");
     let widths: Vec<usize> = csv.lines().map(|l| l.split(',').count()).collect();

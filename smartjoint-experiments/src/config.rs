@@ -3,13 +3,13 @@
 //! file is [`ControllerParams`] itself (the core's serde form). Every field is
 //! required and unknown fields are rejected; errors name the field and line.
 
-use crate::error::ModelError;
-use crate::joint::JointParams;
-use crate::material::Material;
-use crate::rig::{DamageParams, PlantParams};
-use crate::sensors::SensorParams;
 use serde::{Deserialize, Serialize};
 use smartjoint_core::{ControllerParams, WireParams};
+use smartjoint_model::error::ModelError;
+use smartjoint_model::joint::JointParams;
+use smartjoint_model::material::Material;
+use smartjoint_model::rig::{DamageParams, PlantParams};
+use smartjoint_model::sensors::SensorParams;
 use std::fmt;
 
 /// A parameter file that could not be used.
@@ -161,7 +161,7 @@ pub fn parse_plant(path: &str, text: &str) -> Result<PlantParams, FileError> {
 /// leave the mechanics without a solution fail here, at load time, instead
 /// of in the middle of a scenario.
 fn trial(params: &PlantParams) -> Result<(), ModelError> {
-    let mut rig = crate::Rig::new(*params)?;
+    let mut rig = smartjoint_model::Rig::new(*params)?;
     let amps = ControllerParams::for_wire(&params.wire).max_current_a;
     for (ib, ir, seconds) in [(0.0, 0.0, 2.0), (amps, 0.0, 5.0), (0.0, amps, 5.0)] {
         for _ in 0..(seconds / 0.05) as usize {

@@ -2,7 +2,7 @@
 //! errors that name the field and the line.
 
 use smartjoint_core::ControllerParams;
-use smartjoint_model::config::{controller_toml, parse_controller, parse_plant, plant_toml};
+use smartjoint_experiments::config::{controller_toml, parse_controller, parse_plant, plant_toml};
 use smartjoint_model::PlantParams;
 
 const PLANT: &str = include_str!("../../params/plant-thesis.toml");
@@ -95,7 +95,7 @@ fn bad_controller_files_name_the_field_and_line() {
     assert!(e.message.contains("law"), "{e}");
     assert_eq!(e.line, Some(line_of(CONTROLLER, "law")));
     // The PID law's gains are a table of the law.
-    let pid = smartjoint_model::config::controller_toml(
+    let pid = smartjoint_experiments::config::controller_toml(
         &smartjoint_core::ControllerParams::for_wire(&wire)
             .pid(smartjoint_core::PidGains::baseline()),
     );
@@ -165,7 +165,7 @@ fn an_error_at_a_key_names_that_keys_line_and_no_other_key() {
 /// completion file come last.
 #[test]
 fn an_owned_directory_removes_its_stale_files_and_marks_completion_last() {
-    use smartjoint_model::files::{write_atomic, OwnedDir, COMPLETION_FILE, MANIFEST};
+    use smartjoint_experiments::files::{write_atomic, OwnedDir, COMPLETION_FILE, MANIFEST};
     let dir = std::env::temp_dir().join(format!("smartjoint-owned-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");
@@ -232,7 +232,8 @@ fn concurrent_writers_can_prepare_one_directory() {
             let dir = dir.clone();
             std::thread::spawn(move || {
                 for _ in 0..200 {
-                    smartjoint_model::files::prepare_dir(&dir, &["a.json"]).expect("prepared");
+                    smartjoint_experiments::files::prepare_dir(&dir, &["a.json"])
+                        .expect("prepared");
                 }
             })
         })

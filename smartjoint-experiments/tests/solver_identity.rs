@@ -4,7 +4,7 @@
 //! solver change meant to be exact (speed only) must pass this unchanged; a
 //! model change regenerates the data and says so.
 
-use smartjoint_model::scenario;
+use smartjoint_experiments::scenario;
 use smartjoint_model::Rig;
 
 fn replay(file: &str, scenario_name: &str) -> f64 {

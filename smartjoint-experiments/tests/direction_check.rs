@@ -7,9 +7,9 @@
 
 use smartjoint_core::direction::{DirectionCheck, DirectionFault, DirectionParams};
 use smartjoint_core::ControllerParams;
-use smartjoint_model::robustness::draw;
-use smartjoint_model::run::SensorKind;
-use smartjoint_model::scenario::{self, ControllerKind, Scenario, ScenarioRun};
+use smartjoint_experiments::robustness::draw;
+use smartjoint_experiments::run::SensorKind;
+use smartjoint_experiments::scenario::{self, ControllerKind, Scenario, ScenarioRun};
 
 /// The first sample (time, joint, finding) at which the check trips, if any.
 fn trips(run: &ScenarioRun, period_s: f64) -> Option<(f64, usize, Option<DirectionFault>)> {

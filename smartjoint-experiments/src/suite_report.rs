@@ -1,15 +1,15 @@
 //! The text of `report.md`: our figures beside the thesis', the sine sweep,
 //! the ablation, the open-loop calibration and the bounds physics sets.
 
-use crate::calibration;
-use crate::error::ModelError;
+use crate::ablation::{Ablation, ABLATION_SCENARIOS};
 use crate::metrics::Metrics;
 use crate::report::{ScenarioSummary, Summary};
-use crate::rig::PlantParams;
 use crate::scenario::{
     ControllerKind, Scenario, ThesisMetric, SINE_FREQUENCIES_HZ, THESIS_TWO_JOINTS_SECOND_RAD,
 };
-use crate::suite::{Ablation, ABLATION_SCENARIOS};
+use smartjoint_model::calibration;
+use smartjoint_model::error::ModelError;
+use smartjoint_model::rig::PlantParams;
 use std::fmt::Write as _;
 
 fn find<'a>(summary: &'a Summary, name: &str, controller: &str) -> Option<&'a ScenarioSummary> {

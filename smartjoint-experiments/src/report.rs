@@ -11,7 +11,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes every sample as CSV (see [`csv`]) to `path`, atomically.
-pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), crate::ModelError> {
+pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), smartjoint_model::ModelError> {
     crate::files::write_atomic(path, &csv(run))
 }
 

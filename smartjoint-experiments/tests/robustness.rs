@@ -1,15 +1,16 @@
 //! The Monte Carlo study is deterministic for a seed, whatever the thread
 //! count, and shards merge into the same study.
 
-use smartjoint_model::robustness::{draw, merge, run, shard_range};
-use smartjoint_model::{scenario, PlantParams};
+use smartjoint_experiments::robustness::{draw, merge, run, shard_range};
+use smartjoint_experiments::scenario;
+use smartjoint_model::PlantParams;
 
 /// The metrics of one run of `sc` with `params` (seed 1).
 fn run_metrics(
     sc: &scenario::Scenario,
     params: smartjoint_core::ControllerParams<f64>,
-) -> smartjoint_model::metrics::Metrics {
-    smartjoint_model::metrics::metrics(&scenario::run(sc, params, 1).expect("runs"))
+) -> smartjoint_experiments::metrics::Metrics {
+    smartjoint_experiments::metrics::metrics(&scenario::run(sc, params, 1).expect("runs"))
 }
 
 #[test]
@@ -77,19 +78,19 @@ fn draws_are_independent_of_threads_and_shards() {
     for (field, set) in [
         (
             "`rms_error_rad` = -0.1",
-            Box::new(|d: &mut smartjoint_model::robustness::DrawResult| {
+            Box::new(|d: &mut smartjoint_experiments::robustness::DrawResult| {
                 d.rms_error_rad = Some(-0.1)
             }) as Box<dyn Fn(&mut _)>,
         ),
         (
             "`rms_error_rad` = NaN",
-            Box::new(|d: &mut smartjoint_model::robustness::DrawResult| {
+            Box::new(|d: &mut smartjoint_experiments::robustness::DrawResult| {
                 d.rms_error_rad = Some(f64::NAN)
             }),
         ),
         (
             "`max_temperature_c` = 1e308",
-            Box::new(|d: &mut smartjoint_model::robustness::DrawResult| {
+            Box::new(|d: &mut smartjoint_experiments::robustness::DrawResult| {
                 d.max_temperature_c = Some(1e308)
             }),
         ),
@@ -110,7 +111,7 @@ fn draws_are_independent_of_threads_and_shards() {
     // A file with a key the study does not have is refused when read.
     let text = serde_json::to_string(&parts[0].1).expect("json");
     let extra = text.replacen("\"index\"", "\"weight\": 2, \"index\"", 1);
-    let e = serde_json::from_str::<smartjoint_model::robustness::Study>(&extra).unwrap_err();
+    let e = serde_json::from_str::<smartjoint_experiments::robustness::Study>(&extra).unwrap_err();
     assert!(e.to_string().contains("unknown field `weight`"), "{e}");
     assert_eq!(one.draws.len(), 12, "6 draws × 2 controllers");
     assert!(one.stats.iter().all(|(_, s)| s.runs == 6));
@@ -335,7 +336,7 @@ fn booking_the_latent_heat_lets_a_well_cooled_wire_reach_the_top() {
 #[test]
 fn a_study_records_its_controller_parameters_and_temperatures() {
     use smartjoint_core::{ControllerParams, ThermalUncertainty};
-    use smartjoint_model::robustness::run_with;
+    use smartjoint_experiments::robustness::run_with;
     let sc = scenario::by_name("sine-0.08")
         .expect("builds")
         .expect("exists");
@@ -421,7 +422,8 @@ fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
     old.as_object_mut()
         .expect("an object")
         .remove("internal_step_s");
-    let old: smartjoint_model::robustness::Study = serde_json::from_value(old).expect("reads");
+    let old: smartjoint_experiments::robustness::Study =
+        serde_json::from_value(old).expect("reads");
     assert_eq!(old, exact);
 }
 
@@ -434,11 +436,11 @@ fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
 /// robustness study's.
 #[test]
 fn an_oracle_study_knows_each_drawn_plant_and_says_so() {
-    use smartjoint_model::robustness::{run_oracle, Known};
+    use smartjoint_experiments::robustness::{run_oracle, Known};
     let sc = scenario::by_name("sine-0.04")
         .expect("builds")
         .expect("exists");
-    let dismc = |s: &smartjoint_model::robustness::Study| {
+    let dismc = |s: &smartjoint_experiments::robustness::Study| {
         s.draws
             .iter()
             .find(|d| d.controller == "dismc")
@@ -482,7 +484,8 @@ fn an_oracle_study_knows_each_drawn_plant_and_says_so() {
     assert!(!serde_json::to_string(&blind)
         .expect("serializes")
         .contains("oracle"));
-    let back: smartjoint_model::robustness::Study = serde_json::from_str(&text).expect("parses");
+    let back: smartjoint_experiments::robustness::Study =
+        serde_json::from_str(&text).expect("parses");
     assert_eq!(back, oracle);
     let rest = run(&sc, 0.3, 1, 1000, 185..186, &|| {}).expect("runs");
     let err = merge(vec![("a.json".into(), oracle), ("b.json".into(), rest)])

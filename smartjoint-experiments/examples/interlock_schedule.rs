@@ -20,7 +20,8 @@
 //! (≈ 10 s).
 
 use smartjoint_core::{ControllerParams, ThermalModel};
-use smartjoint_model::{metrics::metrics, scenario, ModelError, Rig};
+use smartjoint_experiments::{metrics::metrics, scenario};
+use smartjoint_model::{ModelError, Rig};
 
 /// The reference's period, s (0.04 Hz), its trough at t = 0, its peak half a period later.
 const PERIOD_S: f64 = 25.0;

@@ -1,12 +1,12 @@
 //! The thesis experiments as named scenarios and the controllers
 //! they are run with.
 
-use crate::error::ModelError;
-use crate::rig::PlantParams;
 use crate::run::{
     run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,
 };
 use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
+use smartjoint_model::error::ModelError;
+use smartjoint_model::rig::PlantParams;
 
 /// The controllers compared on every scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -1,10 +1,10 @@
 //! Closed loop on the simulated rig: the core's controller at τ = 50 ms, the
 //! rig's 1 ms internal step under a zero-order hold of the currents.
 
-use crate::error::ModelError;
-use crate::rig::{PlantParams, Rig, RigSnapshot};
-use crate::sensors::{EmtChain, Encoder};
 use smartjoint_core::{ControllerParams, JointConfig, JointController, Mode, Profile, WireParams};
+use smartjoint_model::error::ModelError;
+use smartjoint_model::rig::{PlantParams, Rig, RigSnapshot};
+use smartjoint_model::sensors::{EmtChain, Encoder};
 
 /// Which position sensor closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -365,7 +365,7 @@ mod tests {
         let s = spec("sine-0.04", dismc());
         let (trace, mut recording) = run_loop_reusing(&s, None).expect("runs");
         let k = 100;
-        recording.steps[k].1.state.theta_rad += 0.05;
+        recording.steps[k].1 = recording.steps[k].1.with_angle_moved_rad(0.05);
         let (moved, kept) = run_loop_reusing(&s, Some(&recording)).expect("runs");
         assert_eq!(moved.samples[..=k], trace.samples[..=k]);
         let after = (moved.samples[k + 1].true_rad - trace.samples[k + 1].true_rad).abs();

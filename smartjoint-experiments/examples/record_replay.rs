@@ -9,7 +9,7 @@
 //! not matter to the test, which checks the rig on whatever currents it replays.
 
 use smartjoint_core::ControllerParams;
-use smartjoint_model::scenario::{self, ControllerKind};
+use smartjoint_experiments::scenario::{self, ControllerKind};
 use std::fmt::Write as _;
 
 /// (scenario, controller) pairs: a sine, large steps with resets, the PID on steps.

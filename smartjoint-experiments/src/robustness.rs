@@ -9,15 +9,15 @@
 //! controller does not know its plant) but the reference for what knowing
 //! them is worth, e.g. to an estimator that would learn them.
 
-use crate::error::ModelError;
 use crate::metrics::metrics;
-use crate::rig::PlantParams;
 use crate::scenario::{self, ControllerKind, Scenario};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use smartjoint_core::{ControllerParams, WireParams};
+use smartjoint_model::error::ModelError;
+use smartjoint_model::rig::PlantParams;
 
 /// A quantity the draws vary that an oracle study copies from each drawn
 /// plant into the controller's model ([`run_oracle`]).
