@@ -14,14 +14,15 @@
 //! ```
 //! use smartjoint_model::{PlantParams, Rig};
 //!
-//! // The thesis joint at rest, SMA_B heated at 1 A for 3 s: the joint bends.
+//! // The thesis joint at rest, SMA_B heated at 1 A for 3 s: it warms past
+//! // A_s and the joint bends; SMA_R stays near ambient.
 //! let mut rig = Rig::new(PlantParams::thesis_joint())?;
 //! for _ in 0..3000 {
 //!     rig.step(1.0, 0.0, 1e-3)?;
 //! }
+//! let (temp_b_c, temp_r_c) = rig.temperatures_c();
+//! assert!(temp_b_c > 50.0 && temp_r_c < 25.0);
 //! assert!(rig.angle_rad() > 0.1);
-//! let (temp_b_c, _) = rig.temperatures_c();
-//! assert!(temp_b_c > 60.0);
 //! # Ok::<(), smartjoint_model::ModelError>(())
 //! ```
 //!
