@@ -1,13 +1,34 @@
 //! Transport for the drivers: any `Read + Write` (a serial port, an
-//! emulator's pty), a deadline on every read, and the drivers' one error type.
+//! emulator's pty), a deadline on every read, the line's errors
+//! ([`TransportError`]) and the kinds every device error maps to ([`ErrorKind`]).
 
 use std::io::{self, Read};
 use std::time::{Duration, Instant};
 
-/// Why a driver call failed.
+/// What a device's error is about, for callers that branch on it (as
+/// embedded-hal's `ErrorKind`): every device error of this crate has a `kind()`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// No complete reply before the deadline (device off, cable out, wrong rate).
+    Timeout,
+    /// A reply came but was damaged or cut off (noise, a wrong length, a bad CRC).
+    Corrupt,
+    /// The line itself failed (device gone, port closed).
+    Disconnected,
+    /// A device answered, but not the one expected (or not as that device does).
+    WrongDevice,
+    /// The device reported an error of its own (e.g. an Aurora `ERRORxx`).
+    DeviceReported,
+    /// An output read back on after switching off: the caller must say so loudly.
+    StillOn,
+}
+
+/// Why the line failed, whatever the device: shared by [`crate::cpx::Error`]
+/// and [`crate::aurora::Error`].
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum DriverError {
+pub enum TransportError {
     /// No complete reply before the deadline.
     #[error("timed out after {0:?} waiting for a reply")]
     Timeout(Duration),
@@ -26,24 +47,17 @@ pub enum DriverError {
     /// The transport failed (device gone, port closed).
     #[error("transport: {0}")]
     Io(#[from] io::Error),
-    /// The supply's reply did not parse.
-    #[cfg(feature = "cpx")]
-    #[error(transparent)]
-    Supply(#[from] crate::cpx::ParseError),
-    /// The tracker's reply did not parse or was an error.
-    #[cfg(feature = "aurora")]
-    #[error(transparent)]
-    Tracker(#[from] crate::aurora::AuroraError),
-    /// The device is not the one expected.
-    #[error("unsupported device: {0}")]
-    WrongDevice(String),
-    /// The output guard process (its pid) has ended: no current may be set
-    /// without it.
-    #[error("the output guard (pid {0}) has ended: no current is set without it")]
-    GuardGone(u32),
-    /// An output did not read back as off after switching off.
-    #[error("output {0} still reads on after switching off")]
-    StillOn(u8),
+}
+
+impl TransportError {
+    /// What the error is about.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Timeout(_) => ErrorKind::Timeout,
+            Self::Incomplete { .. } | Self::Unterminated(_) => ErrorKind::Corrupt,
+            Self::Io(_) => ErrorKind::Disconnected,
+        }
+    }
 }
 
 /// One read into `buf` before `deadline`: the byte count, 0 when the port's
@@ -53,9 +67,9 @@ pub(crate) fn read_some<P: Read>(
     buf: &mut [u8],
     deadline: Instant,
     timeout: Duration,
-) -> Result<usize, DriverError> {
+) -> Result<usize, TransportError> {
     if Instant::now() > deadline {
-        return Err(DriverError::Timeout(timeout));
+        return Err(TransportError::Timeout(timeout));
     }
     match port.read(buf) {
         Ok(0) => {
@@ -84,7 +98,7 @@ pub(crate) fn clear_line<P: Read + std::io::Write>(
     port: &mut P,
     terminator: &[u8],
     quiet: Duration,
-) -> Result<(), DriverError> {
+) -> Result<(), TransportError> {
     if !terminator.is_empty() {
         port.write_all(terminator)?;
         port.flush()?;
@@ -97,7 +111,7 @@ pub(crate) fn clear_line<P: Read + std::io::Write>(
         match read_some(port, &mut buf, deadline, quiet) {
             Ok(0) => {}
             Ok(_) => last = Instant::now(),
-            Err(DriverError::Timeout(_)) => break,
+            Err(TransportError::Timeout(_)) => break,
             Err(e) => return Err(e),
         }
     }
@@ -105,11 +119,12 @@ pub(crate) fn clear_line<P: Read + std::io::Write>(
 }
 
 /// Reads until `terminator` (included) or the deadline.
+#[cfg(feature = "aurora")]
 pub(crate) fn read_until<P: Read>(
     port: &mut P,
     terminator: u8,
     timeout: Duration,
-) -> Result<Vec<u8>, DriverError> {
+) -> Result<Vec<u8>, TransportError> {
     let mut out = Vec::new();
     read_until_into(port, terminator, timeout, &mut out)?;
     Ok(out)
@@ -122,14 +137,14 @@ pub(crate) fn read_until_into<P: Read>(
     terminator: u8,
     timeout: Duration,
     out: &mut Vec<u8>,
-) -> Result<(), DriverError> {
+) -> Result<(), TransportError> {
     let deadline = Instant::now() + timeout;
     let start = out.len();
     let mut byte = [0u8; 1];
     loop {
         let n = match read_some(port, &mut byte, deadline, timeout) {
-            Err(DriverError::Timeout(_)) if out.len() > start => {
-                return Err(DriverError::Unterminated(out.len() - start))
+            Err(TransportError::Timeout(_)) if out.len() > start => {
+                return Err(TransportError::Unterminated(out.len() - start))
             }
             other => other?,
         };
@@ -151,16 +166,16 @@ pub(crate) fn read_exact_into<P: Read>(
     deadline: Instant,
     timeout: Duration,
     out: &mut Vec<u8>,
-) -> Result<(), DriverError> {
+) -> Result<(), TransportError> {
     let start = out.len();
     out.resize(start + n, 0);
     let mut got = 0;
     while got < n {
         let dest = out.get_mut(start + got..).unwrap_or_default();
         got += match read_some(port, dest, deadline, timeout) {
-            Err(DriverError::Timeout(_)) if got > 0 => {
+            Err(TransportError::Timeout(_)) if got > 0 => {
                 out.truncate(start + got);
-                return Err(DriverError::Incomplete { expected: n, got });
+                return Err(TransportError::Incomplete { expected: n, got });
             }
             Err(e) => {
                 out.truncate(start + got);

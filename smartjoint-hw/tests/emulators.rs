@@ -9,7 +9,8 @@ use smartjoint_hw::cpx::device::CpxDevice;
 use smartjoint_hw::cpx::CpxSupply;
 use smartjoint_hw::cpx::Output;
 use smartjoint_hw::pty::{lock, Emulator};
-use smartjoint_hw::transport::DriverError;
+use smartjoint_hw::transport::{ErrorKind, TransportError};
+use smartjoint_hw::{aurora, cpx};
 use std::time::Duration;
 
 const TIMEOUT: Duration = Duration::from_millis(500);
@@ -57,16 +58,17 @@ fn supply_driver_refuses_another_instrument_and_times_out_on_silence() {
     let mut dev = CpxDevice::new();
     dev.identity = "AIM-TTI, PL303QMD-P, 1, 1".into();
     let emu = Emulator::spawn(dev).expect("pty");
-    assert!(matches!(
-        CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT),
-        Err(DriverError::WrongDevice(_))
-    ));
+    let e = CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT).err();
+    assert!(matches!(e, Some(cpx::Error::WrongDevice(_))), "{e:?}");
+    assert_eq!(e.map(|e| e.kind()), Some(ErrorKind::WrongDevice));
     let emu = Emulator::spawn(CpxDevice::new()).expect("pty");
     emu.set_reply_delay(Duration::from_millis(800));
-    assert!(matches!(
-        CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT),
-        Err(DriverError::Timeout(_))
-    ));
+    let e = CpxSupply::connect(open(emu.path()), 12.0, TIMEOUT).err();
+    assert!(
+        matches!(e, Some(cpx::Error::Transport(TransportError::Timeout(_)))),
+        "{e:?}"
+    );
+    assert_eq!(e.map(|e| e.kind()), Some(ErrorKind::Timeout));
 }
 
 fn tracker(
@@ -107,12 +109,15 @@ fn tracker_driver_connects_and_reads_tx_and_bx_frames() {
         assert!(matches!(f.get(0x0B), Transform::Missing { .. }));
         t.stop().expect("TSTOP");
         // Out of tracking the device refuses frames with ERROR0C.
-        assert!(matches!(
-            t.frame(),
-            Err(DriverError::Tracker(
-                smartjoint_hw::aurora::AuroraError::Device(0x0C)
-            ))
-        ));
+        let e = t.frame().err();
+        assert!(
+            matches!(
+                e,
+                Some(aurora::Error::Reply(aurora::AuroraError::Device(0x0C)))
+            ),
+            "{e:?}"
+        );
+        assert_eq!(e.map(|e| e.kind()), Some(ErrorKind::DeviceReported));
     }
 }
 
@@ -120,16 +125,27 @@ fn tracker_driver_connects_and_reads_tx_and_bx_frames() {
 fn tracker_faults_are_typed_errors() {
     let (emu, mut t) = tracker(true, "AURORA Rev 015");
     lock(emu.device()).faults.corrupt_crc = 1;
-    assert!(matches!(
-        t.frame(),
-        Err(DriverError::Tracker(
-            smartjoint_hw::aurora::AuroraError::Crc { .. }
-        ))
-    ));
+    let e = t.frame().err();
+    assert!(
+        matches!(
+            e,
+            Some(aurora::Error::Reply(aurora::AuroraError::Crc { .. }))
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.map(|e| e.kind()), Some(ErrorKind::Corrupt));
     // The next frame is fine again.
     t.frame().expect("frame");
     lock(emu.device()).faults.drop_replies = 1;
-    assert!(matches!(t.frame(), Err(DriverError::Timeout(_))));
+    let e = t.frame().err();
+    assert!(
+        matches!(
+            e,
+            Some(aurora::Error::Transport(TransportError::Timeout(_)))
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.map(|e| e.kind()), Some(ErrorKind::Timeout));
 }
 
 #[test]

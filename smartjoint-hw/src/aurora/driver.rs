@@ -4,12 +4,43 @@ use super::{
     parse_bx_into, parse_phsr, parse_text_reply, parse_tx, Command, Frame, PhsrFilter, Priority,
     BX_START,
 };
-use crate::transport::{clear_line, read_exact_into, read_until, read_until_into, DriverError};
+use crate::transport::{
+    clear_line, read_exact_into, read_until, read_until_into, ErrorKind, TransportError,
+};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
 /// Reply options of every frame: transforms (0x0001) of all handles, out of volume too (0x0800).
 const FRAME_OPTIONS: u16 = 0x0801;
+
+/// Why a call to the tracker failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The line failed (timeout, corrupt reply, port gone).
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+    /// The tracker's reply did not parse, failed its CRC, or was an `ERRORxx`.
+    #[error(transparent)]
+    Reply(#[from] super::AuroraError),
+}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        Self::Transport(e.into())
+    }
+}
+
+impl Error {
+    /// What the error is about.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Transport(t) => t.kind(),
+            Self::Reply(super::AuroraError::Device(_)) => ErrorKind::DeviceReported,
+            Self::Reply(_) => ErrorKind::Corrupt,
+        }
+    }
+}
 
 /// The NDI Aurora: connect sequence, tracking start/stop, frames.
 pub struct AuroraTracker<P> {
@@ -27,7 +58,7 @@ impl<P: Read + Write> AuroraTracker<P> {
     /// Clears the line of what an earlier client left in it, then INIT,
     /// initialise and enable every handle (as scikit-surgerynditracker does),
     /// and start tracking. `binary` selects BX frames (else TX).
-    pub fn connect(port: P, binary: bool, timeout: Duration) -> Result<Self, DriverError> {
+    pub fn connect(port: P, binary: bool, timeout: Duration) -> Result<Self, Error> {
         let mut t = Self {
             port,
             timeout,
@@ -61,7 +92,7 @@ impl<P: Read + Write> AuroraTracker<P> {
     }
 
     /// Sends a command (with CRC) and returns the checked text body.
-    pub fn command(&mut self, command: &Command) -> Result<String, DriverError> {
+    pub fn command(&mut self, command: &Command) -> Result<String, Error> {
         self.port.write_all(&command.encode(true))?;
         self.port.flush()?;
         let reply = read_until(&mut self.port, b'\r', self.timeout)?;
@@ -74,7 +105,7 @@ impl<P: Read + Write> AuroraTracker<P> {
     }
 
     /// One tracking frame (MISSING and DISABLED handles are values, not errors).
-    pub fn frame(&mut self) -> Result<Frame, DriverError> {
+    pub fn frame(&mut self) -> Result<Frame, Error> {
         let mut frame = Frame {
             handles: Vec::new(),
             system_status: 0,
@@ -85,7 +116,7 @@ impl<P: Read + Write> AuroraTracker<P> {
 
     /// [`Self::frame`] into `frame`, reusing its handle list: in BX mode no
     /// allocation per frame once running (TX text frames allocate).
-    pub fn frame_into(&mut self, frame: &mut Frame) -> Result<(), DriverError> {
+    pub fn frame_into(&mut self, frame: &mut Frame) -> Result<(), Error> {
         if !self.binary {
             let body = self.command(&Command::Tx(FRAME_OPTIONS))?;
             *frame = parse_tx(&body)?;
@@ -117,7 +148,7 @@ impl<P: Read + Write> AuroraTracker<P> {
     }
 
     /// Stops tracking.
-    pub fn stop(&mut self) -> Result<(), DriverError> {
+    pub fn stop(&mut self) -> Result<(), Error> {
         self.command(&Command::Tstop).map(|_| ())
     }
 }

@@ -34,7 +34,7 @@ pub mod device;
 pub use command::{
     encode_command, parse_command, Baud, Command, PhsrFilter, Priority, ReceivedCommand,
 };
-pub use driver::AuroraTracker;
+pub use driver::{AuroraTracker, Error};
 pub use frame::{
     encode_bx, encode_tx, parse_bx, parse_bx_into, parse_tx, Frame, Transform, BX_START,
 };

@@ -7,8 +7,56 @@ use crate::aurora::geometry::{bend_angle, Vec3};
 use crate::aurora::Frame;
 use crate::cpx::driver::CpxSupply;
 use crate::cpx::Output;
-use crate::transport::DriverError;
+use crate::transport::ErrorKind;
 use std::io::{Read, Write};
+
+/// Why a bench device call failed: the supply's or the tracker's own
+/// error, a call for another number of joints than the device serves, or
+/// the output guard gone.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DeviceError {
+    /// A supply failed.
+    #[error(transparent)]
+    Supply(#[from] crate::cpx::Error),
+    /// The tracker failed.
+    #[error(transparent)]
+    Tracker(#[from] crate::aurora::Error),
+    /// Asked for another number of joints than it serves.
+    #[error("{what} serves {expected} joint(s), asked for {got}")]
+    JointCount {
+        /// The device ("a CPX200DP", "the supply bank", "the sensor chain").
+        what: &'static str,
+        /// Joints it serves.
+        expected: usize,
+        /// Joints asked for.
+        got: usize,
+    },
+    /// A sensor chain that is not one sensor longer than its joints.
+    #[error("{sensors} sensors cannot measure {joints} joints")]
+    Chain {
+        /// Sensors (port handles) in the chain.
+        sensors: usize,
+        /// Joint axes given.
+        joints: usize,
+    },
+    /// The output guard process (its pid) has ended: no current may be set
+    /// without it.
+    #[error("the output guard (pid {0}) has ended: no current is set without it")]
+    GuardGone(u32),
+}
+
+impl DeviceError {
+    /// What a device's error is about (`None` for the bench's own errors:
+    /// a joint count, a chain, the guard).
+    pub fn kind(&self) -> Option<ErrorKind> {
+        match self {
+            Self::Supply(e) => Some(e.kind()),
+            Self::Tracker(e) => Some(e.kind()),
+            _ => None,
+        }
+    }
+}
 
 /// Something that drives the wires of one or more joints.
 pub trait CurrentSource {
@@ -21,9 +69,9 @@ pub trait CurrentSource {
         &mut self,
         currents_a: &[(f64, f64)],
         readings: &mut [[Reading; 2]],
-    ) -> Result<(), DriverError>;
+    ) -> Result<(), DeviceError>;
     /// Every output off, confirmed by readback.
-    fn all_off(&mut self) -> Result<(), DriverError>;
+    fn all_off(&mut self) -> Result<(), DeviceError>;
 }
 
 /// One output's readback: voltage and current at the output.
@@ -54,11 +102,11 @@ impl From<(f64, f64)> for Reading {
 
 /// `currents` and `readings` both one per joint of `joints`, or the error.
 fn check_counts(
-    what: &str,
+    what: &'static str,
     joints: usize,
     currents: usize,
     readings: usize,
-) -> Result<(), DriverError> {
+) -> Result<(), DeviceError> {
     if currents != joints {
         return Err(wrong_count(what, joints, currents));
     }
@@ -68,10 +116,12 @@ fn check_counts(
     Ok(())
 }
 
-fn wrong_count(what: &str, expected: usize, got: usize) -> DriverError {
-    DriverError::WrongDevice(format!(
-        "{what} serves {expected} joint(s), asked for {got}"
-    ))
+fn wrong_count(what: &'static str, expected: usize, got: usize) -> DeviceError {
+    DeviceError::JointCount {
+        what,
+        expected,
+        got,
+    }
 }
 
 /// One supply drives one joint: output 1 → SMA_B, output 2 → SMA_R.
@@ -83,7 +133,7 @@ impl<P: Read + Write> CurrentSource for CpxSupply<P> {
         &mut self,
         currents_a: &[(f64, f64)],
         readings: &mut [[Reading; 2]],
-    ) -> Result<(), DriverError> {
+    ) -> Result<(), DeviceError> {
         check_counts("a CPX200DP", 1, currents_a.len(), readings.len())?;
         let ([(b, r)], [reading]) = (currents_a, readings) else {
             return Err(wrong_count("a CPX200DP", 1, currents_a.len()));
@@ -96,8 +146,8 @@ impl<P: Read + Write> CurrentSource for CpxSupply<P> {
         ];
         Ok(())
     }
-    fn all_off(&mut self) -> Result<(), DriverError> {
-        CpxSupply::all_off(self)
+    fn all_off(&mut self) -> Result<(), DeviceError> {
+        Ok(CpxSupply::all_off(self)?)
     }
 }
 
@@ -207,7 +257,7 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
         &mut self,
         currents_a: &[(f64, f64)],
         readings: &mut [[Reading; 2]],
-    ) -> Result<(), DriverError> {
+    ) -> Result<(), DeviceError> {
         let joints = self.wires.len();
         check_counts("the supply bank", joints, currents_a.len(), readings.len())?;
         // Every current first, then every readback: the wires switch together.
@@ -228,7 +278,7 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
     }
     /// Every supply off and confirmed, all of them tried even if one fails
     /// (the first error is returned).
-    fn all_off(&mut self) -> Result<(), DriverError> {
+    fn all_off(&mut self) -> Result<(), DeviceError> {
         let mut first = Ok(());
         for s in &mut self.supplies {
             if let Err(e) = s.all_off() {
@@ -237,7 +287,7 @@ impl<P: Read + Write> CurrentSource for SupplyBank<P> {
                 }
             }
         }
-        first
+        Ok(first?)
     }
 }
 
@@ -247,7 +297,7 @@ pub trait AngleSensor {
     fn joints(&self) -> usize;
     /// Every joint's angle into `angles_rad` (one entry per joint), rad
     /// (`None`: no measurement this sample, e.g. a sensor MISSING).
-    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DriverError>;
+    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DeviceError>;
 }
 
 /// The joint angle from two 5-DOF sensors on the tracker: base and tip, about
@@ -273,7 +323,7 @@ impl<P: Read + Write> EmtJoint<P> {
     }
 
     /// The joint's angle, rad (`None` when either coil is not seen).
-    pub fn read_angle(&mut self) -> Result<Option<f64>, DriverError> {
+    pub fn read_angle(&mut self) -> Result<Option<f64>, DeviceError> {
         let mut angle = [None];
         self.chain.read_angles(&mut angle)?;
         Ok(angle[0])
@@ -284,7 +334,7 @@ impl<P: Read + Write> AngleSensor for EmtJoint<P> {
     fn joints(&self) -> usize {
         1
     }
-    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DriverError> {
+    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DeviceError> {
         self.chain.read_angles(angles_rad)
     }
 }
@@ -309,13 +359,12 @@ impl<P: Read + Write> EmtChainReader<P> {
         tracker: AuroraTracker<P>,
         chain: Vec<u8>,
         joint_axes: Vec<Vec3>,
-    ) -> Result<Self, DriverError> {
+    ) -> Result<Self, DeviceError> {
         if chain.len() != joint_axes.len() + 1 {
-            return Err(DriverError::WrongDevice(format!(
-                "{} sensors cannot measure {} joints",
-                chain.len(),
-                joint_axes.len()
-            )));
+            return Err(DeviceError::Chain {
+                sensors: chain.len(),
+                joints: joint_axes.len(),
+            });
         }
         Ok(Self::from_parts(tracker, chain, joint_axes))
     }
@@ -336,7 +385,7 @@ impl<P: Read + Write> EmtChainReader<P> {
     }
 
     /// Each joint's straight-joint offset, rad (from its axis calibration).
-    pub fn with_zeros_rad(mut self, zeros_rad: Vec<f64>) -> Result<Self, DriverError> {
+    pub fn with_zeros_rad(mut self, zeros_rad: Vec<f64>) -> Result<Self, DeviceError> {
         if zeros_rad.len() != self.joint_axes.len() {
             return Err(wrong_count(
                 "the sensor chain",
@@ -354,7 +403,7 @@ impl<P: Read + Write> AngleSensor for EmtChainReader<P> {
         self.joint_axes.len()
     }
     /// Every joint's angle, rad (`None` where either of its sensors is not seen).
-    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DriverError> {
+    fn read_angles(&mut self, angles_rad: &mut [Option<f64>]) -> Result<(), DeviceError> {
         if angles_rad.len() != self.joint_axes.len() {
             return Err(wrong_count(
                 "the sensor chain",

@@ -44,8 +44,8 @@ pub use axis_file::{AxisFile, AxisFileError, MAX_ZERO_RAD};
 pub use axis_sweep::{sweep_axis, SweepConfig, SweepConfigError, SweepError, SweepReport};
 pub use description::{BenchDescription, DescriptionError};
 pub use io::{
-    check_wire_map, AngleSensor, CurrentSource, EmtChainReader, EmtJoint, Reading, SupplyBank,
-    WireMapError, WireOutput,
+    check_wire_map, AngleSensor, CurrentSource, DeviceError, EmtChainReader, EmtJoint, Reading,
+    SupplyBank, WireMapError, WireOutput,
 };
 pub use realtime::{
     run, DeadlinePolicy, Ending, Failure, LoopConfig, LoopConfigError, LoopReport, Previewed,

@@ -6,7 +6,6 @@
 use super::DeviceSettings;
 use crate::aurora::AuroraTracker;
 use crate::cpx::CpxSupply;
-use crate::transport::DriverError;
 use std::time::Duration;
 
 /// A bench device's serial line.
@@ -43,15 +42,21 @@ pub enum SetupError {
         /// The system's words.
         detail: String,
     },
-    /// The device answered wrongly or not at all while connecting.
-    #[error("{role} on {path} refused: {source}")]
-    Refused {
-        /// The device's role.
-        role: &'static str,
+    /// The supply answered wrongly or not at all while connecting.
+    #[error("supply on {path} refused: {source}")]
+    SupplyRefused {
         /// The port.
         path: String,
         /// What the driver saw.
-        source: DriverError,
+        source: crate::cpx::Error,
+    },
+    /// The tracker answered wrongly or not at all while connecting.
+    #[error("tracker on {path} refused: {source}")]
+    TrackerRefused {
+        /// The port.
+        path: String,
+        /// What the driver saw.
+        source: crate::aurora::Error,
     },
     /// The supply and the tracker named on one device.
     #[error("--psu {psu} and --tracker {tracker} are one device: each needs its own port")]
@@ -104,8 +109,7 @@ pub fn connect_supply(path: &str) -> Result<CpxSupply<Port>, SetupError> {
     let d = DeviceSettings::default();
     let role = "the supply";
     CpxSupply::connect(open_port(role, path)?, d.compliance_volts, d.timeout).map_err(|source| {
-        SetupError::Refused {
-            role: "supply",
+        SetupError::SupplyRefused {
             path: path.to_owned(),
             source,
         }
@@ -116,8 +120,7 @@ pub fn connect_supply(path: &str) -> Result<CpxSupply<Port>, SetupError> {
 pub fn connect_tracker(path: &str) -> Result<AuroraTracker<Port>, SetupError> {
     let d = DeviceSettings::default();
     AuroraTracker::connect(open_port("the tracker", path)?, true, d.timeout).map_err(|source| {
-        SetupError::Refused {
-            role: "tracker",
+        SetupError::TrackerRefused {
             path: path.to_owned(),
             source,
         }

@@ -24,9 +24,9 @@
 //! software can replace: the supply's own current limit set at the wire's
 //! safe current, and a hardware watchdog relay in the heater circuit.
 
+use super::io::DeviceError;
 use super::io::{CurrentSource, Reading};
 use crate::cpx::driver::CpxSupply;
-use crate::transport::DriverError;
 use std::io::{self, PipeWriter, Read, Write};
 use std::os::fd::{AsRawFd, BorrowedFd, RawFd};
 use std::os::unix::process::CommandExt;
@@ -138,7 +138,7 @@ pub enum Verdict {
     /// The control process confirmed its outputs off: nothing to do.
     Disarmed,
     /// The control process ended without confirming: each line's switch-off.
-    SwitchedOff(Vec<Result<(), DriverError>>),
+    SwitchedOff(Vec<Result<(), crate::cpx::Error>>),
 }
 
 /// The guard's side: waits until the control process ends (`watch` reads
@@ -201,14 +201,14 @@ impl<S: CurrentSource> CurrentSource for Guarded<S> {
         &mut self,
         currents_a: &[(f64, f64)],
         readings: &mut [[Reading; 2]],
-    ) -> Result<(), DriverError> {
+    ) -> Result<(), DeviceError> {
         if !self.guard.is_alive() {
-            return Err(DriverError::GuardGone(self.guard.pid()));
+            return Err(DeviceError::GuardGone(self.guard.pid()));
         }
         self.driven = true;
         self.source.drive(currents_a, readings)
     }
-    fn all_off(&mut self) -> Result<(), DriverError> {
+    fn all_off(&mut self) -> Result<(), DeviceError> {
         self.source.all_off()?;
         self.guard.disarm();
         Ok(())

@@ -25,5 +25,5 @@ pub mod driver;
 #[cfg(feature = "emulators")]
 pub mod device;
 
-pub use driver::CpxSupply;
+pub use driver::{CpxSupply, Error};
 pub use protocol::*;
