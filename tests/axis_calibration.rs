@@ -31,10 +31,7 @@ fn sweep(world: &mut VirtualRig) -> (bench::SweepReport, AuroraTracker<serialpor
     let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
     let mut tracker =
         AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
-    let config = SweepConfig {
-        speed: 200.0,
-        ..SweepConfig::thesis()
-    };
+    let config = SweepConfig::thesis().with_speed(200.0);
     let report = bench::sweep_axis(
         &mut psu,
         &mut tracker,

@@ -88,12 +88,9 @@ fn the_bench_loop_allocates_nothing_per_period() {
         std::slice::from_mut(&mut reference),
         &mut psu,
         &mut sensor,
-        LoopConfig {
-            period_s: 0.05,
-            speed: 50.0,
-            duration_s: 8.0,
-            deadline: None,
-        },
+        LoopConfig::new(0.05, 8.0)
+            .with_speed(50.0)
+            .with_deadline(None),
         &mut log,
         &stop,
         |_| {

@@ -59,13 +59,10 @@ fn run_at(period_s: f64, at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Out
         std::slice::from_mut(&mut reference),
         &mut psu,
         &mut sensor,
-        LoopConfig {
-            period_s,
-            speed: 50.0,
-            duration_s: 10.0,
-            // Lockstep at 50×: the deadline policy is tested at speed 1 in tests/bench_signals.rs.
-            deadline: None,
-        },
+        // Lockstep at 50×: the deadline policy is tested at speed 1 in tests/bench_signals.rs.
+        LoopConfig::new(period_s, 10.0)
+            .with_speed(50.0)
+            .with_deadline(None),
         &mut log,
         &stop,
         |_| {

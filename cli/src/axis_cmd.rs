@@ -56,14 +56,11 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
-    let mut config = SweepConfig {
-        current_a: args.current_a,
-        bend_s: args.bend_s,
-        reset_s: args.reset_s,
-        ..SweepConfig::thesis()
-    };
+    let mut config = SweepConfig::thesis()
+        .with_current_a(args.current_a)
+        .with_heating_s(args.bend_s, args.reset_s);
     if args.virtual_rig {
-        config.speed = 200.0;
+        config = config.with_speed(200.0);
     }
     config
         .validate()

@@ -148,10 +148,7 @@ fn parse_late_periods(s: &str) -> Result<f64, String> {
 
 impl DeadlineArgs {
     fn policy(&self) -> DeadlinePolicy {
-        DeadlinePolicy {
-            max_consecutive_overruns: self.max_overruns,
-            max_lateness_periods: self.max_late_periods,
-        }
+        DeadlinePolicy::new(self.max_late_periods, self.max_overruns)
     }
 }
 
@@ -368,16 +365,13 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
     let (sc, references, duration_s) = bench_scenario(&args.scenario)?;
     let (controller, period_s) = bench_controller(&sc)?;
-    let config = LoopConfig {
-        period_s,
-        speed: args.speed,
-        duration_s,
-        deadline: match args.deadline_policy {
+    let config = LoopConfig::new(period_s, duration_s)
+        .with_speed(args.speed)
+        .with_deadline(match args.deadline_policy {
             Deadline::On => Some(args.deadline.policy()),
             Deadline::Auto if args.speed == 1.0 => Some(args.deadline.policy()),
             Deadline::Auto | Deadline::Off => None,
-        },
-    };
+        });
     config
         .validate()
         .map_err(|e| CliError::Usage(format!("--speed or the scenario: {e}")))?;
@@ -487,7 +481,7 @@ impl Plan {
         let axis = args.axis.as_deref().map(read_axis).transpose()?;
         Ok(Self {
             supply_ports: vec![psu.clone()],
-            wires: vec![[Output::One, Output::Two].map(|output| WireOutput { supply: 0, output })],
+            wires: vec![[Output::One, Output::Two].map(|output| WireOutput::new(0, output))],
             tracker_port: tracker.clone(),
             chain: None,
             axes: vec![axis],
@@ -541,12 +535,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     let stop = signals::stop_flag()?;
     let (sc, references, duration_s) = bench_scenario(&args.scenario)?;
     let (controller, period_s) = bench_controller(&sc)?;
-    let config = LoopConfig {
-        period_s,
-        speed: 1.0,
-        duration_s,
-        deadline: Some(args.deadline.policy()),
-    };
+    let config = LoopConfig::new(period_s, duration_s).with_deadline(Some(args.deadline.policy()));
     let plan = Plan::from_args(&args, references.len())?;
     // A log directory that cannot take the log is found before any device is opened.
     smartjoint::experiments::files::prepare_dir(&args.out, &[])?;

@@ -62,12 +62,9 @@ fn a_fault_on_the_second_joint_switches_every_output_off() {
         &mut setpoints,
         &mut bank,
         &mut sensor,
-        LoopConfig {
-            period_s: 0.05,
-            speed: 50.0,
-            duration_s: 10.0,
-            deadline: None,
-        },
+        LoopConfig::new(0.05, 10.0)
+            .with_speed(50.0)
+            .with_deadline(None),
         &mut log,
         &stop,
         |_| {

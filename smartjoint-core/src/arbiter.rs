@@ -17,7 +17,8 @@ use crate::error::{check, ConfigError};
 use crate::thermal::ThermalModel;
 use nalgebra::RealField;
 
-/// One of the two antagonistic wires.
+/// One of the two antagonistic wires (exhaustive on purpose: an
+/// antagonistic joint has exactly two).
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Wire {
@@ -52,7 +53,8 @@ pub struct ArbiterLimits<T> {
     pub max_temperature_c: Option<T>,
 }
 
-/// What the arbiter did with one request.
+/// What the arbiter did with one request (exhaustive on purpose: idle,
+/// energized or waiting is every state one wire pair can be in).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Selection {
     /// Both wires off: request in the deadband, below the switch threshold, or not finite.

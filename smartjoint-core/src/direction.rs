@@ -78,6 +78,7 @@ impl<T: RealField + Copy> Default for DirectionParams<T> {
 
 /// What the check found (`sma_b`: the wire heated, SMA_B or SMA_R).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum DirectionFault {
     /// The joint moved against the heated wire's pull.
     Away {

@@ -18,6 +18,7 @@ use nalgebra::{RealField, SMatrix, SVector};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
 pub enum AntiWindup {
     /// The thesis' law: η keeps integrating the unapplied input, so a long
     /// saturation or interlock wait winds it up.

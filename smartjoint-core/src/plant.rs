@@ -13,6 +13,7 @@ use nalgebra::RealField;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
 pub enum GainForm {
     /// The derivative dθ/dT at T_o: K = k a_A sin(a_A (T_o − A_s)).
     Exact,

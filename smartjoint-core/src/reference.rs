@@ -53,6 +53,7 @@ impl<T: Copy> Setpoint<T> {
 /// non-finite angle, which the controller treats as an invalid reference
 /// (a latched fault, outputs off).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Profile<T> {
     /// `before_rad` until `at_s`, then `after_rad`.
     Step {

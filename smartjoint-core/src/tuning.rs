@@ -407,6 +407,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
 pub enum ControlLaw<T> {
     /// DISMC with disturbance observer (thesis Eq. 19–23).
     Dismc,

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 /// The sweep: SMA_B at `current_a` for `bend_s`, then SMA_R at `current_a`
 /// for `reset_s`, one tracker frame every `period_s`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SweepConfig {
     /// Current of either wire, A (0.05–1.5).
     pub current_a: f64,
@@ -37,6 +38,25 @@ impl SweepConfig {
             period_s: 0.05,
             speed: 1.0,
         }
+    }
+
+    /// Either wire heated at `current_a` (A).
+    pub fn with_current_a(self, current_a: f64) -> Self {
+        Self { current_a, ..self }
+    }
+
+    /// SMA_B heated for `bend_s`, then SMA_R for `reset_s` (s).
+    pub fn with_heating_s(self, bend_s: f64, reset_s: f64) -> Self {
+        Self {
+            bend_s,
+            reset_s,
+            ..self
+        }
+    }
+
+    /// Time this many times faster than the wall clock (a virtual rig).
+    pub fn with_speed(self, speed: f64) -> Self {
+        Self { speed, ..self }
     }
 
     /// Checks every field against its range; the error names the field.

@@ -153,6 +153,7 @@ impl<P: Read + Write> CurrentSource for CpxSupply<P> {
 
 /// Where one wire's current comes from: a supply (index into the bank) and its output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct WireOutput {
     /// Index of the supply in the bank.
     pub supply: usize,
@@ -223,6 +224,13 @@ pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), 
         }
     }
     Ok(())
+}
+
+impl WireOutput {
+    /// `output` of the bank's supply number `supply` (from 0).
+    pub fn new(supply: usize, output: Output) -> Self {
+        Self { supply, output }
+    }
 }
 
 impl<P: Read + Write> SupplyBank<P> {

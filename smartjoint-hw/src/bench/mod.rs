@@ -18,8 +18,9 @@ pub mod watchdog;
 use std::time::Duration;
 
 /// The bench's device settings (the thesis bench: a CPX200DP in constant
-/// current, an Aurora, both on RS-232).
+/// current, an Aurora, both on RS-232); `DeviceSettings::default()`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct DeviceSettings {
     /// The supply's voltage limit in constant-current mode, V (above the
     /// I·R of a 0.9 Ω wire at any current the controller asks for).

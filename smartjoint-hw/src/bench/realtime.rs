@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 /// When lateness is a fault (the joint's heaters must not run on a loop that
 /// has lost its clock: a stopped process, a stalled device, an overloaded machine).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct DeadlinePolicy {
     /// A period that starts later than this many periods after its deadline
     /// is a fault (default 1: after a stop or a stall, never a catch-up burst).
@@ -24,6 +25,18 @@ pub struct DeadlinePolicy {
     /// This many overruns in a row (a period's work ending after the next
     /// deadline) are a fault (default 3).
     pub max_consecutive_overruns: u32,
+}
+
+impl DeadlinePolicy {
+    /// A late start beyond `max_lateness_periods` periods, or
+    /// `max_consecutive_overruns` overruns in a row, ends the run
+    /// ([`LoopConfig::validate`] checks both).
+    pub fn new(max_lateness_periods: f64, max_consecutive_overruns: u32) -> Self {
+        Self {
+            max_lateness_periods,
+            max_consecutive_overruns,
+        }
+    }
 }
 
 impl Default for DeadlinePolicy {
@@ -35,8 +48,9 @@ impl Default for DeadlinePolicy {
     }
 }
 
-/// Timing of the loop.
+/// Timing of the loop ([`LoopConfig::new`], then `with_…`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct LoopConfig {
     /// Controller period τ in simulated (or real) time, s.
     pub period_s: f64,
@@ -58,6 +72,28 @@ pub const MAX_PERIODS: f64 = 1e7;
 pub const SPEED_RANGE: core::ops::RangeInclusive<f64> = 1e-3..=1e3;
 
 impl LoopConfig {
+    /// `duration_s` of loop time at `period_s` (the controllers' sample
+    /// period), in real time with the default deadline policy: a bench's loop.
+    pub fn new(period_s: f64, duration_s: f64) -> Self {
+        Self {
+            period_s,
+            speed: 1.0,
+            duration_s,
+            deadline: Some(DeadlinePolicy::default()),
+        }
+    }
+
+    /// Time this many times faster than the wall clock (a virtual rig).
+    pub fn with_speed(self, speed: f64) -> Self {
+        Self { speed, ..self }
+    }
+
+    /// The deadline policy; `None` only for a lockstep virtual rig, whose
+    /// physics waits for the loop.
+    pub fn with_deadline(self, deadline: Option<DeadlinePolicy>) -> Self {
+        Self { deadline, ..self }
+    }
+
     /// Checks every field and returns the number of periods; the error
     /// names the field and the allowed range.
     pub fn validate(&self) -> Result<usize, LoopConfigError> {

@@ -2,7 +2,8 @@
 
 use std::fmt;
 
-/// One of the two outputs (one per wire: 1 → SMA_B, 2 → SMA_R).
+/// One of the two outputs (one per wire: 1 → SMA_B, 2 → SMA_R); exhaustive
+/// on purpose: the CPX200DP has two.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Output {
     /// Output 1.
