@@ -296,10 +296,8 @@ fn shard_of(args: &Args) -> Result<(std::ops::Range<u64>, String), CliError> {
     })
 }
 
-pub fn run(args: Args) -> Result<(), CliError> {
-    if let Some(Merge::Merge { files, out }) = args.merge {
-        return merge(&files, &out);
-    }
+/// The study's scenario, at `--internal-step-s` when given.
+fn study_scenario(args: &Args) -> Result<scenario::Scenario, CliError> {
     let mut sc = scenario::by_name(&args.scenario)?.ok_or_else(|| {
         CliError::Usage(format!(
             "no scenario `{}` (`smartjoint simulate list` lists them)",
@@ -310,6 +308,24 @@ pub fn run(args: Args) -> Result<(), CliError> {
         sc.plant.internal_step_s = step;
         sc.plant.validate()?;
     }
+    Ok(sc)
+}
+
+/// A pool of `threads` workers (all cores without).
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        pool = pool.num_threads(t);
+    }
+    pool.build()
+        .map_err(|e| CliError::Failed(format!("thread pool: {e}")))
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(Merge::Merge { files, out }) = args.merge {
+        return merge(&files, &out);
+    }
+    let sc = study_scenario(&args)?;
     let model = sc.controller_model;
     let controller = args
         .controller_params
@@ -325,13 +341,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         &args.out,
         &[&format!("{stem}.json"), &format!("{stem}.svg")],
     )?;
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = args.threads {
-        pool = pool.num_threads(t);
-    }
-    let pool = pool
-        .build()
-        .map_err(|e| CliError::Failed(format!("thread pool: {e}")))?;
+    let pool = thread_pool(args.threads)?;
     let bar = ProgressBar::new(range.end - range.start);
     let start = Instant::now();
     let oracle = args.oracle.map(|o| o.0).unwrap_or_default();

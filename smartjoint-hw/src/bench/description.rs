@@ -153,55 +153,10 @@ impl BenchDescription {
                 return Err(DescriptionError::HandleTwice(*h));
             }
         }
-        let mut wires = Vec::with_capacity(joints);
-        for (j, entry) in raw.joint.iter().enumerate() {
-            let wire = |name: &'static str, w: WireEntry| {
-                let output = match w.output {
-                    1 => Output::One,
-                    2 => Output::Two,
-                    output => {
-                        return Err(DescriptionError::NoSuchOutput {
-                            joint: j + 1,
-                            wire: name,
-                            output,
-                        })
-                    }
-                };
-                if w.supply >= raw.supplies.len() {
-                    return Err(DescriptionError::NoSuchSupply {
-                        joint: j + 1,
-                        wire: name,
-                        supply: w.supply,
-                        supplies: raw.supplies.len(),
-                    });
-                }
-                Ok(WireOutput {
-                    supply: w.supply,
-                    output,
-                })
-            };
-            wires.push([wire("sma_b", entry.sma_b)?, wire("sma_r", entry.sma_r)?]);
-        }
+        let wires = wire_map(&raw)?;
         // The rules across wires are the supply bank's own, checked before any port opens.
         check_wire_map(&wires, raw.supplies.len())?;
-        // One device under two names would put two joints' wires on the same
-        // outputs (or the supply's commands on the tracker's line).
-        let ports: Vec<(&'static str, &str)> = raw
-            .supplies
-            .iter()
-            .map(|p| ("supplies", p.as_str()))
-            .chain([("tracker", raw.tracker.as_str())])
-            .collect();
-        for (i, &(field, port)) in ports.iter().enumerate() {
-            let earlier = ports.get(..i).unwrap_or_default();
-            if let Some((_, earlier)) = earlier.iter().find(|(_, e)| same_device(e, port)) {
-                return Err(DescriptionError::SameDevice {
-                    field,
-                    port: port.to_owned(),
-                    earlier: (*earlier).to_owned(),
-                });
-            }
-        }
+        distinct_devices(&raw.supplies, &raw.tracker)?;
         Ok(Self {
             axes: raw
                 .joint
@@ -245,6 +200,62 @@ impl BenchDescription {
     pub fn axis_paths(&self) -> &[Option<PathBuf>] {
         &self.axes
     }
+}
+
+/// Every joint's (SMA_B, SMA_R) outputs, each named output and supply checked.
+fn wire_map(raw: &Raw) -> Result<Vec<[WireOutput; 2]>, DescriptionError> {
+    let mut wires = Vec::with_capacity(raw.joint.len());
+    for (j, entry) in raw.joint.iter().enumerate() {
+        let wire = |name: &'static str, w: WireEntry| {
+            let output = match w.output {
+                1 => Output::One,
+                2 => Output::Two,
+                output => {
+                    return Err(DescriptionError::NoSuchOutput {
+                        joint: j + 1,
+                        wire: name,
+                        output,
+                    })
+                }
+            };
+            if w.supply >= raw.supplies.len() {
+                return Err(DescriptionError::NoSuchSupply {
+                    joint: j + 1,
+                    wire: name,
+                    supply: w.supply,
+                    supplies: raw.supplies.len(),
+                });
+            }
+            Ok(WireOutput {
+                supply: w.supply,
+                output,
+            })
+        };
+        wires.push([wire("sma_b", entry.sma_b)?, wire("sma_r", entry.sma_r)?]);
+    }
+    Ok(wires)
+}
+
+/// Each supply and the tracker on a device of its own: one device under two
+/// names would put two joints' wires on the same outputs (or the supply's
+/// commands on the tracker's line).
+fn distinct_devices(supplies: &[String], tracker: &str) -> Result<(), DescriptionError> {
+    let ports: Vec<(&'static str, &str)> = supplies
+        .iter()
+        .map(|p| ("supplies", p.as_str()))
+        .chain([("tracker", tracker)])
+        .collect();
+    for (i, &(field, port)) in ports.iter().enumerate() {
+        let earlier = ports.get(..i).unwrap_or_default();
+        if let Some((_, earlier)) = earlier.iter().find(|(_, e)| same_device(e, port)) {
+            return Err(DescriptionError::SameDevice {
+                field,
+                port: port.to_owned(),
+                earlier: (*earlier).to_owned(),
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

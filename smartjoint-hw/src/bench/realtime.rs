@@ -362,34 +362,14 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource, E: st
     let mut starts = Vec::new();
     let mut overruns = 0;
     let mut samples = 0;
-    let joints = controllers.len();
-    // The controllers were designed for their sample period (Φ, Γ, the
-    // thermal decay): a loop at another period would run them wrong.
-    let mismatch = controllers
-        .iter()
-        .map(|c| c.config().sample_period_s())
-        .find(|tau| (tau - config.period_s).abs() > 1e-9 * tau.abs());
-    let ending = match config.validate() {
+    let counts = JointCounts {
+        controllers: controllers.len(),
+        references: setpoints.len(),
+        driven: guard.source.joints(),
+        measured: sensor.joints(),
+    };
+    let ending = match check_setup(&config, controllers, counts) {
         Err(e) => Ending::Failed(Failure::Config(e)),
-        Ok(_)
-            if joints == 0
-                || setpoints.len() != joints
-                || guard.source.joints() != joints
-                || sensor.joints() != joints =>
-        {
-            Ending::Failed(Failure::Config(LoopConfigError::JointCounts {
-                controllers: joints,
-                references: setpoints.len(),
-                driven: guard.source.joints(),
-                measured: sensor.joints(),
-            }))
-        }
-        Ok(_) if mismatch.is_some() => {
-            Ending::Failed(Failure::Config(LoopConfigError::PeriodMismatch {
-                period_s: config.period_s,
-                controller_s: mismatch.unwrap_or_default(),
-            }))
-        }
         Ok(steps) => {
             // Enough for an ordinary run; a days-long one grows as it goes.
             starts.reserve(steps.min(100_000));
@@ -425,6 +405,47 @@ pub fn run<S: CurrentSource, A: AngleSensor, W: Write, I: ReferenceSource, E: st
         outputs_confirmed_off: shutdown.is_ok(),
         shutdown_error: shutdown.err(),
     }
+}
+
+/// How many joints each part of a run serves.
+#[derive(Clone, Copy)]
+struct JointCounts {
+    controllers: usize,
+    references: usize,
+    driven: usize,
+    measured: usize,
+}
+
+/// The number of periods, once the configuration is in range, every part
+/// serves the same joints, and the loop runs at the controllers' period.
+fn check_setup(
+    config: &LoopConfig,
+    controllers: &[JointController<f64>],
+    n: JointCounts,
+) -> Result<usize, LoopConfigError> {
+    let steps = config.validate()?;
+    let j = n.controllers;
+    if j == 0 || n.references != j || n.driven != j || n.measured != j {
+        return Err(LoopConfigError::JointCounts {
+            controllers: j,
+            references: n.references,
+            driven: n.driven,
+            measured: n.measured,
+        });
+    }
+    // The controllers were designed for their sample period (Φ, Γ, the
+    // thermal decay): a loop at another period would run them wrong.
+    let mismatch = controllers
+        .iter()
+        .map(|c| c.config().sample_period_s())
+        .find(|tau| (tau - config.period_s).abs() > 1e-9 * tau.abs());
+    if let Some(controller_s) = mismatch {
+        return Err(LoopConfigError::PeriodMismatch {
+            period_s: config.period_s,
+            controller_s,
+        });
+    }
+    Ok(steps)
 }
 
 fn log_row<W: Write>(log: &mut W, row: std::fmt::Arguments<'_>) -> Result<(), Failure> {
