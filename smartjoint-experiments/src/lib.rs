@@ -31,6 +31,7 @@ pub mod report;
 pub mod robustness;
 pub mod run;
 pub mod scenario;
+mod scenario_table;
 pub mod suite;
 mod suite_report;
 

@@ -6,6 +6,7 @@ use crate::run::{
 };
 use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
 use smartjoint_model::error::ModelError;
+use crate::scenario_table::{Plant, Reference, Row, THESIS};
 use smartjoint_model::rig::PlantParams;
 
 /// The controllers compared on every scenario.
@@ -210,156 +211,84 @@ fn sine_segment(freq_hz: f64) -> Result<Segment, ModelError> {
 /// The sine frequencies of thesis Fig. 19–20, Hz.
 pub const SINE_FREQUENCIES_HZ: [f64; 7] = [0.028, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08];
 
-/// Every thesis experiment (Fig. 10–27) plus the obstacle, in report order.
+/// Every thesis experiment (Fig. 10–27) plus the obstacle, in report
+/// order, built from the table of `scenario_table` (the list is data).
 pub fn all() -> Result<Vec<Scenario>, ModelError> {
+    THESIS.iter().map(build).collect()
+}
+
+/// One row of the table as a scenario.
+fn build(row: &Row) -> Result<Scenario, ModelError> {
     let joint = PlantParams::thesis_joint();
-    let base = |name: &str, description, segments, interlock| Scenario {
-        name: name.to_string(),
-        description,
-        plant: joint,
-        controller_model: joint.wire,
-        joints: 1,
-        sensor: SensorKind::Encoder,
-        interlock,
-        preview: true,
-        segments,
-        thesis_figure: None,
-        thesis_value_rad: None,
-        thesis_metric: ThesisMetric::Qualitative,
+    let plant = match row.plant {
+        Plant::Joint => joint,
+        Plant::SingleWire => PlantParams::thesis_single_wire(),
+        Plant::HardStop(at_deg) => {
+            let mut blocked = joint;
+            blocked.joint.hard_stop_rad = Some(deg(at_deg));
+            blocked
+        }
     };
-    let mut out = Vec::new();
-    out.push(Scenario {
-        plant: PlantParams::thesis_single_wire(),
-        preview: false,
-        thesis_figure: Some("Fig. 10"),
-        ..base(
-            "single-staircase",
-            "single SMA_B wire, staircase 0→10→20→30→40°, with and without DOB",
-            vec![levels_segment(&[0.0, 10.0, 20.0, 30.0, 40.0], 20.0)?],
-            true,
-        )
-    });
-    out.push(Scenario {
-        thesis_figure: Some("Fig. 12"),
-        thesis_value_rad: Some(0.0069),
-        thesis_metric: ThesisMetric::SteadyState,
-        ..base(
-            "bend-levels",
-            "SMA_B in the joint from 0 to each of 10, 20, 30, 40°, cooling fully between",
-            [10.0, 20.0, 30.0, 40.0]
-                .iter()
-                .map(|l| {
-                    let mut s = levels_segment(&[*l], 20.0)?;
-                    s.duration_s = 20.0;
-                    Ok(s)
-                })
-                .collect::<Result<_, ModelError>>()?,
-            true,
-        )
-    });
-    out.push(Scenario {
-        thesis_figure: Some("Fig. 13"),
-        thesis_value_rad: Some(0.0095),
-        thesis_metric: ThesisMetric::SteadyState,
-        ..base(
-            "reset-levels",
-            "SMA_R resets the joint to 0 from each of 10, 20, 30, 40° (bent first by SMA_B)",
-            [10.0, 20.0, 30.0, 40.0]
-                .iter()
-                .map(|l| {
-                    let mut s = levels_segment(&[*l, 0.0], 25.0)?;
-                    s.steady_windows_s = vec![(45.0, 50.0)];
-                    Ok(s)
-                })
-                .collect::<Result<_, ModelError>>()?,
-            true,
-        )
-    });
-    out.push(Scenario {
-        thesis_figure: Some("Fig. 16"),
-        thesis_value_rad: Some(0.087),
-        thesis_metric: ThesisMetric::Rms,
-        ..base(
-            "joint-steps",
-            "joint, incremental/decremental steps 0,10,20,30,20,10,0°",
-            vec![levels_segment(
-                &[0.0, 10.0, 20.0, 30.0, 20.0, 10.0, 0.0],
-                20.0,
-            )?],
-            false,
-        )
-    });
-    out.push(Scenario {
-        thesis_figure: Some("Fig. 17"),
-        ..base(
-            "large-steps",
-            "joint, large steps 20,0,40,0,20,60,30,20,10° without the interlock",
-            vec![levels_segment(
-                &[20.0, 0.0, 40.0, 0.0, 20.0, 60.0, 30.0, 20.0, 10.0],
-                20.0,
-            )?],
-            false,
-        )
-    });
-    for f in SINE_FREQUENCIES_HZ {
-        out.push(Scenario {
-            thesis_figure: Some("Fig. 19–20"),
-            thesis_value_rad: (f == 0.04).then_some(0.0112),
-            thesis_metric: if f == 0.04 {
-                ThesisMetric::Rms
-            } else {
-                ThesisMetric::Qualitative
-            },
-            ..base(
-                &format!("sine-{f}"),
-                "sine 20°(1 − cos 2πFt), 4 periods, no interlock",
-                vec![sine_segment(f)?],
-                false,
-            )
-        });
-    }
-    out.push(Scenario {
-        thesis_figure: Some("Fig. 25"),
-        ..base(
-            "continuous-interlock",
-            "the 0.04 Hz sine with the 26 °C interlock",
-            vec![sine_segment(0.04)?],
-            true,
-        )
-    });
-    let steps = Profile::levels(&[0.0, deg(30.0), 0.0, deg(30.0), 0.0], 25.0)?;
-    out.push(Scenario {
-        joints: 2,
-        sensor: SensorKind::Emt,
-        thesis_figure: Some("Fig. 27"),
-        thesis_value_rad: Some(0.0851),
-        thesis_metric: ThesisMetric::Rms,
-        ..base(
-            "two-joints",
-            "two joints in series, 0→30→0° steps of 25 s, joint 2 a quarter period behind, three EMT sensors",
+    Ok(Scenario {
+        name: row.name.to_string(),
+        description: row.description,
+        plant,
+        // The controller is designed on the thesis' Table 1 wire whatever the plant.
+        controller_model: joint.wire,
+        joints: row.joints,
+        sensor: row.sensor,
+        interlock: row.interlock,
+        preview: row.preview,
+        segments: segments(row.reference, row.joints)?,
+        thesis_figure: row.thesis_figure,
+        thesis_value_rad: row.thesis_value_rad,
+        thesis_metric: row.thesis_metric,
+    })
+}
+
+/// A row's reference as the scenario's parts (`joints` in series).
+fn segments(reference: Reference, joints: usize) -> Result<Vec<Segment>, ModelError> {
+    Ok(match reference {
+        Reference::Levels {
+            levels_deg,
+            dwell_s,
+        } => vec![levels_segment(levels_deg, dwell_s)?],
+        Reference::EachLevel {
+            levels_deg,
+            dwell_s,
+            back_to_zero,
+        } => levels_deg
+            .iter()
+            .map(|&l| {
+                if !back_to_zero {
+                    return levels_segment(&[l], dwell_s);
+                }
+                let mut s = levels_segment(&[l, 0.0], dwell_s)?;
+                s.steady_windows_s = vec![(2.0 * dwell_s - 5.0, 2.0 * dwell_s)];
+                Ok(s)
+            })
+            .collect::<Result<_, ModelError>>()?,
+        Reference::Sine { freq_hz } => vec![sine_segment(freq_hz)?],
+        Reference::Chain {
+            levels_deg,
+            dwell_s,
+            delay_s,
+            duration_s,
+        } => {
+            let rad: Vec<f64> = levels_deg.iter().map(|d| deg(*d)).collect();
+            let steps = Profile::levels(&rad, dwell_s)?;
             vec![Segment {
-                references: vec![
-                    JointReference { profile: steps.clone(), delay_s: 0.0 },
-                    JointReference { profile: steps, delay_s: 12.5 },
-                ],
-                duration_s: 137.5,
+                references: (0..joints)
+                    .map(|j| JointReference {
+                        profile: steps.clone(),
+                        delay_s: j as f64 * delay_s,
+                    })
+                    .collect(),
+                duration_s,
                 steady_windows_s: vec![],
-            }],
-            true,
-        )
-    });
-    let mut blocked = joint;
-    blocked.joint.hard_stop_rad = Some(deg(20.0));
-    out.push(Scenario {
-        plant: blocked,
-        ..base(
-            "obstacle",
-            "hard stop at 20° while the reference asks for 40°: the stall fault must trip",
-            vec![levels_segment(&[40.0], 30.0)?],
-            true,
-        )
-    });
-    Ok(out)
+            }]
+        }
+    })
 }
 
 /// The thesis' second joint figure (Fig. 27, joint 2), rad.
