@@ -4,9 +4,9 @@
 use crate::run::{
     run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,
 };
+use crate::scenario_table::{Plant, Reference, Row, THESIS};
 use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
 use smartjoint_model::error::ModelError;
-use crate::scenario_table::{Plant, Reference, Row, THESIS};
 use smartjoint_model::rig::PlantParams;
 
 /// The controllers compared on every scenario.
