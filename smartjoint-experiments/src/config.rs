@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use smartjoint_core::{ControllerParams, WireParams};
 use smartjoint_model::error::ModelError;
-use smartjoint_model::joint::JointParams;
+use smartjoint_model::joint::MechanicsParams;
 use smartjoint_model::material::Material;
 use smartjoint_model::rig::{DamageParams, PlantParams};
 use smartjoint_model::sensors::SensorParams;
@@ -45,7 +45,7 @@ pub struct PlantFile {
     /// Full-model material constants.
     pub material: Material,
     /// Joint mechanics.
-    pub joint: JointParams,
+    pub joint: MechanicsParams,
     /// Sensors.
     pub sensors: SensorParams,
     /// Damage.

@@ -10,14 +10,14 @@
 //! F(θ) = S σ_B(θ) − S σ_R(θ) − K_b θ − M_ext = 0, F decreasing in θ.
 
 use crate::error::{check, ModelError};
-use crate::wire::{Wire, WireState};
+use crate::wire::{SmaWire, SmaWireState};
 use serde::{Deserialize, Serialize};
 
 /// Mechanical parameters of the joint (the ones the thesis does not give are
 /// calibrated: see the crate docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct JointParams {
+pub struct MechanicsParams {
     /// Trained bend of SMA_B θ_B*, rad.
     pub trained_bend_rad: f64,
     /// Backbone spring stiffness K_b, N·m/rad (rest at θ = 0).
@@ -39,7 +39,7 @@ pub struct JointParams {
     pub resetting_wire: bool,
 }
 
-impl JointParams {
+impl MechanicsParams {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ModelError> {
         check(self.trained_bend_rad, "trained_bend_rad", true)?;
@@ -79,31 +79,32 @@ impl JointParams {
     }
 }
 
-/// One trial of [`Joint::balance`]: SMA_B's stress, the residual, the angle and both wires.
+/// One trial of [`JointMechanics::balance`]: SMA_B's stress, the residual, the angle and both wires.
 #[derive(Debug, Clone, Copy)]
 struct Trial {
     sigma_b: f64,
     g: f64,
     theta: f64,
-    b: WireState,
-    r: WireState,
+    b: SmaWireState,
+    r: SmaWireState,
 }
 
 /// Search range of the balance, rad: a joint bent past these is broken.
 pub const ANGLE_RANGE_RAD: (f64, f64) = (-1.5, 3.0);
 
-/// Both wires and the angle after a balance.
+/// Both simulated wires and the angle after a balance (the plant's state;
+/// the controller's is `smartjoint_core::JointState`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointState {
+pub struct MechanicsState {
     /// Joint angle θ, rad.
     pub theta_rad: f64,
     /// SMA_B.
-    pub wire_b: WireState,
+    pub wire_b: SmaWireState,
     /// SMA_R (unused when the rig has no resetting wire).
-    pub wire_r: WireState,
-    /// |Δθ| of the last balance, rad (warm start of [`Joint::balance_nested`]).
+    pub wire_r: SmaWireState,
+    /// |Δθ| of the last balance, rad (warm start of [`JointMechanics::balance_nested`]).
     pub last_step_rad: f64,
-    /// Slope of [`Joint::balance`]'s residual (SMA_R's strain mismatch per
+    /// Slope of [`JointMechanics::balance`]'s residual (SMA_R's strain mismatch per
     /// pascal of σ_B, 1/Pa; without SMA_R the net moment over S per pascal)
     /// where its last transforming step ended: the
     /// warm start of the next (0: none yet).
@@ -113,20 +114,21 @@ pub struct JointState {
     pub balance_offset_pa: f64,
 }
 
-/// The joint mechanics: one wire model for both wires, and the joint's parameters.
+/// The simulated joint's mechanics: one wire model for both wires, and the
+/// joint's parameters (the controller of a joint is `smartjoint_core::JointController`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Joint {
+pub struct JointMechanics {
     /// The wire model (both wires share the material, thesis §2.4.1).
-    pub wire: Wire,
+    pub wire: SmaWire,
     /// Mechanics.
-    pub params: JointParams,
+    pub params: MechanicsParams,
     strain_per_rad: f64,
     section_modulus_m3: f64,
 }
 
-impl Joint {
+impl JointMechanics {
     /// Validates the parameters.
-    pub fn new(wire: Wire, params: JointParams) -> Result<Self, ModelError> {
+    pub fn new(wire: SmaWire, params: MechanicsParams) -> Result<Self, ModelError> {
         params.validate()?;
         let d = wire.params.diameter_m;
         Ok(Self {
@@ -144,8 +146,8 @@ impl Joint {
 
     /// The rest state: θ = 0, both wires cold; SMA_B carries its bend from
     /// θ_B* as oriented martensite, so nothing is stressed.
-    pub fn rest_state(&self) -> JointState {
-        JointState {
+    pub fn rest_state(&self) -> MechanicsState {
+        MechanicsState {
             theta_rad: 0.0,
             wire_b: self
                 .wire
@@ -173,17 +175,17 @@ impl Joint {
     /// plus the last step's offset from it; a step that transforms then takes
     /// Newton on a carried slope, secant steps to a bracket and Anderson–Björck
     /// false position (see `solve_stress_b`). Stresses converge to 1e-4 Pa (θ
-    /// to ≈ 1e-13 rad); [`Joint::balance_nested`] is the slow reference.
+    /// to ≈ 1e-13 rad); [`JointMechanics::balance_nested`] is the slow reference.
     // Inlined into `Rig::step`, so the new state is built where it is kept:
     // called, it was copied twice per 1 ms step (memcpy 3.7 % → 1.3 % of
     // `smartjoint thesis` in perf).
     #[inline]
     pub fn balance(
         &self,
-        prev: &JointState,
+        prev: &MechanicsState,
         temp_b: f64,
         temp_r: f64,
-    ) -> Result<JointState, ModelError> {
+    ) -> Result<MechanicsState, ModelError> {
         if !(temp_b.is_finite() && temp_r.is_finite()) {
             return Err(ModelError::NonFinite("wire strain or temperature"));
         }
@@ -192,7 +194,7 @@ impl Joint {
         let upper = stop.map_or(max, |s| s.min(max));
         let floor = self.params.lower_stop_rad.filter(|&s| s > min);
         let lower = floor.map_or(min, |s| s.max(min));
-        let at_stop = |theta: f64, b: WireState, r: WireState| JointState {
+        let at_stop = |theta: f64, b: SmaWireState, r: SmaWireState| MechanicsState {
             theta_rad: theta,
             wire_b: b,
             wire_r: r,
@@ -236,7 +238,7 @@ impl Joint {
                 high_nm,
             });
         }
-        Ok(JointState {
+        Ok(MechanicsState {
             theta_rad: t.theta,
             wire_b: t.b,
             wire_r: t.r,
@@ -247,7 +249,7 @@ impl Joint {
     }
 
     /// Both wires' states and the residual for a trial SMA_B stress (Pa).
-    fn trial(&self, prev: &JointState, sigma_b: f64, temp_b: f64, temp_r: f64) -> Trial {
+    fn trial(&self, prev: &MechanicsState, sigma_b: f64, temp_b: f64, temp_r: f64) -> Trial {
         let w = &self.wire;
         self.trial_with(
             prev,
@@ -258,15 +260,15 @@ impl Joint {
         )
     }
 
-    /// [`Joint::trial`] with each wire's state at a stress given by `wire_b`
+    /// [`JointMechanics::trial`] with each wire's state at a stress given by `wire_b`
     /// and `wire_r` (the kinetics, or the committed state held).
     fn trial_with(
         &self,
-        prev: &JointState,
+        prev: &MechanicsState,
         sigma_b: f64,
         temp_r: f64,
-        wire_b: impl Fn(f64) -> WireState,
-        wire_r: impl Fn(f64) -> WireState,
+        wire_b: impl Fn(f64) -> SmaWireState,
+        wire_r: impl Fn(f64) -> SmaWireState,
     ) -> Trial {
         let (w, p) = (&self.wire, &self.params);
         let k = self.strain_per_rad;
@@ -283,7 +285,7 @@ impl Joint {
             (g, r)
         } else {
             // No SMA_R: the residual is the net moment over S, in Pa.
-            let r = WireState {
+            let r = SmaWireState {
                 temp_c: temp_r,
                 ..prev.wire_r
             };
@@ -299,7 +301,7 @@ impl Joint {
     }
 
     /// dg/dσ_B with both wires' ξ and ε_tr held as in `prev` (the elastic slope).
-    fn elastic_slope(&self, prev: &JointState) -> f64 {
+    fn elastic_slope(&self, prev: &MechanicsState) -> f64 {
         let w = &self.wire;
         let e_b = w.modulus_pa(prev.wire_b.xi);
         // dσ_R/dσ_B = 1 + K_b/(S E_B k): the spring sees the angle SMA_B's strain sets.
@@ -324,7 +326,7 @@ impl Joint {
     /// bisecting whenever that fails to halve it.
     fn solve_stress_b(
         &self,
-        prev: &JointState,
+        prev: &MechanicsState,
         temp_b: f64,
         temp_r: f64,
     ) -> Result<(Trial, f64, f64), ModelError> {
@@ -438,8 +440,8 @@ impl Joint {
     }
 
     /// The residual at σ_B with both wires' ξ and ε_tr held as in `prev`.
-    fn frozen_g(&self, prev: &JointState, sigma_b: f64) -> f64 {
-        let held = |state: &WireState, stress_pa: f64| WireState {
+    fn frozen_g(&self, prev: &MechanicsState, sigma_b: f64) -> f64 {
+        let held = |state: &SmaWireState, stress_pa: f64| SmaWireState {
             stress_pa,
             ..*state
         };
@@ -456,11 +458,11 @@ impl Joint {
     /// Net moment at θ given both wires' temperatures, from the committed state.
     fn net_moment(
         &self,
-        prev: &JointState,
+        prev: &MechanicsState,
         theta: f64,
         temp_b: f64,
         temp_r: f64,
-    ) -> Result<(f64, WireState, WireState), ModelError> {
+    ) -> Result<(f64, SmaWireState, SmaWireState), ModelError> {
         let k = self.strain_per_rad;
         let b = self.wire.solve(
             &prev.wire_b,
@@ -474,7 +476,7 @@ impl Joint {
                 temp_r,
             )?
         } else {
-            WireState {
+            SmaWireState {
                 temp_c: temp_r,
                 ..prev.wire_r
             }
@@ -487,14 +489,14 @@ impl Joint {
 
     /// The reference solver of the moment balance: a bracketing search on θ
     /// with each wire's stress solved at every trial angle (nested, about 15×
-    /// the work of [`Joint::balance`]). Kept for the tests, which compare the
-    /// two; the rig uses [`Joint::balance`].
+    /// the work of [`JointMechanics::balance`]). Kept for the tests, which compare the
+    /// two; the rig uses [`JointMechanics::balance`].
     pub fn balance_nested(
         &self,
-        prev: &JointState,
+        prev: &MechanicsState,
         temp_b: f64,
         temp_r: f64,
-    ) -> Result<JointState, ModelError> {
+    ) -> Result<MechanicsState, ModelError> {
         let (min, max) = ANGLE_RANGE_RAD;
         let upper = self.params.hard_stop_rad.map_or(max, |s| s.min(max));
         let lower = self.params.lower_stop_rad.map_or(min, |s| s.max(min));
@@ -502,7 +504,7 @@ impl Joint {
         let start = prev.theta_rad.clamp(lower, upper);
         let (f0, b0, r0) = eval(start)?;
         if f0 == 0.0 {
-            return Ok(JointState {
+            return Ok(MechanicsState {
                 theta_rad: start,
                 wire_b: b0,
                 wire_r: r0,
@@ -531,7 +533,7 @@ impl Joint {
                 // Still pushing at the stop (or the range end).
                 if self.params.hard_stop_rad.is_some() && upper < max {
                     let moved = (upper - prev.theta_rad).abs();
-                    return Ok(JointState {
+                    return Ok(MechanicsState {
                         theta_rad: upper,
                         wire_b: b,
                         wire_r: r,
@@ -549,7 +551,7 @@ impl Joint {
             }
             if next == lower && f0 < 0.0 {
                 if self.params.lower_stop_rad.is_some() && lower > min {
-                    return Ok(JointState {
+                    return Ok(MechanicsState {
                         theta_rad: lower,
                         wire_b: b,
                         wire_r: r,
@@ -609,7 +611,7 @@ impl Joint {
             (c, sc)
         };
         let moved = (theta - prev.theta_rad).abs();
-        Ok(JointState {
+        Ok(MechanicsState {
             theta_rad: theta,
             wire_b: b,
             wire_r: r,

@@ -37,7 +37,7 @@
 //!   Characteristics of Flexinol*: 5.78 cal/g; ΔH/c_p ≈ 29 °C, about the
 //!   sensible heat across A_s–A_f; M→A absorbs, A→M releases): the step's
 //!   kinetics run at T* = T_J + (ΔH/c_p)(ξ(T*) − ξ_prev), solved at the
-//!   committed stress ([`Wire::latent_temperature_c`]), and the committed
+//!   committed stress ([`SmaWire::latent_temperature_c`]), and the committed
 //!   temperature is T_J + (ΔH/c_p)Δξ with the Δξ the balance found, so energy
 //!   is conserved exactly and a heated wire transforms every step instead of
 //!   alternating transforming and idle steps (tests check both). R(ξ) = R_A + ξ(R_M − R_A), 0.8 Ω (M) to 1.0 Ω (A), the Flexinol
@@ -62,7 +62,7 @@
 //! - Constitutive law (Eq. 5, Ω = −ε_L E(ξ) on the oriented part):
 //!   σ = E(ξ)(ε − ε_tr), E(ξ) = E_A + ξ(E_M − E_A). Thermal expansion gives no
 //!   bending strain and is left out. σ and the kinetics are solved together
-//!   each step (see the joint below; [`Wire::solve`] does it for one wire at a
+//!   each step (see the joint below; [`SmaWire::solve`] does it for one wire at a
 //!   given strain).
 //! - Optional damage (Fig. 18, Eq. 24): above A_f + |σ|/C_A + a margin while
 //!   |σ| exceeds a critical stress, ε_L decays permanently.
@@ -83,7 +83,7 @@
 //! first guess is the elastic predictor plus the last step's offset from it,
 //! exact when nothing transforms; a transforming step then takes Newton on a
 //! carried slope, a secant bracket and Anderson–Björck false position (≈ 3–4
-//! trials, two kinetics calls each), stresses to 1e-4 Pa. [`Joint::balance_nested`] keeps the obvious nested
+//! trials, two kinetics calls each), stresses to 1e-4 Pa. [`JointMechanics::balance_nested`] keeps the obvious nested
 //! solver as the reference the tests compare with. Both return
 //! [`ModelError::NoEquilibrium`] or [`ModelError::NotConverged`] instead of
 //! looping or panicking. A hard stop clamps θ when F still pushes past it. Left out: inertia and damping (the
@@ -148,10 +148,10 @@ pub mod sensors;
 pub mod wire;
 
 pub use error::ModelError;
-pub use joint::{Joint, JointParams, JointState};
+pub use joint::{JointMechanics, MechanicsParams, MechanicsState};
 pub use material::Material;
 pub use rig::{DamageParams, PlantParams, Rig, RigSnapshot};
 pub use sensors::{EmtChain, EmtFrames, Encoder, SensorParams};
-pub use wire::{Wire, WireState};
+pub use wire::{SmaWire, SmaWireState};
 
 pub use smartjoint_core as core;

@@ -3,10 +3,10 @@
 //! of the controller's currents.
 
 use crate::error::{check, ModelError};
-use crate::joint::{Joint, JointParams, JointState};
+use crate::joint::{JointMechanics, MechanicsParams, MechanicsState};
 use crate::material::Material;
 use crate::sensors::SensorParams;
-use crate::wire::{Wire, WireState};
+use crate::wire::{SmaWire, SmaWireState};
 use serde::{Deserialize, Serialize};
 use smartjoint_core::WireParams;
 
@@ -59,7 +59,7 @@ pub struct PlantParams {
     /// Full-model material constants.
     pub material: Material,
     /// Joint mechanics.
-    pub joint: JointParams,
+    pub joint: MechanicsParams,
     /// Sensors.
     pub sensors: SensorParams,
     /// Optional damage.
@@ -79,7 +79,7 @@ impl PlantParams {
                 reorientation_finish_pa: CALIBRATED_REORIENTATION_FINISH_PA,
                 ..Material::spec_default()
             },
-            joint: JointParams {
+            joint: MechanicsParams {
                 trained_bend_rad: 60f64.to_radians(),
                 backbone_stiffness_nm_rad: CALIBRATED_BACKBONE_NM_RAD,
                 heat_exchange_w_c: CALIBRATED_HEAT_EXCHANGE_W_C,
@@ -155,8 +155,8 @@ pub const CALIBRATED_RESET_TRAINED_BEND_RAD: f64 = -2.0 * std::f64::consts::PI /
 #[derive(Debug, Clone)]
 pub struct Rig {
     params: PlantParams,
-    joint: Joint,
-    state: JointState,
+    joint: JointMechanics,
+    state: MechanicsState,
     time_s: f64,
     energy_j: f64,
 }
@@ -166,7 +166,7 @@ pub struct Rig {
 /// experiments' reuse of recorded steps takes one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigSnapshot {
-    state: JointState,
+    state: MechanicsState,
     time_s: f64,
     energy_j: f64,
 }
@@ -184,7 +184,7 @@ impl Rig {
     /// A rig at rest (θ = 0, both wires at ambient).
     pub fn new(params: PlantParams) -> Result<Self, ModelError> {
         params.validate()?;
-        let joint = Joint::new(Wire::new(params.wire, params.material)?, params.joint)?;
+        let joint = JointMechanics::new(SmaWire::new(params.wire, params.material)?, params.joint)?;
         Ok(Self {
             state: joint.rest_state(),
             params,
@@ -310,7 +310,7 @@ impl Rig {
         }
     }
     /// The full mechanical and thermal state.
-    pub fn state(&self) -> &JointState {
+    pub fn state(&self) -> &MechanicsState {
         &self.state
     }
     /// Simulated time, s.
@@ -326,17 +326,17 @@ impl Rig {
         &self.params
     }
     /// The joint mechanics.
-    pub fn joint(&self) -> &Joint {
+    pub fn joint(&self) -> &JointMechanics {
         &self.joint
     }
 }
 
 /// The heat damage of one internal step of `dt` s: hot and loaded wires lose
 /// recoverable strain (`params.damage`).
-fn damage(params: &PlantParams, state: &mut JointState, dt: f64) {
+fn damage(params: &PlantParams, state: &mut MechanicsState, dt: f64) {
     let d = params.damage;
     let w = &params.wire;
-    let hurt = |s: &mut WireState| {
+    let hurt = |s: &mut SmaWireState| {
         let shifted_af = w.austenite_finish_c + s.stress_pa.abs() / w.stress_influence_pa_c;
         if s.temp_c > shifted_af + d.margin_above_af_c && s.stress_pa.abs() > d.critical_stress_pa {
             s.eps_l *= (1.0 - d.loss_rate_per_s * dt).max(0.0);

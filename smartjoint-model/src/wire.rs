@@ -12,9 +12,9 @@ use crate::material::{Kinetics, Material};
 use smartjoint_core::WireParams;
 use std::f64::consts::PI;
 
-/// The evolving state of one wire.
+/// The evolving state of one simulated wire.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WireState {
+pub struct SmaWireState {
     /// Temperature, °C.
     pub temp_c: f64,
     /// Martensite fraction ξ in [0, 1].
@@ -31,16 +31,18 @@ pub struct WireState {
     pub stress_pa: f64,
 }
 
-/// The constants of one wire model.
+/// The constants of one simulated SMA wire (the rig's truth; the
+/// controller's own model of a wire is `smartjoint_core::WireParams`, and
+/// `smartjoint_core::Wire` names which of the joint's two it drives).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wire {
+pub struct SmaWire {
     /// Geometry, thermal and transformation constants (thesis Table 1).
     pub params: WireParams<f64>,
     /// Full-model constants.
     pub material: Material,
 }
 
-impl Wire {
+impl SmaWire {
     /// Validates both parameter sets.
     pub fn new(params: WireParams<f64>, material: Material) -> Result<Self, ModelError> {
         params.validate()?;
@@ -50,9 +52,9 @@ impl Wire {
 
     /// A cold wire in twinned martensite carrying `strain` as oriented
     /// martensite (stress-free: it was deformed in martensite).
-    pub fn cold_state(&self, strain: f64) -> WireState {
+    pub fn cold_state(&self, strain: f64) -> SmaWireState {
         let eps_l = self.params.max_recoverable_strain;
-        WireState {
+        SmaWireState {
             temp_c: self.params.ambient_c,
             xi: 1.0,
             eps_tr: strain.clamp(-eps_l, eps_l),
@@ -122,7 +124,7 @@ impl Wire {
     /// The kinetic update from `prev` to (σ, T): the transformation is driven
     /// by where (σ, T) lies relative to the stress-shifted bands, not by the
     /// sign of dT, so loading at constant temperature forms martensite.
-    pub fn kinetics(&self, prev: &WireState, stress_pa: f64, temp_c: f64) -> WireState {
+    pub fn kinetics(&self, prev: &SmaWireState, stress_pa: f64, temp_c: f64) -> SmaWireState {
         let (w, m) = (&self.params, &self.material);
         let s = stress_pa.abs();
         // Stress-shifted "effective" temperatures: T − |σ|/C (Liang-Rogers b = −a/C).
@@ -272,11 +274,11 @@ impl Wire {
     /// σ − E(ξ(σ)) (ε − ε_tr(σ)) for the state reached from `prev` at (σ, T).
     fn residual(
         &self,
-        prev: &WireState,
+        prev: &SmaWireState,
         strain: f64,
         temp_c: f64,
         stress_pa: f64,
-    ) -> (f64, WireState) {
+    ) -> (f64, SmaWireState) {
         let next = self.kinetics(prev, stress_pa, temp_c);
         (
             stress_pa - self.modulus_pa(next.xi) * (strain - next.eps_tr),
@@ -289,10 +291,10 @@ impl Wire {
     /// Bounded bracketing (Illinois) solver; errors instead of looping.
     pub fn solve(
         &self,
-        prev: &WireState,
+        prev: &SmaWireState,
         strain: f64,
         temp_c: f64,
-    ) -> Result<WireState, ModelError> {
+    ) -> Result<SmaWireState, ModelError> {
         if !(strain.is_finite() && temp_c.is_finite()) {
             return Err(ModelError::NonFinite("wire strain or temperature"));
         }
@@ -389,8 +391,8 @@ impl Wire {
     /// when nothing transforms or ΔH = 0. Solved implicitly so a transforming
     /// wire heats steadily instead of stepping and pausing; the rig then
     /// commits T_J + (ΔH/c_p)Δξ with the Δξ the balance found, so energy is
-    /// conserved exactly ([`Wire::latent_rise_c`]).
-    pub fn latent_temperature_c(&self, prev: &WireState, joule_c: f64) -> f64 {
+    /// conserved exactly ([`SmaWire::latent_rise_c`]).
+    pub fn latent_temperature_c(&self, prev: &SmaWireState, joule_c: f64) -> f64 {
         let (w, m) = (&self.params, &self.material);
         let lambda = m.latent_heat_j_kg / w.specific_heat_j_kg_c;
         if lambda <= 0.0 {
@@ -447,7 +449,7 @@ impl Wire {
     /// `neighbour_c` (both held over the step), Eq. 3 plus exchange.
     pub fn heat(
         &self,
-        state: &WireState,
+        state: &SmaWireState,
         current_a: f64,
         dt_s: f64,
         exchange_w_c: f64,
@@ -457,7 +459,7 @@ impl Wire {
         self.heat_with_decay(state, current_a, decay, exchange_w_c, neighbour_c)
     }
 
-    /// e^(−dt (h A_c + H_x)/(m c_p)): the part of [`Wire::heat`] that depends
+    /// e^(−dt (h A_c + H_x)/(m c_p)): the part of [`SmaWire::heat`] that depends
     /// only on the step, computed once for many steps of the same length.
     pub fn heat_decay(&self, dt_s: f64, exchange_w_c: f64) -> f64 {
         let w = &self.params;
@@ -465,10 +467,10 @@ impl Wire {
         (-dt_s * g / (w.mass_kg * w.specific_heat_j_kg_c)).exp()
     }
 
-    /// [`Wire::heat`] with its `decay` from [`Wire::heat_decay`].
+    /// [`SmaWire::heat`] with its `decay` from [`SmaWire::heat_decay`].
     pub fn heat_with_decay(
         &self,
-        state: &WireState,
+        state: &SmaWireState,
         current_a: f64,
         decay: f64,
         exchange_w_c: f64,
@@ -531,13 +533,13 @@ fn latent_temperature(
 
 #[cfg(test)]
 mod tests {
-    use super::Wire;
+    use super::SmaWire;
     use proptest::prelude::*;
 
     /// The bound the kinetics skip a `cos` on must never be below the ramp as
     /// computed, or a wire would miss a reorientation it should take.
     fn check_bound(x: f64) -> Result<(), TestCaseError> {
-        let (exact, bound) = (Wire::orientation(x), Wire::orientation_upper_bound(x));
+        let (exact, bound) = (SmaWire::orientation(x), SmaWire::orientation_upper_bound(x));
         prop_assert!(
             bound >= exact,
             "x = {x:e}: bound {bound:e} < ramp {exact:e}"
@@ -552,8 +554,8 @@ mod tests {
 
     #[test]
     fn the_orientation_bound_is_exact_outside_the_band_and_above_it_inside() {
-        assert_eq!(Wire::orientation_upper_bound(0.0), 0.0);
-        assert_eq!(Wire::orientation_upper_bound(1.0), 1.0);
+        assert_eq!(SmaWire::orientation_upper_bound(0.0), 0.0);
+        assert_eq!(SmaWire::orientation_upper_bound(1.0), 1.0);
         // Dense over the band and geometric towards both of its ends.
         for i in 1..1_000_000 {
             check_bound(f64::from(i) * 1e-6).unwrap();

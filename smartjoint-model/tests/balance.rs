@@ -4,15 +4,15 @@
 //! must find the same angle and the same wire states.
 
 use proptest::prelude::*;
-use smartjoint_model::{Joint, JointState, PlantParams, Rig};
+use smartjoint_model::{JointMechanics, MechanicsState, PlantParams, Rig};
 
 /// Both solvers from `prev`; panics (fails the property) if they disagree.
 fn agree(
-    joint: &Joint,
-    prev: &JointState,
+    joint: &JointMechanics,
+    prev: &MechanicsState,
     t_b: f64,
     t_r: f64,
-) -> Result<JointState, TestCaseError> {
+) -> Result<MechanicsState, TestCaseError> {
     let fast = joint.balance(prev, t_b, t_r);
     let slow = joint.balance_nested(prev, t_b, t_r);
     let (fast, slow) = match (fast, slow) {

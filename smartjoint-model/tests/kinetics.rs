@@ -3,10 +3,10 @@
 use proptest::prelude::*;
 use smartjoint_core::WireParams;
 use smartjoint_model::material::Kinetics;
-use smartjoint_model::{Material, Wire};
+use smartjoint_model::{Material, SmaWire};
 
-fn wire_with(kinetics: Kinetics) -> Wire {
-    Wire::new(
+fn wire_with(kinetics: Kinetics) -> SmaWire {
+    SmaWire::new(
         WireParams::thesis_table1(),
         Material {
             kinetics,
@@ -16,7 +16,7 @@ fn wire_with(kinetics: Kinetics) -> Wire {
     .expect("valid")
 }
 
-fn wire() -> Wire {
+fn wire() -> SmaWire {
     wire_with(Kinetics::Cosine)
 }
 

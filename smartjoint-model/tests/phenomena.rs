@@ -4,7 +4,9 @@ use smartjoint_core::WireParams;
 use smartjoint_model::calibration::{
     cooling_time_constant_s, experiment_current_a, joint_cycle, single_wire_heating,
 };
-use smartjoint_model::{Joint, JointParams, Material, ModelError, PlantParams, Rig, Wire};
+use smartjoint_model::{
+    JointMechanics, Material, MechanicsParams, ModelError, PlantParams, Rig, SmaWire,
+};
 
 #[test]
 fn single_wire_onset_near_a_s_and_completion_near_shifted_a_f() {
@@ -133,8 +135,8 @@ fn the_wire_cools_with_the_thermal_time_constant() {
 
 #[test]
 fn an_impossible_configuration_is_an_error_not_a_panic() {
-    let wire = Wire::new(WireParams::thesis_table1(), Material::spec_default()).expect("valid");
-    let params = JointParams {
+    let wire = SmaWire::new(WireParams::thesis_table1(), Material::spec_default()).expect("valid");
+    let params = MechanicsParams {
         trained_bend_rad: 1.0,
         backbone_stiffness_nm_rad: 1e-3,
         heat_exchange_w_c: 0.0,
@@ -145,7 +147,7 @@ fn an_impossible_configuration_is_an_error_not_a_panic() {
         lower_stop_rad: None,
         resetting_wire: true,
     };
-    let joint = Joint::new(wire, params).expect("valid parameters");
+    let joint = JointMechanics::new(wire, params).expect("valid parameters");
     let err = joint.balance(&joint.rest_state(), 20.0, 20.0).unwrap_err();
     assert!(matches!(err, ModelError::NoEquilibrium { .. }), "{err}");
     // Non-finite inputs are errors too.
@@ -193,7 +195,7 @@ fn wire_temperature_matches_the_analytic_solution() {
     m.resistance_austenite_ohm = 0.9;
     m.resistance_martensite_ohm = 0.9;
     let params = WireParams::<f64>::thesis_table1();
-    let wire = Wire::new(params, m).expect("valid");
+    let wire = SmaWire::new(params, m).expect("valid");
     let mut s = wire.cold_state(0.0);
     let current = 0.7;
     let dt = 1e-3;
