@@ -4,17 +4,12 @@
 //! Only the control thread's allocations between periods are counted; the
 //! emulators' threads and the rig's own step (in the after-period hook) are not.
 
-use smartjoint::virtual_rig::{VirtualRig, JOINT_AXIS};
-use smartjoint_core::{ControllerParams, JointConfig, JointController};
-use smartjoint_core::{Profile, ReferenceGenerator};
-use smartjoint_hw::aurora::AuroraTracker;
-use smartjoint_hw::bench::{self, EmtJoint, Ending, LoopConfig};
-use smartjoint_hw::cpx::CpxSupply;
-use smartjoint_model::PlantParams;
+mod support;
+
+use smartjoint_hw::bench::{self, Ending, LoopConfig};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Duration;
 
 struct Counting;
 
@@ -53,30 +48,15 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn open(path: &str) -> serialport::TTYPort {
-    serialport::new(path, 9600)
-        .timeout(Duration::from_millis(20))
-        .open_native()
-        .expect("pty opens")
-}
-
 #[test]
 fn the_bench_loop_allocates_nothing_per_period() {
-    let plant = PlantParams::thesis_joint();
-    let mut world = VirtualRig::new(plant, "AURORA Rev 015").expect("emulators start");
-    let timeout = Duration::from_millis(500);
-    let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
-    let tracker =
-        AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
-    let mut sensor = EmtJoint::new(tracker, 0x0A, 0x0B, JOINT_AXIS);
-    let cfg =
-        JointConfig::try_new(plant.wire, ControllerParams::for_wire(&plant.wire)).expect("valid");
-    let mut controller = JointController::new(cfg);
-    let mut reference = ReferenceGenerator::new(
-        Profile::step(0.0, 20f64.to_radians(), 0.5).expect("valid"),
-        0.05,
-    )
-    .expect("valid");
+    let support::VirtualJoint {
+        mut world,
+        mut psu,
+        mut sensor,
+        mut controller,
+        mut reference,
+    } = support::virtual_joint();
     // A log that never grows past its capacity: its rows are not the loop's allocations.
     let mut log = Vec::with_capacity(4 << 20);
     let stop = AtomicUsize::new(0);

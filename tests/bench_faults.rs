@@ -1,23 +1,13 @@
 //! Every injected fault on the virtual rig ends with both outputs off
 //! (as the supply emulator itself reports), a clear error, and a complete log.
 
-use smartjoint::virtual_rig::{VirtualRig, JOINT_AXIS};
-use smartjoint_core::{ControllerParams, JointConfig, JointController};
-use smartjoint_core::{Profile, ReferenceGenerator};
-use smartjoint_hw::aurora::AuroraTracker;
-use smartjoint_hw::bench::{self, EmtJoint, Ending, LoopConfig, LoopReport};
-use smartjoint_hw::cpx::CpxSupply;
+mod support;
+
+use smartjoint::virtual_rig::VirtualRig;
+use smartjoint_hw::bench::{self, Ending, LoopConfig, LoopReport};
 use smartjoint_hw::pty::lock;
-use smartjoint_model::PlantParams;
 use std::sync::atomic::AtomicUsize;
 use std::time::Duration;
-
-fn open(path: &str) -> serialport::TTYPort {
-    serialport::new(path, 9600)
-        .timeout(Duration::from_millis(20))
-        .open_native()
-        .expect("pty opens")
-}
 
 struct Outcome {
     report: LoopReport,
@@ -33,23 +23,13 @@ fn run_with(at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
 
 /// [`run_with`] with the loop at `period_s` (the controller's is 50 ms).
 fn run_at(period_s: f64, at: usize, inject: impl FnOnce(&mut VirtualRig)) -> Outcome {
-    let plant = PlantParams::thesis_joint();
-    let mut world = VirtualRig::new(plant, "AURORA Rev 015").expect("emulators start");
-    // Generous, so a loaded CI machine never times out a healthy reply.
-    let timeout = Duration::from_millis(500);
-    let mut psu = CpxSupply::connect(open(world.psus[0].path()), 12.0, timeout).expect("supply");
-    let tracker =
-        AuroraTracker::connect(open(world.tracker.path()), true, timeout).expect("tracker");
-    let mut sensor = EmtJoint::new(tracker, 0x0A, 0x0B, JOINT_AXIS);
-    let cfg =
-        JointConfig::try_new(plant.wire, ControllerParams::for_wire(&plant.wire)).expect("valid");
-    let mut controller = JointController::new(cfg);
-    // The core's own reference generator feeds the loop.
-    let mut reference = ReferenceGenerator::new(
-        Profile::step(0.0, 20f64.to_radians(), 0.5).expect("valid"),
-        0.05,
-    )
-    .expect("valid");
+    let support::VirtualJoint {
+        mut world,
+        mut psu,
+        mut sensor,
+        mut controller,
+        mut reference,
+    } = support::virtual_joint();
     let mut log = Vec::new();
     let stop = AtomicUsize::new(0);
     let mut k = 0;

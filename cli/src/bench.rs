@@ -175,6 +175,18 @@ fn bench_controller(sc: &Scenario) -> Result<(JointController<f64>, f64), CliErr
     Ok((JointController::new(cfg), cfg.params().sample_period_s))
 }
 
+/// Each joint's reference, known as a function of time: the controller's
+/// preview sees its whole window.
+fn previewed(
+    references: &[JointReference],
+    period_s: f64,
+) -> Vec<bench::Previewed<impl FnMut(f64) -> f64 + '_>> {
+    references
+        .iter()
+        .map(|r| bench::Previewed::new(move |t| r.at(t), period_s))
+        .collect()
+}
+
 /// The bench loop's CSV log in `out`, a directory already proven by
 /// `files::prepare_dir` (the log itself may be a device or a pipe).
 fn create_log(out: &Path, file: &str) -> Result<(PathBuf, BufWriter<File>), CliError> {
@@ -386,11 +398,7 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     let mut sq = vec![0.0; joints];
     let mut n = 0usize;
     let mut controllers = vec![controller; joints];
-    // Known as functions of time: the controller's preview sees its whole window.
-    let mut setpoints: Vec<_> = references
-        .iter()
-        .map(|r| bench::Previewed::new(|t| r.at(t), period_s))
-        .collect();
+    let mut setpoints = previewed(&references, period_s);
     let report = bench::run(
         &mut controllers,
         &mut setpoints,
@@ -543,11 +551,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     let (mut bank, mut sensor) = plan.connect(&stop)?;
     let (log_path, mut log) = create_log(&args.out, &format!("run-{}.csv", args.scenario))?;
     let mut controllers = vec![controller; references.len()];
-    // Known as functions of time: the controller's preview sees its whole window.
-    let mut setpoints: Vec<_> = references
-        .iter()
-        .map(|r| bench::Previewed::new(|t| r.at(t), period_s))
-        .collect();
+    let mut setpoints = previewed(&references, period_s);
     let report = bench::run(
         &mut controllers,
         &mut setpoints,
