@@ -24,6 +24,7 @@ impl<T: RealField + Copy> LawState<T> {
     /// The request (A²) for θ (rad) and the references now and next (rad);
     /// `None` when the law overflowed. A state of the other law than `cfg`'s
     /// restarts as `cfg`'s.
+    #[inline]
     pub(super) fn step(
         &mut self,
         cfg: &JointConfig<T>,
@@ -31,14 +32,8 @@ impl<T: RealField + Copy> LawState<T> {
         r_now: T,
         r_next: T,
     ) -> Option<T> {
-        if matches!(
-            (&*self, cfg.pid),
-            (Self::Dismc(_), Some(_)) | (Self::Pid(_), None)
-        ) {
-            *self = Self::new(cfg);
-        }
-        match (self, &cfg.pid) {
-            (Self::Dismc(l), _) => l
+        match (&mut *self, &cfg.pid) {
+            (Self::Dismc(l), None) => l
                 .step(
                     &cfg.dismc,
                     &Vector1::new(theta),
@@ -48,6 +43,25 @@ impl<T: RealField + Copy> LawState<T> {
                 .ok()
                 .map(|s| s.u.x),
             (Self::Pid(l), Some(pid)) => l.step(pid, theta, r_now, r_next),
+            _ => self.restart(cfg, theta, r_now, r_next),
+        }
+    }
+
+    /// A state of the other law than `cfg`'s: fresh as `cfg`'s, then its step.
+    #[cold]
+    fn restart(&mut self, cfg: &JointConfig<T>, theta: T, r_now: T, r_next: T) -> Option<T> {
+        *self = Self::new(cfg);
+        match (&mut *self, &cfg.pid) {
+            (Self::Pid(l), Some(pid)) => l.step(pid, theta, r_now, r_next),
+            (Self::Dismc(l), _) => l
+                .step(
+                    &cfg.dismc,
+                    &Vector1::new(theta),
+                    &Vector1::new(r_now),
+                    &Vector1::new(r_next),
+                )
+                .ok()
+                .map(|s| s.u.x),
             (Self::Pid(_), None) => None,
         }
     }
