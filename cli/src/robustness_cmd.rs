@@ -403,7 +403,7 @@ fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
         "scenario": study.scenario, "spread": study.spread, "seed": study.seed,
         "draws": study.draws.len() / robustness::CONTROLLERS.len(),
         "total_runs": study.total_runs, "internal_step_s": study.internal_step_s,
-        "oracle": study.oracle, "stats": stats,
+        "oracle": study.oracle, "stats": stats, "hottest": study.hottest,
     }))
 }
 

@@ -14,6 +14,9 @@ pub struct Metrics {
     pub steady_state_error_rad: Option<f64>,
     /// Highest true wire temperature, °C.
     pub max_temperature_c: f64,
+    /// How far the true wire temperature went over the controller's T_max,
+    /// °C (0 at or below it; `None` when the controller ran without a cap).
+    pub over_t_max_c: Option<f64>,
     /// Electrical energy, J.
     pub energy_j: f64,
     /// Distinct faults that latched, in order of first appearance.
@@ -57,6 +60,10 @@ pub fn metrics(run: &ScenarioRun) -> Metrics {
             }
         }
     }
+    let max_temperature_c = s
+        .iter()
+        .map(|x| x.temp_b_c.max(x.temp_r_c))
+        .fold(f64::MIN, f64::max);
     Metrics {
         rms_error_rad: rms(s.iter().map(|x| x.reference_rad - x.true_rad)),
         rms_error_measured_rad: rms(s
@@ -64,10 +71,10 @@ pub fn metrics(run: &ScenarioRun) -> Metrics {
             .filter_map(|x| x.measured_rad.map(|m| x.reference_rad - m))),
         steady_state_error_rad: (!steady.is_empty())
             .then(|| steady.iter().sum::<f64>() / steady.len() as f64),
-        max_temperature_c: s
-            .iter()
-            .map(|x| x.temp_b_c.max(x.temp_r_c))
-            .fold(f64::MIN, f64::max),
+        max_temperature_c,
+        over_t_max_c: run
+            .t_max_c
+            .map(|t_max| (max_temperature_c - t_max).max(0.0)),
         energy_j: run.energy_j,
         faults,
         joint_rms_rad: (0..run.joints)

@@ -238,6 +238,9 @@ pub struct ScenarioSummary {
     pub steady_state_error_rad: Option<f64>,
     /// Highest true wire temperature, °C.
     pub max_temperature_c: f64,
+    /// How far the true wire temperature went over the controller's T_max,
+    /// °C (0 at or below it; null without a cap): a failure beside the faults.
+    pub over_t_max_c: Option<f64>,
     /// Electrical energy, J.
     pub energy_j: f64,
     /// Faults that latched.
@@ -265,6 +268,7 @@ impl ScenarioSummary {
             rms_error_measured_rad: m.rms_error_measured_rad,
             steady_state_error_rad: m.steady_state_error_rad,
             max_temperature_c: m.max_temperature_c,
+            over_t_max_c: m.over_t_max_c,
             energy_j: m.energy_j,
             faults: m.faults.clone(),
             joints: (scenario.joints > 1).then(|| {
@@ -347,6 +351,7 @@ mod tests {
             joints: 2,
             energy_j: 0.0,
             steady_windows_s: Vec::new(),
+            t_max_c: Some(90.0),
         };
         let text = String::from_utf8(csv(&run)).expect("ASCII");
         let rows: Vec<&str> = text.lines().skip(1).collect();

@@ -149,7 +149,40 @@ pub struct DrawResult {
     /// or in a file from before it was recorded).
     #[serde(default)]
     pub max_temperature_c: Option<f64>,
+    /// How far the true wire temperature went over the controller's T_max,
+    /// °C (0 when it stayed at or below; `None` without a cap, a run, or in
+    /// a file from before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub over_t_max_c: Option<f64>,
 }
+
+/// A draw counts as over-temperature in the stats when its true wire went
+/// more than this over T_max, °C (the estimate's own resolution and the
+/// rig's 1 ms step are well inside it).
+pub const OVER_T_MAX_MARGIN_C: f64 = 2.0;
+
+/// One of the hottest draws, with the wire it drew.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HotDraw {
+    /// Draw index.
+    pub index: u64,
+    /// "dismc" or "pid".
+    pub controller: String,
+    /// Highest true wire temperature, °C.
+    pub max_temperature_c: f64,
+    /// Over the controller's T_max, °C (0 at or below it; `None` without a cap).
+    pub over_t_max_c: Option<f64>,
+    /// RMS error of the true angle, rad.
+    pub rms_error_rad: Option<f64>,
+    /// The drawn plant's wire (what the controller did not know).
+    pub wire: WireParams<f64>,
+    /// The drawn plant's latent heat, J/kg.
+    pub latent_heat_j_kg: f64,
+}
+
+/// How many of the hottest draws a study lists per controller.
+pub const HOT_DRAWS: usize = 5;
 
 /// The range a true wire temperature a study records may have, °C: from a
 /// cold room's −60 to NiTi's melting point, about 1,310 °C.
@@ -216,6 +249,14 @@ pub struct ControllerStats {
     /// Highest true wire temperature over the runs, °C (`None` without one).
     #[serde(default)]
     pub worst_temperature_c: Option<f64>,
+    /// Share of the runs whose true wire went more than
+    /// [`OVER_T_MAX_MARGIN_C`] over T_max: a failure beside the faults.
+    #[serde(default)]
+    pub over_t_max_fraction: f64,
+    /// The most any run's true wire went over T_max, °C (0 when none did;
+    /// `None` without a cap).
+    #[serde(default)]
+    pub worst_over_t_max_c: Option<f64>,
 }
 
 /// A study (or a shard of one): its settings and every draw.
@@ -249,6 +290,10 @@ pub struct Study {
     pub draws: Vec<DrawResult>,
     /// Per controller, over `draws`.
     pub stats: Vec<(String, ControllerStats)>,
+    /// Per controller the [`HOT_DRAWS`] draws whose true wire ran hottest,
+    /// hottest first, with the wire each drew.
+    #[serde(default)]
+    pub hottest: Vec<HotDraw>,
 }
 
 /// serde's default for [`Study::internal_step_s`]: the rig's 1 ms.
@@ -294,6 +339,18 @@ pub fn stats(draws: &[DrawResult]) -> Vec<(String, ControllerStats)> {
                     worst_temperature_c: mine
                         .iter()
                         .filter_map(|d| d.max_temperature_c)
+                        .max_by(f64::total_cmp),
+                    over_t_max_fraction: if mine.is_empty() {
+                        0.0
+                    } else {
+                        mine.iter()
+                            .filter(|d| d.over_t_max_c.is_some_and(|o| o > OVER_T_MAX_MARGIN_C))
+                            .count() as f64
+                            / mine.len() as f64
+                    },
+                    worst_over_t_max_c: mine
+                        .iter()
+                        .filter_map(|d| d.over_t_max_c)
                         .max_by(f64::total_cmp),
                 },
             )
@@ -460,6 +517,7 @@ fn study(
                                 rms_error_rad: Some(m.rms_error_rad),
                                 faults: m.faults,
                                 max_temperature_c: Some(m.max_temperature_c),
+                                over_t_max_c: m.over_t_max_c,
                             }
                         }
                         Err(e) => DrawResult {
@@ -468,6 +526,7 @@ fn study(
                             rms_error_rad: None,
                             faults: vec![format!("plant: {e}")],
                             max_temperature_c: None,
+                            over_t_max_c: None,
                         },
                     },
                 )
@@ -486,8 +545,54 @@ fn study(
         internal_step_s: scenario.plant.internal_step_s,
         oracle: known,
         stats: stats(&draws),
+        hottest: hottest(
+            draws
+                .iter()
+                .map(|d| (d, draw(&scenario.plant, spread, seed, d.index))),
+        ),
         draws,
     })
+}
+
+/// Per controller the [`HOT_DRAWS`] hottest of `draws` (each with its drawn
+/// plant), hottest first; ties by index.
+fn hottest<'a>(draws: impl Iterator<Item = (&'a DrawResult, PlantParams)>) -> Vec<HotDraw> {
+    let mut all: Vec<HotDraw> = draws
+        .filter_map(|(d, plant)| {
+            Some(HotDraw {
+                index: d.index,
+                controller: d.controller.clone(),
+                max_temperature_c: d.max_temperature_c?,
+                over_t_max_c: d.over_t_max_c,
+                rms_error_rad: d.rms_error_rad,
+                wire: plant.wire,
+                latent_heat_j_kg: plant.material.latent_heat_j_kg,
+            })
+        })
+        .collect();
+    keep_hottest(&mut all);
+    all
+}
+
+/// Sorts by controller, then hottest first (ties by index), and keeps
+/// [`HOT_DRAWS`] of each controller.
+fn keep_hottest(all: &mut Vec<HotDraw>) {
+    all.sort_by(|a, b| {
+        a.controller
+            .cmp(&b.controller)
+            .then(b.max_temperature_c.total_cmp(&a.max_temperature_c))
+            .then(a.index.cmp(&b.index))
+    });
+    let mut kept = 0;
+    let mut last: Option<String> = None;
+    all.retain(|h| {
+        if last.as_ref() != Some(&h.controller) {
+            last = Some(h.controller.clone());
+            kept = 0;
+        }
+        kept += 1;
+        kept <= HOT_DRAWS
+    });
 }
 
 /// The most draws one study may have.
@@ -524,6 +629,8 @@ fn merge_parts(parts: Vec<(String, Study)>) -> Result<Study, String> {
         ));
     }
     let mut draws = Vec::new();
+    // Each shard's hottest hold every draw of the whole study's hottest from it.
+    let mut hot = Vec::new();
     for (label, p) in parts {
         let differs = |field: &str, a: &dyn std::fmt::Display, b: &dyn std::fmt::Display| {
             format!("{label} is of another study: {field} is {a}, {first_label} has {b}")
@@ -581,7 +688,9 @@ fn merge_parts(parts: Vec<(String, Study)>) -> Result<Study, String> {
                 .map_err(|e| format!("{label}: draw {} ({}): {e}", d.index, d.controller))?;
         }
         draws.extend(p.draws);
+        hot.extend(p.hottest);
     }
+    keep_hottest(&mut hot);
     draws.sort_by(|a, b| a.index.cmp(&b.index).then(a.controller.cmp(&b.controller)));
     if let Some(w) = draws
         .windows(2)
@@ -603,6 +712,7 @@ fn merge_parts(parts: Vec<(String, Study)>) -> Result<Study, String> {
     }
     Ok(Study {
         stats: stats(&draws),
+        hottest: hot,
         draws,
         ..first
     })
@@ -673,6 +783,22 @@ pub fn histogram_svg(
     crate::files::write_atomic(path, text.as_bytes()).map_err(|e| FigureError::Write(e.to_string()))
 }
 
+/// The caption's over-temperature part: each controller's share of draws
+/// more than [`OVER_T_MAX_MARGIN_C`] over T_max and its worst excess.
+fn over_t_max_caption(study: &Study) -> String {
+    study
+        .stats
+        .iter()
+        .filter_map(|(name, s)| {
+            let worst = s.worst_over_t_max_c?;
+            Some(format!(
+                "; {name}: {:.1} % over T_max + {OVER_T_MAX_MARGIN_C} °C, worst +{worst:.1} °C",
+                100.0 * s.over_t_max_fraction
+            ))
+        })
+        .collect()
+}
+
 fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
     use plotters::prelude::*;
     let root = SVGBackend::with_string(text, (900, 500)).into_drawing_area();
@@ -703,10 +829,11 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "{} — RMS error over {} draws, spread {}{}",
+                "{} — RMS error over {} draws, spread {}{}{}",
                 study.scenario,
                 study.draws.len() / 2,
                 study.spread,
+                over_t_max_caption(study),
                 if study.oracle.is_empty() {
                     String::new()
                 } else {

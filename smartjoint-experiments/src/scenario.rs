@@ -310,6 +310,9 @@ pub struct ScenarioRun {
     pub energy_j: f64,
     /// Steady windows in run time.
     pub steady_windows_s: Vec<(f64, f64)>,
+    /// The controller's T_max cap, °C (`None` when it ran without one):
+    /// what the true wire temperature is judged against.
+    pub t_max_c: Option<f64>,
 }
 
 /// Runs `scenario` with the controller parameters `controller` (its
@@ -349,6 +352,7 @@ fn run_segments(
         joints: scenario.joints,
         energy_j: 0.0,
         steady_windows_s: Vec::new(),
+        t_max_c: controller.max_temperature_c,
     };
     let mut recordings = Vec::new();
     let mut offset = 0.0;

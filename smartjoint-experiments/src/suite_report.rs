@@ -31,6 +31,25 @@ fn headline(s: &Scenario, e: &ScenarioSummary) -> Option<f64> {
     }
 }
 
+/// The true wire temperature's excess over each controller's T_max, per
+/// scenario: a failure beside the faults.
+fn over_t_max_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) {
+    md.push_str("\n## True wire temperature over T_max\n\n");
+    md.push_str("How far the simulated wire's true temperature went over the controller's T_max cap, °C (0: it stayed at or below; — without a cap, as `dismc-thesis`). A burnt wire is a failure beside the faults; the cap acts on the controller's estimate, which does not see the plant.\n\n");
+    md.push_str("| scenario | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview |\n|---|---|---|---|---|---|\n");
+    for s in scenarios {
+        let cells: Vec<String> = ControllerKind::ALL
+            .iter()
+            .map(|k| {
+                find(summary, &s.name, k.name())
+                    .and_then(|e| e.over_t_max_c)
+                    .map_or("—".into(), |o| format!("{o:.1}"))
+            })
+            .collect();
+        md.push_str(&format!("| {} | {} |\n", s.name, cells.join(" | ")));
+    }
+}
+
 pub(crate) fn markdown(
     scenarios: &[Scenario],
     summary: &Summary,
@@ -84,6 +103,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
             ),
         );
     }
+    over_t_max_table(&mut md, scenarios, summary);
     if let Some(e) = find(summary, "two-joints", "dismc") {
         if let Some(j) = &e.joints {
             let per: Vec<String> = j

@@ -496,3 +496,100 @@ fn an_oracle_study_knows_each_drawn_plant_and_says_so() {
         "{err}"
     );
 }
+
+/// The true wire's excess over T_max is a result: 0 at or below the cap,
+/// `None` without one, and the study's share counts only draws more than
+/// 2 °C over (a failure beside the faults).
+#[test]
+fn over_temperature_is_reported_per_run_and_per_study() {
+    use smartjoint_experiments::robustness::{stats, DrawResult, OVER_T_MAX_MARGIN_C};
+    let sc = scenario::by_name("sine-0.04")
+        .expect("builds")
+        .expect("exists");
+    let defaults = smartjoint_core::ControllerParams::for_wire(&sc.controller_model);
+    let m = run_metrics(&sc, defaults);
+    let t_max = defaults.max_temperature_c.expect("a cap by default");
+    let expected = (m.max_temperature_c - t_max).max(0.0);
+    assert_eq!(m.over_t_max_c, Some(expected));
+    let uncapped = run_metrics(
+        &sc,
+        smartjoint_core::ControllerParams {
+            max_temperature_c: None,
+            ..defaults
+        },
+    );
+    assert_eq!(uncapped.over_t_max_c, None);
+    // A cap well below what the run needs: the true wire goes over it.
+    let low = run_metrics(
+        &sc,
+        smartjoint_core::ControllerParams {
+            max_temperature_c: Some(40.0),
+            ..defaults
+        },
+    );
+    assert!(
+        low.over_t_max_c.is_some_and(|o| o > 0.0),
+        "{:?} at {} °C",
+        low.over_t_max_c,
+        low.max_temperature_c
+    );
+    let draw = |index, over: Option<f64>| DrawResult {
+        index,
+        controller: "dismc".into(),
+        rms_error_rad: Some(0.01),
+        faults: vec![],
+        max_temperature_c: over.map(|o| 90.0 + o),
+        over_t_max_c: over,
+    };
+    let s = stats(&[
+        draw(0, Some(0.0)),
+        draw(1, Some(OVER_T_MAX_MARGIN_C)),
+        draw(2, Some(OVER_T_MAX_MARGIN_C + 0.5)),
+        draw(3, None),
+    ]);
+    let dismc = &s.iter().find(|(k, _)| k == "dismc").expect("dismc").1;
+    assert_eq!(dismc.over_t_max_fraction, 0.25);
+    assert_eq!(dismc.worst_over_t_max_c, Some(OVER_T_MAX_MARGIN_C + 0.5));
+    assert_eq!(dismc.worst_temperature_c, Some(92.5));
+}
+
+/// A study lists its hottest draws with the wire each drew, hottest first,
+/// and a merge of shards lists the same ones as the whole study.
+#[test]
+fn a_study_lists_its_hottest_draws_with_their_wires() {
+    use smartjoint_experiments::robustness::HOT_DRAWS;
+    let sc = scenario::by_name("sine-0.08")
+        .expect("builds")
+        .expect("exists");
+    let whole = run(&sc, 0.3, 4, 8, 0..8, &|| {}).expect("runs");
+    for controller in ["dismc", "pid"] {
+        let hot: Vec<_> = whole
+            .hottest
+            .iter()
+            .filter(|h| h.controller == controller)
+            .collect();
+        assert_eq!(hot.len(), HOT_DRAWS, "{controller}");
+        assert!(hot
+            .windows(2)
+            .all(|w| w[0].max_temperature_c >= w[1].max_temperature_c));
+        let hottest_draw = whole
+            .draws
+            .iter()
+            .filter(|d| d.controller == controller)
+            .filter_map(|d| d.max_temperature_c)
+            .fold(f64::MIN, f64::max);
+        assert_eq!(hot[0].max_temperature_c, hottest_draw);
+        // The wire listed is the one the draw drew.
+        assert_eq!(hot[0].wire, draw(&sc.plant, 0.3, 4, hot[0].index).wire);
+    }
+    let parts: Vec<(String, _)> = (1..=2)
+        .map(|i| {
+            let range = shard_range(8, i, 2).expect("valid");
+            (
+                format!("s{i}.json"),
+                run(&sc, 0.3, 4, 8, range, &|| {}).expect("runs"),
+            )
+        })
+        .collect();
+    assert_eq!(merge(parts).expect("disjoint").hottest, whole.hottest);
+}
