@@ -116,6 +116,23 @@ pub struct LoopSpec {
     pub duration_s: f64,
     /// Seed of the sensor noise.
     pub seed: u64,
+    /// Changes of the room during the run (a fan switched on or off), in
+    /// time order; the controllers are not told.
+    pub room_changes: Vec<RoomChange>,
+}
+
+/// The room changing under a running rig at `at_s` (loop time, s): every
+/// plant's convection coefficient h scaled by `convection_factor` and its
+/// ambient moved by `ambient_offset_c` (°C), both from the plant's own values
+/// at the start, so a drawn plant's fan scales its drawn h.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoomChange {
+    /// When, s of loop time.
+    pub at_s: f64,
+    /// h after the change, × the plant's own.
+    pub convection_factor: f64,
+    /// The ambient after the change, °C more than the plant's own.
+    pub ambient_offset_c: f64,
 }
 
 impl LoopSpec {
@@ -218,12 +235,21 @@ fn run_recorded(
     // Per joint: every current so far was base's (so its rig is base's).
     let mut in_lockstep = vec![base.is_some(); joints];
     let mut reused = 0;
+    let mut changes = spec.room_changes.iter().peekable();
     for k in 0..steps {
         let k_u32 = u32::try_from(k).map_err(|_| ModelError::Parameter {
             field: "duration_s",
             reason: "more than 2^32 samples",
         })?;
         let t = f64::from(k_u32) * tau;
+        while let Some(change) = changes.next_if(|c| c.at_s <= t) {
+            for (rig, plant) in rigs.iter_mut().zip(&spec.plants) {
+                rig.set_environment(
+                    plant.wire.convection_w_m2_c * change.convection_factor,
+                    plant.wire.ambient_c + change.ambient_offset_c,
+                )?;
+            }
+        }
         for (slot, rig) in truth.iter_mut().zip(&rigs) {
             *slot = rig.angle_rad();
         }
@@ -319,6 +345,7 @@ mod tests {
             sensor: sc.sensor,
             duration_s: sc.segments[0].duration_s,
             seed: 1,
+            room_changes: sc.segments[0].room_changes.clone(),
         }
     }
 

@@ -2,7 +2,8 @@
 //! they are run with.
 
 use crate::run::{
-    run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,
+    run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, RoomChange, Sample,
+    SensorKind, Trace,
 };
 use crate::scenario_table::{Plant, Reference, Row, THESIS};
 use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
@@ -83,6 +84,8 @@ pub struct Segment {
     pub duration_s: f64,
     /// Windows (start, end) in segment time over which the steady-state error is averaged.
     pub steady_windows_s: Vec<(f64, f64)>,
+    /// Changes of the room during the part (segment time), the controller not told.
+    pub room_changes: Vec<RoomChange>,
 }
 
 /// A named thesis experiment.
@@ -192,6 +195,7 @@ fn levels_segment(levels_deg: &[f64], dwell_s: f64) -> Result<Segment, ModelErro
         steady_windows_s: (0..levels_deg.len())
             .map(|i| ((i as f64 + 1.0) * dwell_s - 5.0, (i as f64 + 1.0) * dwell_s))
             .collect(),
+        room_changes: vec![],
     })
 }
 
@@ -205,6 +209,7 @@ fn sine_segment(freq_hz: f64) -> Result<Segment, ModelError> {
         }],
         duration_s: 4.0 / freq_hz,
         steady_windows_s: vec![],
+        room_changes: vec![],
     })
 }
 
@@ -228,7 +233,18 @@ fn build(row: &Row) -> Result<Scenario, ModelError> {
             blocked.joint.hard_stop_rad = Some(deg(at_deg));
             blocked
         }
+        Plant::WarmRoom(offset_c) => {
+            let mut warm = joint;
+            warm.wire.ambient_c += offset_c;
+            warm
+        }
     };
+    let mut segments = segments(row.reference, row.joints)?;
+    if let Some(change) = row.room_change {
+        for s in &mut segments {
+            s.room_changes.push(change);
+        }
+    }
     Ok(Scenario {
         name: row.name.to_string(),
         description: row.description,
@@ -239,7 +255,7 @@ fn build(row: &Row) -> Result<Scenario, ModelError> {
         sensor: row.sensor,
         interlock: row.interlock,
         preview: row.preview,
-        segments: segments(row.reference, row.joints)?,
+        segments,
         thesis_figure: row.thesis_figure,
         thesis_value_rad: row.thesis_value_rad,
         thesis_metric: row.thesis_metric,
@@ -286,6 +302,7 @@ fn segments(reference: Reference, joints: usize) -> Result<Vec<Segment>, ModelEr
                     .collect(),
                 duration_s,
                 steady_windows_s: vec![],
+                room_changes: vec![],
             }]
         }
     })
@@ -365,6 +382,7 @@ fn run_segments(
             sensor: scenario.sensor,
             duration_s: seg.duration_s,
             seed: seed.wrapping_add(i as u64),
+            room_changes: seg.room_changes.clone(),
         };
         let trace: Trace = if record {
             let (trace, recording) = run_loop_reusing(&spec, base.and_then(|b| b.get(i)))?;

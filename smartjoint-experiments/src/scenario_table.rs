@@ -2,7 +2,7 @@
 //! (Fig. 10–27 and the obstacle). [`crate::scenario::all`] turns each row
 //! into a [`crate::scenario::Scenario`]; nothing else about a scenario is code.
 
-use crate::run::SensorKind;
+use crate::run::{RoomChange, SensorKind};
 use crate::scenario::ThesisMetric;
 
 /// The simulated plant a row runs on.
@@ -14,6 +14,8 @@ pub(crate) enum Plant {
     SingleWire,
     /// The joint with a hard stop at this angle, °.
     HardStop(f64),
+    /// The joint in a room this much warmer than the controller's model, °C.
+    WarmRoom(f64),
 }
 
 /// A row's reference, in degrees and seconds.
@@ -57,6 +59,8 @@ pub(crate) struct Row {
     pub thesis_figure: Option<&'static str>,
     pub thesis_value_rad: Option<f64>,
     pub thesis_metric: ThesisMetric,
+    /// The room changing during the run (the controller not told).
+    pub room_change: Option<RoomChange>,
 }
 
 /// The defaults most rows share: the thesis joint, one joint, the encoder,
@@ -73,6 +77,7 @@ const BASE: Row = Row {
     thesis_figure: None,
     thesis_value_rad: None,
     thesis_metric: ThesisMetric::Qualitative,
+    room_change: None,
 };
 
 const SINE_DESCRIPTION: &str = "sine 20°(1 − cos 2πFt), 4 periods, no interlock";
@@ -89,8 +94,16 @@ const fn sine(name: &'static str, freq_hz: f64) -> Row {
     }
 }
 
+/// The room changes of issue 30: cooling that changes under a running joint.
+const ROOM_DESCRIPTION_FAN_ON: &str =
+    "the 0.04 Hz sine, no interlock; a fan switched on at 30 s: h × 1.5 (the controller not told)";
+const ROOM_DESCRIPTION_FAN_OFF: &str =
+    "the 0.04 Hz sine, no interlock; a draught that stops at 30 s: h × 0.6 (the controller not told)";
+const ROOM_DESCRIPTION_WARM: &str =
+    "the 0.04 Hz sine, no interlock, in a room 5 °C warmer than the controller's model";
+
 /// Every scenario, in report order.
-pub(crate) const THESIS: [Row; 15] = [
+pub(crate) const THESIS: [Row; 18] = [
     Row {
         name: "single-staircase",
         description: "single SMA_B wire, staircase 0→10→20→30→40°, with and without DOB",
@@ -164,6 +177,35 @@ pub(crate) const THESIS: [Row; 15] = [
     sine("sine-0.06", 0.06),
     sine("sine-0.07", 0.07),
     sine("sine-0.08", 0.08),
+    Row {
+        name: "sine-0.04-fan-on",
+        description: ROOM_DESCRIPTION_FAN_ON,
+        room_change: Some(RoomChange {
+            at_s: 30.0,
+            convection_factor: 1.5,
+            ambient_offset_c: 0.0,
+        }),
+        thesis_figure: None,
+        ..sine("sine-0.04-fan-on", 0.04)
+    },
+    Row {
+        name: "sine-0.04-fan-off",
+        description: ROOM_DESCRIPTION_FAN_OFF,
+        room_change: Some(RoomChange {
+            at_s: 30.0,
+            convection_factor: 0.6,
+            ambient_offset_c: 0.0,
+        }),
+        thesis_figure: None,
+        ..sine("sine-0.04-fan-off", 0.04)
+    },
+    Row {
+        name: "sine-0.04-warm-room",
+        description: ROOM_DESCRIPTION_WARM,
+        plant: Plant::WarmRoom(5.0),
+        thesis_figure: None,
+        ..sine("sine-0.04-warm-room", 0.04)
+    },
     Row {
         name: "continuous-interlock",
         description: "the 0.04 Hz sine with the 26 °C interlock",

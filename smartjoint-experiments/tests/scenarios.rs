@@ -424,3 +424,39 @@ fn samples_record_the_latent_heat_booked_for_the_cap() {
     let widths: Vec<usize> = csv.lines().map(|l| l.split(',').count()).collect();
     assert!(widths.iter().all(|&w| w == widths[0]), "ragged rows");
 }
+
+/// The rooms of issue 30: the run is the nominal sine-0.04 until the fan
+/// changes at 30 s (the controller is not told), different after it; a
+/// draught that stops leaves the wire hotter than the still room.
+#[test]
+fn the_room_changes_at_30_s_and_the_controller_is_not_told() {
+    let get = |name: &str| scenario::by_name(name).expect("builds").expect(name);
+    let nominal = get("sine-0.04");
+    let params = ControllerParams::for_wire(&nominal.controller_model);
+    let base = scenario::run(&nominal, params, 1).expect("runs");
+    for name in ["sine-0.04-fan-on", "sine-0.04-fan-off"] {
+        let sc = get(name);
+        assert_eq!(sc.controller_model, nominal.controller_model, "{name}");
+        let run = scenario::run(&sc, params, 1).expect("runs");
+        let split = base
+            .samples
+            .iter()
+            .position(|s| s.time_s >= 30.0)
+            .expect("30 s");
+        assert_eq!(run.samples[..split], base.samples[..split], "{name}");
+        assert_ne!(
+            run.samples[split + 1..],
+            base.samples[split + 1..],
+            "{name}"
+        );
+    }
+    let hotter = metrics(&scenario::run(&get("sine-0.04-fan-off"), params, 1).expect("runs"));
+    let still = metrics(&base);
+    assert!(hotter.max_temperature_c > still.max_temperature_c);
+    let warm = get("sine-0.04-warm-room");
+    assert_eq!(
+        warm.plant.wire.ambient_c,
+        nominal.plant.wire.ambient_c + 5.0
+    );
+    assert_eq!(warm.controller_model, nominal.controller_model);
+}

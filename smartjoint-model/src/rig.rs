@@ -194,6 +194,26 @@ impl Rig {
         })
     }
 
+    /// The room changes under the running rig: each wire's convection
+    /// coefficient h becomes `convection_w_m2_c` (W/(m²·°C); a fan switched
+    /// on or off) and the ambient `ambient_c` (°C). The wires, the joint and
+    /// the time are kept as they are; from here on they exchange heat with
+    /// the new room. The parameters are validated as at [`Rig::new`].
+    pub fn set_environment(
+        &mut self,
+        convection_w_m2_c: f64,
+        ambient_c: f64,
+    ) -> Result<(), ModelError> {
+        let mut params = self.params;
+        params.wire.convection_w_m2_c = convection_w_m2_c;
+        params.wire.ambient_c = ambient_c;
+        params.validate()?;
+        self.joint =
+            JointMechanics::new(SmaWire::new(params.wire, params.material)?, params.joint)?;
+        self.params = params;
+        Ok(())
+    }
+
     /// Holds the currents (A) for `duration_s`, integrating with the internal
     /// step. On the single-wire bench the SMA_R output is open: whatever is
     /// asked of it, no current flows (SMA_R neither heats nor counts in the energy).

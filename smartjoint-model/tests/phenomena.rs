@@ -301,3 +301,33 @@ fn the_single_wire_bench_has_no_current_through_its_open_sma_r_output() {
     );
     assert_eq!(driven.angle_rad(), alone.angle_rad());
 }
+
+/// A room that changes under a running rig (a fan): the state is kept, and
+/// from then on a hot wire cools faster with h × 1.5 and slower with h × 0.6.
+#[test]
+fn a_fan_switched_on_mid_run_cools_the_wire_faster() {
+    let plant = smartjoint_model::PlantParams::thesis_joint();
+    let heated = || {
+        let mut rig = smartjoint_model::Rig::new(plant).expect("valid");
+        rig.step(1.0, 0.0, 3.0).expect("steps");
+        rig
+    };
+    let cooled_to = |factor: f64| {
+        let mut rig = heated();
+        let before = (rig.angle_rad(), rig.temperatures_c());
+        rig.set_environment(plant.wire.convection_w_m2_c * factor, plant.wire.ambient_c)
+            .expect("valid");
+        // Nothing changes at the switch itself.
+        assert_eq!((rig.angle_rad(), rig.temperatures_c()), before);
+        rig.step(0.0, 0.0, 2.0).expect("steps");
+        rig.temperatures_c().0
+    };
+    let (still, fan, draught_gone) = (cooled_to(1.0), cooled_to(1.5), cooled_to(0.6));
+    assert!(
+        fan < still && still < draught_gone,
+        "{fan} {still} {draught_gone}"
+    );
+    let mut rig = heated();
+    assert!(rig.set_environment(f64::NAN, 20.0).is_err());
+    assert!(rig.set_environment(-1.0, 20.0).is_err());
+}
