@@ -47,23 +47,12 @@ impl<T: RealField + Copy> LawState<T> {
         }
     }
 
-    /// A state of the other law than `cfg`'s: fresh as `cfg`'s, then its step.
+    /// A state of the other law than `cfg`'s: fresh as `cfg`'s, then its step
+    /// (which now matches, so this runs once).
     #[cold]
     fn restart(&mut self, cfg: &JointConfig<T>, theta: T, r_now: T, r_next: T) -> Option<T> {
         *self = Self::new(cfg);
-        match (&mut *self, &cfg.pid) {
-            (Self::Pid(l), Some(pid)) => l.step(pid, theta, r_now, r_next),
-            (Self::Dismc(l), _) => l
-                .step(
-                    &cfg.dismc,
-                    &Vector1::new(theta),
-                    &Vector1::new(r_now),
-                    &Vector1::new(r_next),
-                )
-                .ok()
-                .map(|s| s.u.x),
-            (Self::Pid(_), None) => None,
-        }
+        self.step(cfg, theta, r_now, r_next)
     }
 
     /// What became of the request: applied to the plant and after the hard limits (A²).
