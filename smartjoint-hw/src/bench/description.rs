@@ -102,18 +102,6 @@ pub enum DescriptionError {
         /// The output given.
         output: u8,
     },
-    /// A wire on a supply the bench does not list.
-    #[error("joint {joint}: `{wire}.supply` {supply} does not exist ({supplies} supplies)")]
-    NoSuchSupply {
-        /// The joint, from 1.
-        joint: usize,
-        /// `sma_b` or `sma_r`.
-        wire: &'static str,
-        /// The supply index given.
-        supply: usize,
-        /// How many supplies the bench lists.
-        supplies: usize,
-    },
     /// The wires' map breaks the supply bank's rules.
     #[error(transparent)]
     WireMap(#[from] WireMapError),
@@ -202,7 +190,8 @@ impl BenchDescription {
     }
 }
 
-/// Every joint's (SMA_B, SMA_R) outputs, each named output and supply checked.
+/// Every joint's (SMA_B, SMA_R) outputs, each named output checked (the
+/// supplies and outputs across wires are [`check_wire_map`]'s).
 fn wire_map(raw: &Raw) -> Result<Vec<[WireOutput; 2]>, DescriptionError> {
     let mut wires = Vec::with_capacity(raw.joint.len());
     for (j, entry) in raw.joint.iter().enumerate() {
@@ -218,14 +207,6 @@ fn wire_map(raw: &Raw) -> Result<Vec<[WireOutput; 2]>, DescriptionError> {
                     })
                 }
             };
-            if w.supply >= raw.supplies.len() {
-                return Err(DescriptionError::NoSuchSupply {
-                    joint: j + 1,
-                    wire: name,
-                    supply: w.supply,
-                    supplies: raw.supplies.len(),
-                });
-            }
             Ok(WireOutput {
                 supply: w.supply,
                 output,
@@ -298,7 +279,7 @@ sma_r = { supply = 1, output = 2 }
     #[test]
     fn each_broken_rule_is_its_own_error() {
         type Case = (&'static str, &'static str, fn(&DescriptionError) -> bool);
-        let cases: [Case; 6] = [
+        let cases: [Case; 7] = [
             ("chain = [10, 11, 12]", "chain = [10, 11]", |e| {
                 matches!(
                     e,
@@ -320,6 +301,17 @@ sma_r = { supply = 1, output = 2 }
                         output: 3
                     }
                 )
+            }),
+            ("sma_b = { supply = 1", "sma_b = { supply = 2", |e| {
+                matches!(
+                    e,
+                    DescriptionError::WireMap(WireMapError::NoSuchSupply {
+                        joint: 2,
+                        wire: "sma_b",
+                        supply: 2,
+                        ..
+                    })
+                ) && e.to_string().contains("`sma_b.supply` 2 does not exist")
             }),
             ("supply = 1, output = 2", "supply = 1, output = 1", |e| {
                 matches!(

@@ -134,9 +134,10 @@ impl<P: Read + Write> CurrentSource for CpxSupply<P> {
         currents_a: &[(f64, f64)],
         readings: &mut [[Reading; 2]],
     ) -> Result<(), DeviceError> {
-        check_counts("a CPX200DP", 1, currents_a.len(), readings.len())?;
+        let counts = (currents_a.len(), readings.len());
         let ([(b, r)], [reading]) = (currents_a, readings) else {
-            return Err(wrong_count("a CPX200DP", 1, currents_a.len()));
+            // Not one of each: the error names which.
+            return check_counts("a CPX200DP", 1, counts.0, counts.1);
         };
         self.set_current(Output::One, *b)?;
         self.set_current(Output::Two, *r)?;
@@ -176,20 +177,26 @@ pub enum WireMapError {
     #[error("a bench needs at least one joint")]
     NoJoint,
     /// A wire names a supply the bank does not have.
-    #[error("joint {joint}: supply {supply} does not exist ({supplies} supplies)")]
+    #[error("joint {joint}: `{wire}.supply` {supply} does not exist ({supplies} supplies)")]
     NoSuchSupply {
         /// The joint, from 1.
         joint: usize,
+        /// `sma_b` or `sma_r` (a bench file's field).
+        wire: &'static str,
         /// The supply index named.
         supply: usize,
         /// How many supplies there are.
         supplies: usize,
     },
     /// Two wires on one output.
-    #[error("joint {joint}: supply {supply} output {output} already drives another wire")]
+    #[error(
+        "joint {joint}: `{wire}`: supply {supply} output {output} already drives another wire"
+    )]
     OutputTwice {
         /// The joint, from 1.
         joint: usize,
+        /// `sma_b` or `sma_r` (a bench file's field).
+        wire: &'static str,
         /// The supply index.
         supply: usize,
         /// The output, 1 or 2.
@@ -206,10 +213,11 @@ pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), 
         return Err(WireMapError::NoJoint);
     }
     for (j, pair) in wires.iter().enumerate() {
-        for (k, w) in pair.iter().enumerate() {
+        for (k, (w, wire)) in pair.iter().zip(["sma_b", "sma_r"]).enumerate() {
             if w.supply >= supplies {
                 return Err(WireMapError::NoSuchSupply {
                     joint: j + 1,
+                    wire,
                     supply: w.supply,
                     supplies,
                 });
@@ -217,6 +225,7 @@ pub fn check_wire_map(wires: &[[WireOutput; 2]], supplies: usize) -> Result<(), 
             if wires.iter().flatten().take(2 * j + k).any(|e| e == w) {
                 return Err(WireMapError::OutputTwice {
                     joint: j + 1,
+                    wire,
                     supply: w.supply,
                     output: w.output.number(),
                 });
