@@ -545,43 +545,52 @@ fn study(
         internal_step_s: scenario.plant.internal_step_s,
         oracle: known,
         stats: stats(&draws),
-        hottest: hottest(
-            draws
-                .iter()
-                .map(|d| (d, draw(&scenario.plant, spread, seed, d.index))),
-        ),
+        hottest: hottest(&draws, |index| draw(&scenario.plant, spread, seed, index)),
         draws,
     })
 }
 
-/// Per controller the [`HOT_DRAWS`] hottest of `draws` (each with its drawn
-/// plant), hottest first; ties by index.
-fn hottest<'a>(draws: impl Iterator<Item = (&'a DrawResult, PlantParams)>) -> Vec<HotDraw> {
-    let mut all: Vec<HotDraw> = draws
-        .filter_map(|(d, plant)| {
-            Some(HotDraw {
+/// Per controller the [`HOT_DRAWS`] hottest of `draws`, hottest first
+/// (ties by index), each with the plant `plant_of` its index drew (drawn
+/// again for those kept only).
+fn hottest(draws: &[DrawResult], plant_of: impl Fn(u64) -> PlantParams) -> Vec<HotDraw> {
+    let mut hot: Vec<(&DrawResult, f64)> = draws
+        .iter()
+        .filter_map(|d| Some((d, d.max_temperature_c?)))
+        .collect();
+    hot.sort_by(|(a, ta), (b, tb)| {
+        hot_order((&a.controller, *ta, a.index), (&b.controller, *tb, b.index))
+    });
+    hot.chunk_by(|(a, _), (b, _)| a.controller == b.controller)
+        .flat_map(|same| same.iter().take(HOT_DRAWS))
+        .map(|&(d, max_temperature_c)| {
+            let plant = plant_of(d.index);
+            HotDraw {
                 index: d.index,
                 controller: d.controller.clone(),
-                max_temperature_c: d.max_temperature_c?,
+                max_temperature_c,
                 over_t_max_c: d.over_t_max_c,
                 rms_error_rad: d.rms_error_rad,
                 wire: plant.wire,
                 latent_heat_j_kg: plant.material.latent_heat_j_kg,
-            })
+            }
         })
-        .collect();
-    keep_hottest(&mut all);
-    all
+        .collect()
+}
+
+/// The order of the hottest lists: by controller, then hottest first, ties by index.
+fn hot_order(a: (&str, f64, u64), b: (&str, f64, u64)) -> std::cmp::Ordering {
+    a.0.cmp(b.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2))
 }
 
 /// Sorts by controller, then hottest first (ties by index), and keeps
 /// [`HOT_DRAWS`] of each controller.
 fn keep_hottest(all: &mut Vec<HotDraw>) {
     all.sort_by(|a, b| {
-        a.controller
-            .cmp(&b.controller)
-            .then(b.max_temperature_c.total_cmp(&a.max_temperature_c))
-            .then(a.index.cmp(&b.index))
+        hot_order(
+            (&a.controller, a.max_temperature_c, a.index),
+            (&b.controller, b.max_temperature_c, b.index),
+        )
     });
     let mut kept = 0;
     let mut last: Option<String> = None;
