@@ -509,8 +509,9 @@ fn over_temperature_is_reported_per_run_and_per_study() {
     let defaults = smartjoint_core::ControllerParams::for_wire(&sc.controller_model);
     let m = run_metrics(&sc, defaults);
     let t_max = defaults.max_temperature_c.expect("a cap by default");
-    let expected = (m.max_temperature_c - t_max).max(0.0);
-    assert_eq!(m.over_t_max_c, Some(expected));
+    // The nominal plant stays under the cap: no excess, and it says 0, not nothing.
+    assert!(m.max_temperature_c <= t_max, "{} °C", m.max_temperature_c);
+    assert_eq!(m.over_t_max_c, Some(0.0));
     let uncapped = run_metrics(
         &sc,
         smartjoint_core::ControllerParams {
@@ -533,6 +534,7 @@ fn over_temperature_is_reported_per_run_and_per_study() {
         low.over_t_max_c,
         low.max_temperature_c
     );
+    assert_eq!(low.over_t_max_c, Some(low.max_temperature_c - 40.0));
     let draw = |index, over: Option<f64>| DrawResult {
         index,
         controller: "dismc".into(),
