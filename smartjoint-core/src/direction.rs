@@ -14,7 +14,9 @@
 //! way and has now been given `still_heat_a2s` of I²·t in one heating
 //! (several times what brings a cold wire through its transformation), with
 //! the error toward it over `far_rad` (an axis orthogonal to the bend, a wire
-//! not connected). Once a wire has moved the joint, its standing still is the
+//! not connected). That heat counts only once the antagonist has been off
+//! `antagonist_cooling_s`: a wire still hot from its own heating holds the
+//! joint (austenite is the stiffer phase) until it has cooled back. Once a wire has moved the joint, its standing still is the
 //! controller's business (the end of the stroke, the T_max cap, a stall). A missing reading neither counts nor resets.
 //!
 //! The check is separate from [`crate::JointController`] (the bench loop runs
@@ -58,9 +60,22 @@ pub struct DirectionParams<T> {
     /// Motion in the heated wire's direction below which the joint counts as
     /// still, rad (default 1° = 0.0175 rad).
     pub still_rad: T,
-    /// I²·t given to a still wire that is a fault, A²·s (default 4: 3.3 s at
-    /// 1.1 A; thesis Table 1's cold wire moves the joint after about 1.5 A²·s).
+    /// I²·t given to a still wire that is a fault, A²·s (default 6: 5 s at
+    /// 1.1 A; thesis Table 1's cold wire moves the joint after about 1.5 A²·s,
+    /// and a plant drawn at spread 0.3 (a colder room, later A_s, more c_p
+    /// and h) with the CPX200's coarse readback needed between 4 and 4.5 (4
+    /// tripped SMA_R on one sine-0.08 draw of the 24 per scenario checked;
+    /// 6 leaves a third more).
     pub still_heat_a2s: T,
+    /// How long the antagonist must have been off before a still wire's heat
+    /// counts, s (default 3: about one thermal time constant of thesis
+    /// Table 1's wire, 3.5 s). Heated right after its antagonist, a wire
+    /// cannot move the joint until the antagonist has cooled out of
+    /// austenite: a slowly cooling plant drawn at spread 0.3 held the joint
+    /// 3.4 s while SMA_R took over 4 A²·s (sine-0.08). A wire whose antagonist
+    /// has not been heated at all counts at once, so a wrong setup found on
+    /// the first heating is found as soon as before. 0 counts at once always.
+    pub antagonist_cooling_s: T,
 }
 
 impl<T: RealField + Copy> Default for DirectionParams<T> {
@@ -72,6 +87,7 @@ impl<T: RealField + Copy> Default for DirectionParams<T> {
             far_rad: nalgebra::convert(3.0f64.to_radians()),
             still_rad: nalgebra::convert(1.0f64.to_radians()),
             still_heat_a2s: nalgebra::convert(4.0),
+            antagonist_cooling_s: nalgebra::convert(3.0),
         }
     }
 }
@@ -121,6 +137,8 @@ pub struct DirectionCheck<T> {
     period_s: T,
     /// Whether SMA_B, SMA_R has ever moved the joint `still_rad` its way.
     responded: [bool; 2],
+    /// Time since SMA_B, SMA_R last carried current, s (`None`: never has).
+    off_s: [Option<T>; 2],
     /// Latched.
     fault: Option<DirectionFault>,
 }
@@ -147,6 +165,15 @@ impl<T: RealField + Copy> DirectionCheck<T> {
         if params.samples == 0 {
             return Err(ConfigError::NotPositive("samples"));
         }
+        if !params.antagonist_cooling_s.is_finite() {
+            return Err(ConfigError::NonFinite("antagonist_cooling_s"));
+        }
+        if params.antagonist_cooling_s < T::zero() {
+            return Err(ConfigError::OutOfRange {
+                field: "antagonist_cooling_s",
+                expected: ">= 0 s",
+            });
+        }
         Ok(Self {
             params,
             heating: 0,
@@ -160,6 +187,7 @@ impl<T: RealField + Copy> DirectionCheck<T> {
             heat_a2s: T::zero(),
             period_s,
             responded: [false; 2],
+            off_s: [None; 2],
             fault: None,
         })
     }
@@ -177,6 +205,14 @@ impl<T: RealField + Copy> DirectionCheck<T> {
     ) -> bool {
         if self.fault.is_some() {
             return true;
+        }
+        // The currents are known with or without a reading.
+        for (off, current) in self.off_s.iter_mut().zip([current_b_a, current_r_a]) {
+            *off = if current > T::zero() {
+                Some(T::zero())
+            } else {
+                off.map(|t| t + self.period_s)
+            };
         }
         // A sample without a reading neither counts nor resets (the
         // controller holds its outputs off for it).
@@ -243,7 +279,13 @@ impl<T: RealField + Copy> DirectionCheck<T> {
         } else {
             self.away_count = 0;
         }
-        if !ever_responded && current.is_finite() {
+        let antagonist_cool = self
+            .off_s
+            .get(1 - wire)
+            .copied()
+            .flatten()
+            .is_none_or(|t| t >= p.antagonist_cooling_s);
+        if !ever_responded && antagonist_cool && current.is_finite() {
             self.heat_a2s += current * current * self.period_s;
         }
         if self.away_count >= p.samples {

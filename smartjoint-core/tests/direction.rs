@@ -44,6 +44,47 @@ fn a_joint_that_never_moves_trips_once_the_wire_had_its_heat() {
     assert_eq!(trips_at(0.04, 1.1, |_| Some(0.0)), None);
 }
 
+/// SMA_R heated right after SMA_B (which holds the joint while it cools
+/// out of austenite): its heat counts only once SMA_B has been off 3 s, so
+/// the fault comes 3 s later than for a wire whose antagonist was never
+/// heated — and comes all the same.
+#[test]
+fn a_still_wire_heated_after_its_antagonist_counts_once_that_has_cooled() {
+    let mut c = check();
+    // SMA_B heats for 2 s and moves the joint up 10°.
+    for k in 0..40 {
+        let theta = (k as f64 / 40.0) * 10f64.to_radians();
+        assert!(!c.update(0.3, Some(theta), 1.0, 0.0));
+    }
+    let held = 10f64.to_radians();
+    // Now SMA_R heats at 1.1 A toward a reference 10° lower; the joint stays.
+    let k = (0..2000)
+        .find(|_| c.update(held - 10f64.to_radians(), Some(held), 0.0, 1.1))
+        .expect("trips");
+    let t = k as f64 * TAU_S;
+    // 3 s of grace, then 3.3 s to 4 A²·s (the reading filter's settling within).
+    assert!((6.2..6.6).contains(&t), "tripped at {t} s");
+    assert_eq!(c.fault(), Some(DirectionFault::NoResponse { sma_b: false }));
+    // Without the grace it trips as a first heating would.
+    let mut c = DirectionCheck::new(
+        DirectionParams {
+            antagonist_cooling_s: 0.0,
+            ..DirectionParams::default()
+        },
+        TAU_S,
+    )
+    .expect("valid");
+    for k in 0..40 {
+        let theta = (k as f64 / 40.0) * 10f64.to_radians();
+        assert!(!c.update(0.3, Some(theta), 1.0, 0.0));
+    }
+    let k = (0..2000)
+        .find(|_| c.update(held - 10f64.to_radians(), Some(held), 0.0, 1.1))
+        .expect("trips");
+    let t = k as f64 * TAU_S;
+    assert!((3.2..3.6).contains(&t), "tripped at {t} s");
+}
+
 #[test]
 fn a_wire_that_has_moved_the_joint_may_stand_still_later() {
     let mut c = check();
@@ -126,6 +167,16 @@ fn parameters_are_checked_naming_the_field() {
         ConfigError::NotPositive("samples")
     );
     assert_eq!(bad(d, -1.0), ConfigError::NotPositive("period_s"));
+    for cooling in [-0.1, f64::NAN, f64::INFINITY] {
+        let e = bad(
+            DirectionParams {
+                antagonist_cooling_s: cooling,
+                ..d
+            },
+            TAU_S,
+        );
+        assert_eq!(e.field(), "antagonist_cooling_s", "{cooling}");
+    }
 }
 
 fn value() -> impl Strategy<Value = f64> {
