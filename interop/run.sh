@@ -19,14 +19,18 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import sksurgerynditr
 fi
 py="$venv/bin/python"
 log=$(mktemp -d)
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$log"; }
+# `start` runs in a command substitution (a subshell), so the emulators' pids go to a file, not an
+# array the subshell would keep to itself: every emulator is stopped on the way out.
+cleanup() {
+  [ -f "$log/pids" ] && while read -r p; do kill "$p" 2>/dev/null || true; done < "$log/pids"
+  rm -rf "$log"
+}
 trap cleanup EXIT
 
 start() { # name, args… → prints the pty path
   local name=$1; shift
   "$bin" emulate --log "$@" > "$log/$name.path" 2> "$log/$name.rx" &
-  pids+=($!)
+  echo $! >> "$log/pids"
   for _ in $(seq 50); do [ -s "$log/$name.path" ] && break; sleep 0.1; done
   head -n 1 "$log/$name.path"
 }
