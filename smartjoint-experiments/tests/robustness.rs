@@ -386,8 +386,8 @@ fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
         .expect("exists");
     let mut screening_sc = exact_sc.clone();
     screening_sc.plant.internal_step_s = 0.005;
-    let exact = run(&exact_sc, 0.3, 1, 8, 0..8, &|| {}).expect("runs");
-    let screening = run(&screening_sc, 0.3, 1, 8, 0..8, &|| {}).expect("runs");
+    let exact = run(&exact_sc, 0.3, 1, 16, 0..16, &|| {}).expect("runs");
+    let screening = run(&screening_sc, 0.3, 1, 16, 0..16, &|| {}).expect("runs");
     assert_eq!(exact.internal_step_s, 1e-3);
     assert_eq!(screening.internal_step_s, 0.005);
     // The step was used: the draws are not the exact ones...
@@ -405,6 +405,7 @@ fn a_screening_study_records_its_step_and_approximates_the_exact_one() {
             e.median_rms_rad.expect("runs"),
             s.median_rms_rad.expect("runs"),
         );
+        println!("{name}: median {s} screening vs {e} exact");
         assert!((s - e).abs() <= 0.15 * e, "{name}: {s} vs exact {e}");
     }
     let half = |sc: &scenario::Scenario, range| run(sc, 0.3, 1, 8, range, &|| {}).expect("runs");
