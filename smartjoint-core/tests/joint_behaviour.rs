@@ -486,6 +486,50 @@ fn a_non_finite_preview_value_latches_invalid_reference() {
     assert!(off(&out));
 }
 
+/// Readings of a wire whose resistance differs from the model's converge
+/// to it over a few samples, and a reading at a low current (where a
+/// readback's last digit is a larger share of the voltage) weighs less.
+#[test]
+fn measured_resistance_converges_and_low_currents_weigh_less() {
+    let (wire, p) = table1();
+    let cfg = JointConfig::try_new(wire, p).expect("valid");
+    let mut c = JointController::new(cfg);
+    let mut first_move = None;
+    for k in 0..40 {
+        let out = c.step(Setpoint::hold(0.6), Some(0.0));
+        let i = out.current_b_a;
+        assert!(i > 0.5, "sample {k}: {i} A");
+        let before = c.resistances_ohm().0;
+        c.record_power(Some(i * i * 1.08), Some(0.0));
+        first_move.get_or_insert(c.resistances_ohm().0 - before);
+    }
+    let r = c.resistances_ohm().0;
+    assert!((r - 1.08).abs() < 1.08 * 0.01, "after 40 readings: {r} Ω");
+    // At 0.25 A a reading carries (0.25 / 0.5)² = a quarter of the weight.
+    let mut c = JointController::new(cfg);
+    let out = c.step(Setpoint::hold(0.6), Some(0.0));
+    assert!(out.current_b_a > 0.25);
+    // A controller saturated at 0.25 A gives the low-current reading.
+    let capped = JointConfig::try_new(
+        wire,
+        ControllerParams {
+            max_current_a: 0.25,
+            ..p
+        },
+    )
+    .expect("valid");
+    let mut low = JointController::new(capped);
+    let out_low = low.step(Setpoint::hold(0.6), Some(0.0));
+    assert!((out_low.current_b_a - 0.25).abs() < 1e-12);
+    low.record_power(Some(0.25 * 0.25 * 1.08), Some(0.0));
+    c.record_power(Some(out.current_b_a * out.current_b_a * 1.08), Some(0.0));
+    let full = c.resistances_ohm().0 - wire.resistance_ohm;
+    let quarter = low.resistances_ohm().0 - wire.resistance_ohm;
+    assert!((full - 0.2 * 0.18).abs() < 1e-12, "{full}");
+    assert!((quarter - 0.25 * full).abs() < 1e-12, "{quarter}");
+    assert!(first_move.is_some_and(|m| (m - full).abs() < 1e-12));
+}
+
 /// The supply's power reading replaces I² R_nominal in the last sample's
 /// update, and P / I² becomes the resistance of the next samples' estimate
 /// and cap; readings that cannot be right are ignored.
@@ -505,15 +549,19 @@ fn measured_power_corrects_the_estimate_and_the_resistance() {
     let (temp_b, _) = c.temperatures_c();
     assert!((temp_b - thermal.next_with_power_c(20.0, i * i * 0.72)).abs() < 1e-12);
     assert!(temp_b < out.temp_b_c);
-    assert!((c.resistances_ohm().0 - 0.72).abs() < 1e-12);
+    // One reading at ≥ 0.5 A moves the resistance a fifth of the way (a
+    // readback's last digit is averaged out over several).
+    assert!(i >= 0.5, "{i} A");
+    let moved = wire.resistance_ohm + 0.2 * (0.72 - wire.resistance_ohm);
+    assert!((c.resistances_ohm().0 - moved).abs() < 1e-12);
     assert_eq!(
         c.resistances_ohm().1,
         wire.resistance_ohm,
         "SMA_R carried no current"
     );
-    // The next sample predicts with 0.72 Ω.
+    // The next sample predicts with that resistance.
     let out = c.step(Setpoint::hold(0.6), Some(0.0));
-    let model = thermal.with_resistance(0.72);
+    let model = thermal.with_resistance(moved);
     assert!((out.temp_b_c - model.next_c(temp_b, out.current_b_a)).abs() < 1e-12);
     // Readings that cannot be right leave the estimate and the resistance alone.
     let before = (c.temperatures_c(), c.resistances_ohm());
@@ -551,7 +599,8 @@ fn measured_power_corrects_the_estimate_and_the_resistance() {
 
 /// The T_max cap uses the measured resistance: a wire measured at 0.72 Ω may
 /// take more current before its estimate reaches the cap, one at 1.3 Ω less,
-/// and the estimate corrected by the readings stays at or below it.
+/// and the estimate corrected by the readings stays at it once the averaged
+/// resistance has caught up.
 #[test]
 fn the_temperature_cap_uses_the_measured_resistance() {
     let (wire, p) = table1();
@@ -565,13 +614,13 @@ fn the_temperature_cap_uses_the_measured_resistance() {
             assert!(out.temp_b_c <= t_max, "{out:?}");
             if let Some(r) = r {
                 c.record_power(Some(out.current_b_a * out.current_b_a * r), None);
-                // The first reading is the first news of the resistance: from
-                // the second sample on, the cap holds on the corrected estimate.
-                assert!(
-                    k == 0 || c.temperatures_c().0 <= t_max + 1e-6,
-                    "{:?}",
-                    c.temperatures_c()
-                );
+                // The first reading is the first news of the resistance, and
+                // the estimator averages the readings: from the second sample
+                // on the corrected estimate passes the cap by at most half a
+                // degree, and by nothing once the average has caught up.
+                let over = c.temperatures_c().0 - t_max;
+                assert!(k == 0 || over <= 0.5, "sample {k}: {over} °C over");
+                assert!(k < 15 || over <= 0.02, "sample {k}: {over} °C over");
             }
             i_last = out.current_b_a;
         }

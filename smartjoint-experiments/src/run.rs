@@ -4,7 +4,7 @@
 use smartjoint_core::{ControllerParams, JointConfig, JointController, Mode, Profile, WireParams};
 use smartjoint_model::error::ModelError;
 use smartjoint_model::rig::{PlantParams, Rig, RigSnapshot};
-use smartjoint_model::sensors::{EmtChain, Encoder};
+use smartjoint_model::sensors::{EmtChain, NoisyEncoder, SupplyReadback};
 
 /// Which position sensor closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -220,7 +220,16 @@ fn run_recorded(
         .collect::<Result<Vec<_>, _>>()?;
     let mut controllers = vec![JointController::new(spec.controller_config()?); joints];
     let sensors = spec.plants[0].sensors;
-    let encoder = Encoder::new(sensors.encoder_resolution_rad);
+    let mut encoder = NoisyEncoder::new(&sensors, spec.seed)?;
+    // Per joint, the supply's readback of both outputs (SMA_B, SMA_R).
+    let mut readbacks = (0..joints as u64)
+        .map(|j| {
+            Ok((
+                SupplyReadback::new(&sensors, spec.seed, 2 * j)?,
+                SupplyReadback::new(&sensors, spec.seed, 2 * j + 1)?,
+            ))
+        })
+        .collect::<Result<Vec<_>, ModelError>>()?;
     let mut emt = EmtChain::new(&sensors, joints, spec.seed)?;
     let steps = (spec.duration_s / tau).round() as usize;
     let mut samples = Vec::with_capacity(steps * joints);
@@ -290,7 +299,12 @@ fn run_recorded(
                 latent_r_c,
             });
             // The supply's V·I readback, taken right after the currents are set (as on the bench).
-            let (power_b_w, power_r_w) = rig.output_power_w(out.current_b_a, out.current_r_a);
+            let (delivered_b_a, delivered_r_a) =
+                rig.delivered_currents_a(out.current_b_a, out.current_r_a);
+            let (r_b, r_r) = rig.resistances_ohm();
+            let (readback_b, readback_r) = &mut readbacks[j];
+            let power_b_w = readback_b.power_w(delivered_b_a, r_b);
+            let power_r_w = readback_r.power_w(delivered_r_a, r_r);
             let currents = (out.current_b_a, out.current_r_a);
             let same = |(b, r): (f64, f64)| {
                 b.to_bits() == currents.0.to_bits() && r.to_bits() == currents.1.to_bits()
@@ -351,6 +365,52 @@ mod tests {
 
     fn dismc() -> ControllerParams<f64> {
         ControllerKind::Dismc.params(ControllerParams::for_wire(&WireParams::thesis_table1()))
+    }
+
+    /// The controller's power readings come through the supply's readback
+    /// model: with the CPX200's 10 mV / 1 mA and meter noise the currents
+    /// differ from a run with an exact readback, and the tracking stays
+    /// close (the estimator averages the readings).
+    #[test]
+    fn the_loop_reads_power_through_the_supply_readback() {
+        let realistic = spec("sine-0.04", dismc());
+        let mut exact = realistic.clone();
+        for plant in &mut exact.plants {
+            plant.sensors = plant.sensors.with_exact_readback();
+        }
+        assert_ne!(realistic.plants[0].sensors, exact.plants[0].sensors);
+        let a = run_loop(&realistic).expect("runs");
+        let b = run_loop(&exact).expect("runs");
+        // What the readings feed: the temperature estimate.
+        let differing = a
+            .samples
+            .iter()
+            .zip(&b.samples)
+            .filter(|(x, y)| x.est_b_c != y.est_b_c)
+            .count();
+        let largest = a
+            .samples
+            .iter()
+            .zip(&b.samples)
+            .map(|(x, y)| (x.est_b_c - y.est_b_c).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            differing > a.samples.len() / 2,
+            "{differing} samples differ"
+        );
+        println!("{differing} estimates differ, by at most {largest} °C");
+        assert!(largest < 2.0, "{largest} °C");
+        let rms = |t: &Trace| {
+            let n = t.samples.len() as f64;
+            (t.samples
+                .iter()
+                .map(|s| (s.true_rad - s.reference_rad).powi(2))
+                .sum::<f64>()
+                / n)
+                .sqrt()
+        };
+        let (ra, rb) = (rms(&a), rms(&b));
+        assert!((ra / rb - 1.0).abs() < 0.15, "{ra} vs {rb} rad");
     }
 
     #[test]

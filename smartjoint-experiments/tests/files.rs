@@ -26,6 +26,36 @@ fn shipped_files_are_the_presets() {
     );
 }
 
+/// A plant file written before the readback and the encoder's count noise
+/// were modelled still loads: it gets the CPX200's readback and the exact
+/// encoder (what `SensorParams::thesis` has).
+#[test]
+fn a_plant_file_without_the_readback_fields_gets_the_cpx200s() {
+    let mut old = PLANT.to_string();
+    for key in [
+        "encoder_noise_probability",
+        "readback_voltage_resolution_v",
+        "readback_current_resolution_a",
+        "readback_noise_counts",
+    ] {
+        assert!(
+            old.contains(&format!("{key} =")),
+            "{key} is in the shipped file"
+        );
+        old = without_lines(&old, key);
+    }
+    let plant = parse_plant("old.toml", &old).expect("valid");
+    assert_eq!(plant.sensors, PlantParams::thesis_joint().sensors);
+    assert_eq!(plant.sensors.readback_voltage_resolution_v, 0.01);
+    assert_eq!(plant.sensors.readback_current_resolution_a, 0.001);
+    assert_eq!(plant.sensors.encoder_noise_probability, 0.0);
+    // A bad value is named with its line.
+    let bad = edit(PLANT, "readback_noise_counts", "-1.0");
+    let e = parse_plant("bad.toml", &bad).expect_err("negative noise");
+    assert_eq!(e.line, Some(line_of(PLANT, "readback_noise_counts")), "{e}");
+    assert!(e.message.contains("readback_noise_counts"), "{e}");
+}
+
 fn edit(text: &str, key: &str, value: &str) -> String {
     text.lines()
         .map(|l| {

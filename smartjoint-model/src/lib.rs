@@ -151,7 +151,7 @@ pub use error::ModelError;
 pub use joint::{JointMechanics, MechanicsParams, MechanicsState};
 pub use material::Material;
 pub use rig::{DamageParams, PlantParams, Rig, RigSnapshot};
-pub use sensors::{EmtChain, EmtFrames, Encoder, SensorParams};
+pub use sensors::{EmtChain, EmtFrames, Encoder, NoisyEncoder, SensorParams, SupplyReadback};
 pub use wire::{SmaWire, SmaWireState};
 
 pub use smartjoint_core as core;

@@ -320,6 +320,12 @@ impl Rig {
             current_r_a * current_r_a * r_r,
         )
     }
+    /// The currents that flow when these are asked of the outputs (SMA_B,
+    /// SMA_R), A: as asked, but none through the open SMA_R output of the
+    /// single-wire bench.
+    pub fn delivered_currents_a(&self, current_b_a: f64, current_r_a: f64) -> (f64, f64) {
+        (current_b_a, self.delivered_r_a(current_r_a))
+    }
     /// The current that flows through the SMA_R output when `asked_a` is
     /// asked of it, A: none on the single-wire bench (an open output).
     fn delivered_r_a(&self, asked_a: f64) -> f64 {

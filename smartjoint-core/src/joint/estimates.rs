@@ -52,6 +52,19 @@ impl<T: RealField + Copy> UpperBound<T> {
 /// already make the estimate count half the heat, so no wider.
 const RESISTANCE_RANGE: (f64, f64) = (0.5, 2.0);
 
+/// How far one reading moves the resistance the estimator uses, at
+/// [`RESISTANCE_FULL_WEIGHT_A`] and above (a share of the way from the
+/// resistance used to the reading's). A supply reads V to 10 mV and I to
+/// 1 mA (CPX200), so one reading's P / I² is a few per cent off; averaging
+/// over about five samples (¼ s at 50 ms) brings that to about one, while
+/// the wire's R(ξ) changes over seconds as it transforms.
+const RESISTANCE_GAIN: f64 = 0.2;
+
+/// The current at and above which a reading has its full weight, A; below
+/// it the weight falls with I² (a reading's relative error grows as 1/I
+/// through the voltage's last digit, so its variance as 1/I²).
+const RESISTANCE_FULL_WEIGHT_A: f64 = 0.5;
+
 impl<T: RealField + Copy> JointState<T> {
     /// The latent heat booked for each wire's present heating (SMA_B,
     /// SMA_R), °C, from 0 to ΔH/c_p (`latent_stroke_rad`, [`crate::latent`]):
@@ -76,8 +89,14 @@ impl<T: RealField + Copy> JointState<T> {
     /// supply reports it (W; `None` when there is no reading), called after
     /// [`Self::step`] and before the next one. With `power_feedback` on, the
     /// last sample's temperature update is redone with the measured power
-    /// instead of I² R_nominal, and P / I² becomes the wire's resistance for
-    /// the next samples' estimate and T_max cap. A reading that is not
+    /// instead of I² R_nominal, and P / I² moves the wire's resistance for
+    /// the next samples' estimate and T_max cap toward it (a fifth of the
+    /// way at 0.5 A and above, less at lower currents, by I²: a readback's
+    /// last digit weighs more there). While the average catches up with a
+    /// wire whose resistance is far from the model's, the corrected estimate
+    /// may pass the cap by a fraction of a degree (0.24 °C for 1.3 Ω against
+    /// 0.9 Ω; a cap on each raw reading would follow the readback's noise
+    /// and make the current jitter at the cap). A reading that is not
     /// finite, is negative, or implies a resistance outside 0.5–2× nominal
     /// is ignored (the model's estimate stands).
     pub fn record_power(
@@ -111,8 +130,12 @@ impl<T: RealField + Copy> JointState<T> {
                 if !(measured >= lo && measured <= hi) {
                     return;
                 }
-                *model = thermal.with_resistance(measured);
-                resistance = Some(measured);
+                let full: T = crate::c(RESISTANCE_FULL_WEIGHT_A);
+                let share = i2 / (full * full);
+                let weight = share.min(T::one()) * crate::c(RESISTANCE_GAIN);
+                let used = model.resistance_ohm + (measured - model.resistance_ohm) * weight;
+                *model = thermal.with_resistance(used);
+                resistance = Some(used);
             } else if p > nominal * crate::c(1e-6) {
                 // Power with no current asked for: a reading to distrust.
                 return;
