@@ -1,5 +1,5 @@
 //! The `smartjoint` command line: the thesis experiments on the simulated rig
-//! (`thesis`, `simulate`, `robustness`, `params`, `calibration`), the bench over emulated or
+//! (`thesis`, `simulate`, `robustness`, `tune`, `params`, `calibration`), the bench over emulated or
 //! real devices (`rig --virtual`, `run`, `calibrate-axis`) and the device emulators (`emulate`).
 //! Exit codes: 0 success, 1 a run or emulator failed, 2 a bad argument or
 //! file, 3 a bench run ended on a fault (outputs confirmed off), 4 the outputs
@@ -18,6 +18,7 @@ mod robustness_cmd;
 mod signals;
 mod simulate;
 mod thesis;
+mod tune_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -39,6 +40,7 @@ enum Command {
     Simulate(simulate::Args),
     Robustness(robustness_cmd::Args),
     Params(params_cmd::Args),
+    Tune(tune_cmd::Args),
     Calibration(calibration_cmd::Args),
     Rig(bench::RigArgs),
     Run(bench::RunArgs),
@@ -72,6 +74,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Robustness(a) => robustness_cmd::run(a),
         Command::Params(a) => params_cmd::run(a),
+        Command::Tune(a) => tune_cmd::run(a),
         Command::Calibration(a) => calibration_cmd::run(a),
         Command::Rig(a) => bench::rig(a),
         Command::Run(a) => bench::run(a),

@@ -312,7 +312,7 @@ fn study_scenario(args: &Args) -> Result<scenario::Scenario, CliError> {
 }
 
 /// A pool of `threads` workers (all cores without).
-fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
         pool = pool.num_threads(t);
@@ -336,6 +336,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
             })
         })
         .transpose()?;
+    // Each draw runs the file as the DISMC and with the baseline's PID gains:
+    // a PID file would run under the DISMC's label.
+    if let (Some(p), Some(path)) = (&controller, &args.controller_params) {
+        if matches!(p.law, smartjoint::core::ControlLaw::Pid(_)) {
+            return Err(CliError::Usage(format!(
+                "--controller-params {}: its law is the PID; robustness runs a DISMC file (and the PID baseline beside it)",
+                path.display()
+            )));
+        }
+    }
     let (range, stem) = shard_of(&args)?;
     files::prepare_dir(
         &args.out,

@@ -3,7 +3,7 @@
 use crate::error::CliError;
 use crate::output::{json, say};
 use indicatif::ProgressBar;
-use smartjoint::core::ControllerParams;
+use smartjoint::core::{ControlLaw, ControllerParams};
 use smartjoint::experiments::run::SensorKind;
 use smartjoint::experiments::scenario::{self, ControllerKind};
 use smartjoint::experiments::{config, files, metrics, report};
@@ -48,7 +48,7 @@ pub struct Args {
 }
 
 /// `--controller`: the model's own list of controllers (`ControllerKind`), by name.
-fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
+pub(crate) fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
     use clap::builder::TypedValueParser as _;
     clap::builder::PossibleValuesParser::new(ControllerKind::ALL.map(ControllerKind::name))
         .try_map(|name| ControllerKind::from_name(&name).ok_or("not a controller"))
@@ -110,6 +110,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
         None => ControllerParams::for_wire(&model),
     };
     let kind = args.controller;
+    // A PID file run as a DISMC would be labelled with a law that did not run.
+    if matches!(base.law, ControlLaw::Pid(_)) && !kind.is_pid() {
+        return Err(CliError::Usage(format!(
+            "--controller {}: the controller file's law is the PID; run it with --controller pid or pid-preview",
+            kind.name()
+        )));
+    }
     let params = kind.params(base);
     // Asked for, a preview the controller cannot have is an error, not ignored.
     if matches!(args.preview, Some(OnOff::On)) && params.preview.is_none() {

@@ -1,7 +1,8 @@
 //! The `smartjoint` binary as a user runs it.
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 mod support;
 
@@ -755,4 +756,126 @@ fn the_virtual_rigs_tracker_is_as_noisy_as_the_simulated_emt() {
         "rig {r} vs simulations {sims:?}"
     );
     assert!(r > exact, "the noise costs tracking: {r} vs {exact}");
+}
+
+/// A file `tune` wrote, as JSON.
+fn tune_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("written")).expect("JSON")
+}
+
+/// `smartjoint tune`: a small search writes the tuned controller file, the
+/// result, the objective plot and the report; the file reproduces the
+/// training figure through `simulate`; a PID file is not run under the
+/// DISMC's label.
+#[test]
+fn tune_writes_a_file_that_reproduces_its_training_figure() {
+    let out = scratch("small");
+    let o = bin()
+        .args([
+            "tune",
+            "--controller",
+            "pid-preview",
+            "--evaluations",
+            "8",
+            "--training",
+            "sine-0.08",
+            "--held-out",
+            "sine-0.06",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(printed["controller"], "pid-preview");
+    let result = tune_json(&out.join("tune-pid-preview.json"));
+    let training = result["training"][0]["rms_error_rad"]
+        .as_f64()
+        .expect("rms");
+    assert!(result["objective"].as_f64() <= result["shipped_objective"].as_f64());
+    assert_eq!(result["held_out"][0]["scenario"], "sine-0.06");
+    let svg = std::fs::read_to_string(out.join("tune-pid-preview.svg")).expect("plot");
+    assert!(svg.contains("<svg") && svg.contains("best so far"));
+    let md = std::fs::read_to_string(out.join("tune-pid-preview.md")).expect("report");
+    assert!(md.contains("| `kp_a2_per_rad` |") && md.contains("Held out"));
+    // The tuned file, run by `simulate`, gives the training figure the search measured.
+    let file = out.join("controller-pid-preview-tuned.toml");
+    let o = bin()
+        .args([
+            "simulate",
+            "sine-0.08",
+            "--controller",
+            "pid-preview",
+            "--controller-params",
+        ])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let sim: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(sim["controller"], "pid-preview");
+    let rms = sim["rms_error_rad"].as_f64().expect("rms");
+    assert!((rms - training).abs() < 1e-12, "{rms} vs {training}");
+    // Run as the DISMC, the PID file is refused (it would carry the DISMC's label).
+    for command in [
+        &["simulate", "sine-0.08", "--controller-params"][..],
+        &["robustness", "--runs", "2", "--controller-params"][..],
+    ] {
+        let o = bin()
+            .args(command)
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs");
+        assert_eq!(o.status.code(), Some(2), "{command:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("law is the PID"));
+    }
+}
+
+/// `tune`: Ctrl-C ends a long search with the best so far written (exit 130).
+#[test]
+fn tune_ends_on_ctrl_c_with_the_best_so_far_written() {
+    let out = scratch("stopped");
+    let mut child = bin()
+        .args([
+            "tune",
+            "--evaluations",
+            "100000",
+            "--training",
+            "sine-0.08",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("starts");
+    // Let it run a few generations.
+    std::thread::sleep(Duration::from_secs(3));
+    // SAFETY: signalling our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let started = Instant::now();
+    let o = loop {
+        if let Some(_status) = child.try_wait().expect("waits") {
+            break child.wait_with_output().expect("output");
+        }
+        assert!(started.elapsed() < Duration::from_secs(60), "still running");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("best so far is written"));
+    let result = tune_json(&out.join("tune-pid-preview.json"));
+    assert_eq!(result["stopped"], true);
+    let n = result["evaluations"].as_u64().expect("count");
+    assert!(n > 0 && n < 100_000, "{n}");
+    assert!(out.join("controller-pid-preview-tuned.toml").exists());
 }

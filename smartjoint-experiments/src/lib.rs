@@ -4,7 +4,7 @@
 //! of `smartjoint-model` and reports on it: the closed-loop runner ([`run`]),
 //! the thesis scenarios ([`scenario`]), metrics ([`metrics`]), CSV, SVG and
 //! the report ([`report`], [`suite`]: `smartjoint thesis`), the Monte Carlo
-//! robustness study ([`robustness`]), and the TOML parameter files
+//! robustness study ([`robustness`]), the tuner ([`tune`]), and the TOML parameter files
 //! ([`config`], [`files`]). The controller only ever sees its own nominal
 //! (or given) model, the measurements and the reference.
 //!
@@ -34,6 +34,7 @@ pub mod scenario;
 mod scenario_table;
 pub mod suite;
 mod suite_report;
+pub mod tune;
 
 pub use run::{
     run_loop, run_loop_reusing, JointReference, LoopSpec, Recording, Sample, SensorKind, Trace,

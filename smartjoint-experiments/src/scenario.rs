@@ -6,7 +6,7 @@ use crate::run::{
     SensorKind, Trace,
 };
 use crate::scenario_table::{Plant, Reference, Row, THESIS};
-use smartjoint_core::{ControllerParams, PidGains, Profile, WireParams};
+use smartjoint_core::{ControlLaw, ControllerParams, PidGains, Profile, WireParams};
 use smartjoint_model::error::ModelError;
 use smartjoint_model::rig::PlantParams;
 
@@ -56,8 +56,14 @@ impl ControllerKind {
     }
 
     /// The controller parameters of this kind on top of `base` (the
-    /// scenario's interlock setting is applied by the caller).
+    /// scenario's interlock setting is applied by the caller). A `base`
+    /// whose law is already the PID (a tuned controller file) keeps its
+    /// gains for `pid` and `pid-preview`; any other base gets the baseline gains.
     pub fn params(self, base: ControllerParams<f64>) -> ControllerParams<f64> {
+        let pid = || match base.law {
+            ControlLaw::Pid(_) => base,
+            _ => base.pid(PidGains::baseline()),
+        };
         match self {
             Self::Dismc => base,
             Self::DismcNoDob => ControllerParams {
@@ -67,10 +73,15 @@ impl ControllerKind {
             Self::DismcThesis => base.thesis_literal(),
             Self::Pid => ControllerParams {
                 preview: None,
-                ..base.pid(PidGains::baseline())
+                ..pid()
             },
-            Self::PidPreview => base.pid(PidGains::baseline()),
+            Self::PidPreview => pid(),
         }
+    }
+
+    /// Whether this kind runs the PID law.
+    pub fn is_pid(self) -> bool {
+        matches!(self, Self::Pid | Self::PidPreview)
     }
 }
 
