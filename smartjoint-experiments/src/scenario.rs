@@ -131,6 +131,9 @@ pub struct Scenario {
     pub thesis_value_rad: Option<f64>,
     /// Which of our metrics the thesis' number compares with.
     pub thesis_metric: ThesisMetric,
+    /// A held-out reference (issue 31): no shipped parameter was tuned on
+    /// it; `report.md` gives it its own table.
+    pub held_out: bool,
 }
 
 impl Scenario {
@@ -270,6 +273,7 @@ fn build(row: &Row) -> Result<Scenario, ModelError> {
         thesis_figure: row.thesis_figure,
         thesis_value_rad: row.thesis_value_rad,
         thesis_metric: row.thesis_metric,
+        held_out: row.held_out,
     })
 }
 
@@ -296,6 +300,25 @@ fn segments(reference: Reference, joints: usize) -> Result<Vec<Segment>, ModelEr
             })
             .collect::<Result<_, ModelError>>()?,
         Reference::Sine { freq_hz } => vec![sine_segment(freq_hz)?],
+        Reference::Wave {
+            mean_deg,
+            swing_deg,
+            freq_hz,
+            periods,
+        } => vec![Segment {
+            references: vec![JointReference {
+                profile: Profile::sine(
+                    deg(mean_deg),
+                    deg(swing_deg),
+                    freq_hz,
+                    -std::f64::consts::FRAC_PI_2,
+                )?,
+                delay_s: 0.0,
+            }],
+            duration_s: periods / freq_hz,
+            steady_windows_s: vec![],
+            room_changes: vec![],
+        }],
         Reference::Chain {
             levels_deg,
             dwell_s,

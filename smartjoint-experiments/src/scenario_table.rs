@@ -36,6 +36,13 @@ pub(crate) enum Reference {
     },
     /// θ_r = 20°·(1 − cos 2πFt) for 4 periods.
     Sine { freq_hz: f64 },
+    /// θ_r = mean − swing·cos 2πFt, degrees, for `periods` periods.
+    Wave {
+        mean_deg: f64,
+        swing_deg: f64,
+        freq_hz: f64,
+        periods: f64,
+    },
     /// Every joint the same levels, joint j `j × delay_s` behind, for `duration_s`.
     Chain {
         levels_deg: &'static [f64],
@@ -61,6 +68,9 @@ pub(crate) struct Row {
     pub thesis_metric: ThesisMetric,
     /// The room changing during the run (the controller not told).
     pub room_change: Option<RoomChange>,
+    /// A held-out reference (issue 31): no shipped parameter was tuned on
+    /// it; reported in its own table.
+    pub held_out: bool,
 }
 
 /// The defaults most rows share: the thesis joint, one joint, the encoder,
@@ -78,6 +88,7 @@ const BASE: Row = Row {
     thesis_value_rad: None,
     thesis_metric: ThesisMetric::Qualitative,
     room_change: None,
+    held_out: false,
 };
 
 const SINE_DESCRIPTION: &str = "sine 20°(1 − cos 2πFt), 4 periods, no interlock";
@@ -103,7 +114,7 @@ const ROOM_DESCRIPTION_WARM: &str =
     "the 0.04 Hz sine, no interlock, in a room 5 °C warmer than the controller's model";
 
 /// Every scenario, in report order.
-pub(crate) const THESIS: [Row; 18] = [
+pub(crate) const THESIS: [Row; 24] = [
     Row {
         name: "single-staircase",
         description: "single SMA_B wire, staircase 0→10→20→30→40°, with and without DOB",
@@ -229,6 +240,82 @@ pub(crate) const THESIS: [Row; 18] = [
         thesis_metric: ThesisMetric::Rms,
         ..BASE
     },
+    // Held out (issue 31): references and rooms no shipped parameter was
+    // tuned on — other frequencies, amplitudes and offsets, irregular levels
+    // and dwell times, a colder room, the interlock on a slow sine. The
+    // levels and dwell times of `held-levels` were written once by hand to be
+    // irregular, not chosen from any run.
+    Row {
+        name: "held-sine-small",
+        description: "held out: a small sine 8°(1 − cos 2πFt) at 0.035 Hz, 4 periods, no interlock",
+        interlock: false,
+        reference: Reference::Wave {
+            mean_deg: 8.0,
+            swing_deg: 8.0,
+            freq_hz: 0.035,
+            periods: 4.0,
+        },
+        held_out: true,
+        ..BASE
+    },
+    Row {
+        name: "held-sine-offset",
+        description: "held out: 35° ± 15° at 0.045 Hz (offset from the straight joint), 4 periods, no interlock",
+        interlock: false,
+        reference: Reference::Wave {
+            mean_deg: 35.0,
+            swing_deg: 15.0,
+            freq_hz: 0.045,
+            periods: 4.0,
+        },
+        held_out: true,
+        ..BASE
+    },
+    Row {
+        name: "held-sine-fast",
+        description: "held out: 15°(1 − cos 2πFt) at 0.1 Hz, faster than the sweep, 6 periods, no interlock",
+        interlock: false,
+        reference: Reference::Wave {
+            mean_deg: 15.0,
+            swing_deg: 15.0,
+            freq_hz: 0.1,
+            periods: 6.0,
+        },
+        held_out: true,
+        ..BASE
+    },
+    Row {
+        name: "held-levels",
+        description: "held out: irregular levels 12, 41, 7, 33, 52, 19, 0° held 9 s each, no interlock",
+        interlock: false,
+        reference: Reference::Levels {
+            levels_deg: &[12.0, 41.0, 7.0, 33.0, 52.0, 19.0, 0.0],
+            dwell_s: 9.0,
+        },
+        held_out: true,
+        ..BASE
+    },
+    Row {
+        name: "held-sine-cold-room",
+        description: "held out: the 0.04 Hz sine, no interlock, in a room 8 °C colder than the controller's model",
+        interlock: false,
+        plant: Plant::WarmRoom(-8.0),
+        reference: Reference::Sine { freq_hz: 0.04 },
+        held_out: true,
+        ..BASE
+    },
+    Row {
+        name: "held-interlock-slow",
+        description: "held out: 20°(1 − cos 2πFt) at 0.02 Hz with the 26 °C interlock, 2 periods",
+        reference: Reference::Wave {
+            mean_deg: 20.0,
+            swing_deg: 20.0,
+            freq_hz: 0.02,
+            periods: 2.0,
+        },
+        held_out: true,
+        ..BASE
+    },
     Row {
         name: "obstacle",
         description: "hard stop at 20° while the reference asks for 40°: the stall fault must trip",
@@ -254,6 +341,12 @@ mod tests {
                 "{} twice",
                 row.name
             );
+        }
+        // Held-out rows are named so, and none is a training run of the tuner.
+        for row in THESIS.iter().filter(|r| r.held_out) {
+            assert!(row.name.starts_with("held-"), "{}", row.name);
+            assert!(row.thesis_figure.is_none());
+            assert!(!crate::tune::DEFAULT_TRAINING.contains(&row.name));
         }
         // The report's Fig. 19–20 table looks the sweep up as `sine-{f}`.
         for f in SINE_FREQUENCIES_HZ {

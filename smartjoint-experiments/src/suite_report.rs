@@ -50,6 +50,45 @@ fn over_t_max_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) 
     }
 }
 
+/// The held-out references: RMS per controller, the DISMC's ratio to the
+/// best of the PID baselines (as shipped: untuned), its hottest wire and faults.
+fn held_out_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) {
+    let held: Vec<&Scenario> = scenarios.iter().filter(|s| s.held_out).collect();
+    if held.is_empty() {
+        return;
+    }
+    md.push_str("\n## Held-out references\n\n");
+    md.push_str("References and rooms no shipped parameter was tuned on (other frequencies, amplitudes and offsets, irregular levels, a colder room, the interlock on a slow sine): RMS error, rad. The ratio is the best PID baseline's RMS over the DISMC's; the shipped `pid` and `pid-preview` gains are the untuned baseline (`smartjoint tune` tunes them; BENCHMARKS.md).\n\n");
+    md.push_str("| scenario | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview | best PID / dismc | max T dismc (°C) | faults dismc |\n|---|---|---|---|---|---|---|---|---|\n");
+    for s in held {
+        let rms = |k: ControllerKind| find(summary, &s.name, k.name()).map(|e| e.rms_error_rad);
+        let d = find(summary, &s.name, "dismc");
+        let best_pid = [rms(ControllerKind::Pid), rms(ControllerKind::PidPreview)]
+            .into_iter()
+            .flatten()
+            .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.min(v))));
+        let ratio = match (best_pid, rms(ControllerKind::Dismc)) {
+            (Some(p), Some(d)) if d > 0.0 => format!("{:.2}", p / d),
+            _ => "—".into(),
+        };
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {ratio} | {} | {} |\n",
+            s.name,
+            fmt_rad(rms(ControllerKind::Dismc)),
+            fmt_rad(rms(ControllerKind::DismcNoDob)),
+            fmt_rad(rms(ControllerKind::DismcThesis)),
+            fmt_rad(rms(ControllerKind::Pid)),
+            fmt_rad(rms(ControllerKind::PidPreview)),
+            d.map_or("—".into(), |e| format!("{:.1}", e.max_temperature_c)),
+            d.map_or("—".into(), |e| if e.faults.is_empty() {
+                "none".into()
+            } else {
+                e.faults.join(", ")
+            }),
+        ));
+    }
+}
+
 pub(crate) fn markdown(
     scenarios: &[Scenario],
     summary: &Summary,
@@ -73,7 +112,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
         &mut md,
         "|---|---|---|---|---|---|---|---|---|---|---|".into(),
     );
-    for s in scenarios {
+    for s in scenarios.iter().filter(|s| !s.held_out) {
         let cell =
             |k: ControllerKind| find(summary, &s.name, k.name()).and_then(|e| headline(s, e));
         let d = find(summary, &s.name, "dismc");
@@ -103,6 +142,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
             ),
         );
     }
+    held_out_table(&mut md, scenarios, summary);
     over_t_max_table(&mut md, scenarios, summary);
     if let Some(e) = find(summary, "two-joints", "dismc") {
         if let Some(j) = &e.joints {
@@ -206,4 +246,61 @@ SMA_B must be re-oriented (≥ σ_s^cr), which SMA_R's 2° pre-strain against th
         cycle.reset_rad.to_degrees(),
     ));
     Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::markdown;
+    use crate::metrics::metrics;
+    use crate::report::{ScenarioSummary, Summary};
+    use crate::scenario::{self, ControllerKind};
+    use smartjoint_core::ControllerParams;
+
+    /// The held-out references have their own table (with the DISMC's ratio
+    /// to the best PID) and stay out of the thesis table.
+    #[test]
+    fn held_out_references_get_their_own_table() {
+        let all = scenario::all().expect("scenarios");
+        let held: Vec<_> = all.iter().filter(|s| s.held_out).collect();
+        assert!(held.len() >= 6, "{} held out", held.len());
+        let chosen: Vec<_> = all
+            .iter()
+            .filter(|s| s.name == "sine-0.08" || s.name == "held-sine-fast")
+            .cloned()
+            .collect();
+        let mut summary = Summary {
+            scenarios: Vec::new(),
+        };
+        for sc in &chosen {
+            for kind in [ControllerKind::Dismc, ControllerKind::Pid] {
+                let p = kind.params(ControllerParams::for_wire(&sc.controller_model));
+                let m = metrics(&scenario::run(sc, p, 1).expect("runs"));
+                summary
+                    .scenarios
+                    .push(ScenarioSummary::new(sc, kind.name(), &m));
+            }
+        }
+        let md = markdown(&chosen, &summary, &[]).expect("report");
+        let (thesis, rest) = md
+            .split_once("## Held-out references")
+            .expect("the section");
+        assert!(thesis.contains("| sine-0.08 |"));
+        assert!(!thesis.contains("held-sine-fast"), "{thesis}");
+        let section = rest.split("\n## ").next().unwrap_or_default();
+        let row = section
+            .lines()
+            .find(|l| l.starts_with("| held-sine-fast |"))
+            .expect("its row");
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let rms = |name: &str| {
+            summary
+                .scenarios
+                .iter()
+                .find(|e| e.name == "held-sine-fast" && e.controller == name)
+                .map(|e| e.rms_error_rad)
+                .expect("ran")
+        };
+        assert_eq!(cells[2], format!("{:.4}", rms("dismc")));
+        assert_eq!(cells[7], format!("{:.2}", rms("pid") / rms("dismc")));
+    }
 }

@@ -252,7 +252,8 @@ fn space_error(field: impl Into<String>, reason: impl Into<String>) -> TuneError
 impl SearchSpace {
     /// The default search of `kind`: its own parameters (the law's gains and,
     /// with a preview, the preview's), bounds wide around the shipped values,
-    /// the default training set, 200 evaluations, seed 1.
+    /// the default training set, the suite's held-out references, 200
+    /// evaluations, seed 1.
     pub fn default_for(kind: ControllerKind) -> Self {
         let p = |name: &str, min: f64, max: f64, log: bool| Parameter {
             name: name.to_string(),
@@ -279,7 +280,11 @@ impl SearchSpace {
         Self {
             controller: kind.name().to_string(),
             training: DEFAULT_TRAINING.iter().map(|s| s.to_string()).collect(),
-            held_out: Vec::new(),
+            held_out: crate::scenario_table::THESIS
+                .iter()
+                .filter(|r| r.held_out)
+                .map(|r| r.name.to_string())
+                .collect(),
             evaluations: 200,
             seed: 1,
             parameters,
