@@ -42,7 +42,7 @@ pub const DEFAULT_TRAINING: [&str; 3] = ["sine-0.04", "sine-0.08", "continuous-i
 #[serde(deny_unknown_fields)]
 pub struct Parameter {
     /// The field, as in the controller file (`kp_a2_per_rad`,
-    /// `preview.preheat_c`, …); [`TUNABLE`] lists them.
+    /// `preview.preheat_c`, …); [`tunable_names`] lists them.
     pub name: String,
     /// Lower bound, in the field's unit.
     pub min: f64,
@@ -204,19 +204,10 @@ const TUNABLES: [Tunable; 10] = [
     },
 ];
 
-/// The names [`Parameter::name`] may take.
-pub const TUNABLE: [&str; 10] = [
-    "kp_a2_per_rad",
-    "ki_a2_per_rad_s",
-    "kd_a2_s_per_rad",
-    "integral_gain",
-    "dob_weight",
-    "dob_filter",
-    "preview.preheat_c",
-    "preview.reversal_band_rad",
-    "preview.aim_samples",
-    "latent_stroke_rad",
-];
+/// The names [`Parameter::name`] may take, in the order of the controller file.
+pub fn tunable_names() -> impl Iterator<Item = &'static str> {
+    TUNABLES.iter().map(|t| t.name)
+}
 
 fn tunable(name: &str) -> Option<&'static Tunable> {
     TUNABLES.iter().find(|t| t.name == name)
@@ -293,11 +284,11 @@ impl SearchSpace {
 
     /// The file's text (`smartjoint params search-space`).
     pub fn to_toml(&self) -> String {
-        let mut text = String::from(
+        let mut text = format!(
             "# smartjoint tune: the search space (`smartjoint params search-space`).\n\
-             # Names: the controller file's fields: kp_a2_per_rad, ki_a2_per_rad_s, kd_a2_s_per_rad,\n\
-             # integral_gain, dob_weight, dob_filter, preview.preheat_c, preview.reversal_band_rad,\n\
-             # preview.aim_samples, latent_stroke_rad. `log = true` searches on a log scale.\n",
+             # Names: the controller file's fields {}.\n\
+             # `log = true` searches on a log scale.\n",
+            tunable_names().collect::<Vec<_>>().join(", ")
         );
         text.push_str(&toml::to_string(self).unwrap_or_default());
         text
@@ -343,7 +334,10 @@ impl SearchSpace {
             let Some(t) = tunable(&p.name) else {
                 return Err(space_error(
                     field,
-                    format!("not a tunable field; one of {}", TUNABLE.join(", ")),
+                    format!(
+                        "not a tunable field; one of {}",
+                        tunable_names().collect::<Vec<_>>().join(", ")
+                    ),
                 ));
             };
             if !(t.applies)(&base) {
