@@ -161,3 +161,8 @@ pub(crate) fn yes() -> bool {
 pub(crate) fn c<T: nalgebra::RealField + Copy>(x: f64) -> T {
     nalgebra::convert(x)
 }
+
+/// The README's example, compiled and run as a doctest so that it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

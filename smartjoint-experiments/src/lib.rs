@@ -41,3 +41,8 @@ pub use run::{
 };
 pub use smartjoint_model as model;
 pub use smartjoint_model::ModelError;
+
+/// The README's example, compiled and run as a doctest so that it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -155,3 +155,8 @@ pub use sensors::{EmtChain, EmtFrames, Encoder, NoisyEncoder, SensorParams, Supp
 pub use wire::{SmaWire, SmaWireState};
 
 pub use smartjoint_core as core;
+
+/// The README's example, compiled and run as a doctest so that it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
