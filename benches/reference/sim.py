@@ -4,6 +4,8 @@ the same Liang-Rogers/Brinson wires, joint moment balance and DISMC + DOB +
 arbiter + thermal estimator, in numpy/scipy. Used to check trajectories against
 the Rust crates and to quote a speed ratio on the same machine (BENCHMARKS-HISTORY.md).
 
+Needs scipy (numpy comes with it): `python3 -m pip install -r benches/reference/requirements.txt`.
+
     python3 benches/reference/sim.py open-loop OUT.csv     # thesis Fig. 11 cycle, 1.0 A
     python3 benches/reference/sim.py bend-10 OUT.csv       # DISMC, 0 -> 10 deg, 20 s, encoder
 """

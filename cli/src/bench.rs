@@ -26,9 +26,10 @@ use std::sync::atomic::AtomicUsize;
 /// The full stack (drivers, real-time loop, controller) over emulated devices driven by the rig's physics.
 #[derive(clap::Args)]
 pub struct RigArgs {
-    /// Required: the emulated bench (there is no other kind yet).
+    /// The emulated bench: what `rig` always runs (the flag may be given or
+    /// left out; the real bench is `smartjoint run`).
     #[arg(long = "virtual")]
-    virtual_rig: bool,
+    _virtual_rig: bool,
     /// A single-part scenario (e.g. sine-0.04).
     #[arg(long, default_value = "sine-0.04")]
     scenario: String,
@@ -369,11 +370,6 @@ fn connect_virtual(
 }
 
 pub fn rig(args: RigArgs) -> Result<(), CliError> {
-    if !args.virtual_rig {
-        return Err(CliError::Usage(
-            "`rig` needs --virtual (for the real bench use `smartjoint run`)".into(),
-        ));
-    }
     let stop = signals::stop_flag()?;
     let (sc, references, duration_s) = bench_scenario(&args.scenario)?;
     let (controller, period_s) = bench_controller(&sc)?;
@@ -421,11 +417,21 @@ pub fn rig(args: RigArgs) -> Result<(), CliError> {
     let per_joint: Vec<f64> = sq.iter().map(|s| (s / n.max(1) as f64).sqrt()).collect();
     let rms = (n > 0).then(|| (sq.iter().sum::<f64>() / (n * joints) as f64).sqrt());
     let outputs_on = world.outputs_on();
+    let deadline_on = config.deadline.is_some();
+    if !deadline_on && report.overruns > 0 {
+        // Overruns are expected when the rig runs faster than its devices answer;
+        // say so, rather than let "completed" read as "on time".
+        warn(format!(
+            "smartjoint: rig: {} of {} periods overran; the deadline policy is off at --speed {} (`--deadline-policy on` makes an overrun a fault)",
+            report.overruns, report.samples, args.speed
+        ));
+    }
     finish(
         &args.scenario,
         &report,
         &log_path,
         serde_json::json!({
+            "deadline_policy": if deadline_on { "on" } else { "off" },
             "speed": args.speed,
             "ideal_sensors": args.ideal_sensors,
             "rms_error_rad": rms,

@@ -11,11 +11,11 @@ use std::time::Duration;
 /// Start a device emulator on a pseudo-terminal, print its path, serve until killed.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Write every received command line to stderr.
-    #[arg(long)]
+    /// Write every received command line to stderr (before or after the device's name).
+    #[arg(long, global = true)]
     log: bool,
     /// Delay every reply this long, ms (0 to 60,000; a stalled device).
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u64).range(0..=60_000))]
+    #[arg(long, global = true, default_value_t = 0, value_parser = clap::value_parser!(u64).range(0..=60_000))]
     reply_delay_ms: u64,
     #[command(subcommand)]
     device: Device,

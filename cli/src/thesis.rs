@@ -66,10 +66,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
     say(&result.report_md)?;
     let (steps, reused) = result.steps_reused;
     say(format!(
-        "wrote {} runs to {} (CSV, SVG, report.md, summary.json) in {:.1} s; \
+        "wrote {} runs to {} (CSV, SVG, report.md, summary.json) and ran {} more for the ablation in {:.1} s; \
          the rig's state taken from a recorded run at {:.1} % of {steps} joint samples",
         result.summary.scenarios.len(),
         args.out.display(),
+        result.ablation.len(),
         start.elapsed().as_secs_f64(),
         100.0 * reused as f64 / steps.max(1) as f64,
     ))

@@ -88,15 +88,19 @@ fn unknown_scenarios_and_unsupported_runs_say_so() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("smartjoint simulate list"));
     let o = bin().args(["simulate", "list"]).output().expect("runs");
     assert!(String::from_utf8_lossy(&o.stdout).contains("continuous-interlock"));
-    let o = bin().arg("rig").output().expect("runs");
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--virtual"));
-    let o = bin()
-        .args(["rig", "--virtual", "--scenario", "bend-levels"])
-        .output()
-        .expect("runs");
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("one part"));
+    // `rig` is always the emulated bench: with or without --virtual it gets
+    // as far as the scenario (one part only), not refused for a missing flag.
+    for args in [
+        &["rig", "--virtual", "--scenario", "bend-levels"][..],
+        &["rig", "--scenario", "bend-levels"][..],
+    ] {
+        let o = bin().args(args).output().expect("runs");
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("one part"),
+            "{args:?}"
+        );
+    }
     // A preview asked of a controller that has none is refused, not ignored.
     let out = scratch("no-preview");
     for (controller, says) in [
@@ -163,8 +167,17 @@ fn the_virtual_rig_matches_the_simulation() {
         "{}",
         String::from_utf8_lossy(&rig.stderr)
     );
+    let stderr = String::from_utf8_lossy(&rig.stderr).into_owned();
     let rig: serde_json::Value = serde_json::from_slice(&rig.stdout).expect("JSON");
     assert_eq!(rig["ending"], "completed");
+    // At 20× the deadline policy is off: said in the JSON, and overruns said on stderr.
+    assert_eq!(rig["deadline_policy"], "off");
+    let overruns = rig["overruns"].as_u64().expect("count");
+    assert_eq!(
+        stderr.contains("the deadline policy is off"),
+        overruns > 0,
+        "{overruns} overruns: {stderr}"
+    );
     assert_eq!(rig["ideal_sensors"], true);
     assert_eq!(rig["outputs_confirmed_off"], true);
     assert_eq!(
@@ -878,4 +891,57 @@ fn tune_ends_on_ctrl_c_with_the_best_so_far_written() {
     let n = result["evaluations"].as_u64().expect("count");
     assert!(n > 0 && n < 100_000, "{n}");
     assert!(out.join("controller-pid-preview-tuned.toml").exists());
+}
+
+/// `emulate`'s own options go before or after the device's name
+/// (`emulate aurora --log` used to be refused): either way the emulator
+/// starts and prints its pty.
+#[test]
+fn emulate_takes_its_options_after_the_device_too() {
+    use std::io::{BufRead, BufReader};
+    for args in [
+        &["emulate", "--log", "psu"][..],
+        &["emulate", "psu", "--log", "--reply-delay-ms", "1"][..],
+        &["emulate", "aurora", "--sensors", "3", "--log"][..],
+    ] {
+        let mut child = bin()
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("starts");
+        let mut line = String::new();
+        let stdout = child.stdout.take().expect("piped");
+        BufReader::new(stdout).read_line(&mut line).expect("a line");
+        let _ = child.kill();
+        let _ = child.wait();
+        assert!(line.starts_with("/dev/"), "{args:?}: {line:?}");
+    }
+}
+
+/// `thesis` says how many runs it wrote (the entries of summary.json) and how
+/// many more it ran for the ablation, and report.md carries the held-out table.
+#[test]
+fn thesis_counts_what_it_ran() {
+    let out = scratch("thesis");
+    let o = bin()
+        .args(["thesis", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let last = stdout.lines().last().unwrap_or_default();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("JSON");
+    let runs = summary["scenarios"].as_array().map_or(0, Vec::len);
+    assert!(runs >= 120, "{runs}");
+    assert!(
+        last.starts_with(&format!("wrote {runs} runs to "))
+            && last.contains("more for the ablation"),
+        "{last}"
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report");
+    assert!(report.contains("## Held-out references") && report.contains("| held-levels |"));
 }
