@@ -314,7 +314,7 @@ impl Rig {
     /// What the supply's V·I readback gives right after the currents are set.
     pub fn output_power_w(&self, current_b_a: f64, current_r_a: f64) -> (f64, f64) {
         let (r_b, r_r) = self.resistances_ohm();
-        let current_r_a = self.delivered_r_a(current_r_a);
+        let (current_b_a, current_r_a) = self.delivered_currents_a(current_b_a, current_r_a);
         (
             current_b_a * current_b_a * r_b,
             current_r_a * current_r_a * r_r,

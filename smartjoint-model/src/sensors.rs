@@ -91,61 +91,71 @@ impl SensorParams {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ModelError> {
+        // Finite and within [lo, hi) (`open`) or [lo, hi]; the error names the field.
+        let within = |v: f64, field: &'static str, lo: f64, hi: f64, open: bool, reason| {
+            check(v, field, false)?;
+            let inside = v >= lo && if open { v < hi } else { v <= hi };
+            if inside {
+                Ok(())
+            } else {
+                Err(ModelError::Parameter { field, reason })
+            }
+        };
         check(self.encoder_resolution_rad, "encoder_resolution_rad", true)?;
         check(self.emt_rate_hz, "emt_rate_hz", true)?;
-        check(
-            self.emt_orientation_noise_rad,
-            "emt_orientation_noise_rad",
-            false,
-        )?;
-        let p = check(
-            self.emt_missing_probability,
-            "emt_missing_probability",
-            false,
-        )?;
-        let unit = |v: f64, field: &'static str| -> Result<(), ModelError> {
-            check(v, field, false)?;
-            if (0.0..1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(ModelError::Parameter {
-                    field,
-                    reason: "must be in [0, 1)",
-                })
-            }
-        };
-        unit(self.encoder_noise_probability, "encoder_noise_probability")?;
-        let non_negative = |v: f64, field: &'static str, most: f64| -> Result<(), ModelError> {
-            check(v, field, false)?;
-            if (0.0..=most).contains(&v) {
-                Ok(())
-            } else {
-                Err(ModelError::Parameter {
-                    field,
-                    reason: "out of range (0 to a tenth of the full scale; noise 0 to 10 counts)",
-                })
-            }
-        };
-        non_negative(
-            self.readback_voltage_resolution_v,
-            "readback_voltage_resolution_v",
-            6.0,
-        )?;
-        non_negative(
-            self.readback_current_resolution_a,
-            "readback_current_resolution_a",
-            1.0,
-        )?;
-        non_negative(self.readback_noise_counts, "readback_noise_counts", 10.0)?;
-        if !(0.0..1.0).contains(&p) || self.emt_orientation_noise_rad < 0.0 {
-            return Err(ModelError::Parameter {
-                field: if self.emt_orientation_noise_rad < 0.0 {
-                    "emt_orientation_noise_rad"
-                } else {
-                    "emt_missing_probability"
-                },
-                reason: "out of range",
-            });
+        let unbounded = f64::INFINITY;
+        let fields = [
+            (
+                self.emt_orientation_noise_rad,
+                "emt_orientation_noise_rad",
+                0.0,
+                unbounded,
+                false,
+                "out of range",
+            ),
+            (
+                self.emt_missing_probability,
+                "emt_missing_probability",
+                0.0,
+                1.0,
+                true,
+                "out of range",
+            ),
+            (
+                self.encoder_noise_probability,
+                "encoder_noise_probability",
+                0.0,
+                1.0,
+                true,
+                "must be in [0, 1)",
+            ),
+            (
+                self.readback_voltage_resolution_v,
+                "readback_voltage_resolution_v",
+                0.0,
+                6.0,
+                false,
+                "must be 0 to 6 V (a tenth of the full scale)",
+            ),
+            (
+                self.readback_current_resolution_a,
+                "readback_current_resolution_a",
+                0.0,
+                1.0,
+                false,
+                "must be 0 to 1 A (a tenth of the full scale)",
+            ),
+            (
+                self.readback_noise_counts,
+                "readback_noise_counts",
+                0.0,
+                10.0,
+                false,
+                "must be 0 to 10 counts",
+            ),
+        ];
+        for (v, field, lo, hi, open, reason) in fields {
+            within(v, field, lo, hi, open, reason)?;
         }
         Ok(())
     }
