@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 use smartjoint_experiments::scenario::ControllerKind;
-use smartjoint_experiments::tune::{evaluate_setting, SearchSpace};
+use smartjoint_experiments::tune::{Prepared, SearchSpace};
 use std::time::Instant;
 
 fn main() {
@@ -20,6 +20,14 @@ fn main() {
         .unwrap_or(ControllerKind::PidPreview);
     let levels: usize = args.get(2).and_then(|l| l.parse().ok()).unwrap_or(8).max(2);
     let space = SearchSpace::default_for(kind);
+    // The scenarios are built once, not per grid point.
+    let prepared = match Prepared::new(&space) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
     let axes: Vec<Vec<f64>> = space
         .parameters
         .iter()
@@ -49,7 +57,7 @@ fn main() {
                     v
                 })
                 .collect();
-            let (objective, _) = evaluate_setting(&space, &values).ok()?;
+            let (objective, _) = prepared.evaluate_values(&values).ok()?;
             Some((objective, values))
         })
         .min_by(|a, b| a.0.total_cmp(&b.0));

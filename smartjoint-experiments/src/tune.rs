@@ -516,41 +516,74 @@ fn setting(space: &SearchSpace, base: &ControllerParams<f64>, u: &[f64]) -> Cont
     p
 }
 
-/// The objective of one setting (`values` in the search space's units and
-/// order) on the space's training runs, with the runs: what the search
-/// minimises, for a grid or a hand-made setting to be compared with it.
-pub fn evaluate_setting(
-    space: &SearchSpace,
-    values: &[f64],
-) -> Result<(f64, Vec<RunFigures>), TuneError> {
-    space.check()?;
-    if values.len() != space.parameters.len() {
-        return Err(space_error(
-            "parameter",
-            format!(
-                "{} values for {} parameters",
-                values.len(),
-                space.parameters.len()
-            ),
-        ));
+/// A checked search space with its scenarios built once: the training and
+/// held-out runs, the controller's model and the setting the search starts
+/// from. What the search, [`Prepared::evaluate_values`] and a grid share.
+pub struct Prepared<'a> {
+    space: &'a SearchSpace,
+    training: Vec<Scenario>,
+    held_out: Vec<Scenario>,
+    model: WireParams<f64>,
+    base: ControllerParams<f64>,
+}
+
+impl<'a> Prepared<'a> {
+    /// Checks `space` and builds its scenarios.
+    pub fn new(space: &'a SearchSpace) -> Result<Self, TuneError> {
+        space.check()?;
+        let training = named(&space.training)?;
+        let held_out = named(&space.held_out)?;
+        let model = training
+            .first()
+            .map_or_else(WireParams::thesis_table1, |s| s.controller_model);
+        let base = base_params(space.kind()?, &model);
+        Ok(Self {
+            space,
+            training,
+            held_out,
+            model,
+            base,
+        })
     }
-    let training = named(&space.training)?;
-    let model = training
-        .first()
-        .map_or_else(WireParams::thesis_table1, |s| s.controller_model);
-    let base = base_params(space.kind()?, &model);
-    let u: Vec<f64> = space
-        .parameters
-        .iter()
-        .zip(values)
-        .map(|(p, &v)| p.normalise(v))
-        .collect();
-    let p = setting(space, &base, &u);
-    if JointConfig::try_new(model, p).is_err() {
-        return Ok((REFUSED_OBJECTIVE, Vec::new()));
+
+    /// The objective of the setting at normalised coordinates `u` (clamped to
+    /// [0, 1]) on the training runs, run one after the other, with the runs
+    /// (none for a setting the controller refuses).
+    fn score(&self, u: &[f64]) -> Result<(f64, Vec<RunFigures>), ModelError> {
+        let p = setting(self.space, &self.base, u);
+        if JointConfig::try_new(self.model, p).is_err() {
+            return Ok((REFUSED_OBJECTIVE, Vec::new()));
+        }
+        let runs = self
+            .training
+            .iter()
+            .map(|sc| run_figures(sc, &p))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((mean_objective(&runs), runs))
     }
-    let runs = evaluate(&p, &training)?;
-    Ok((mean_objective(&runs), runs))
+
+    /// The objective of one setting (`values` in the search space's units and
+    /// order) on the training runs, with the runs: what the search minimises,
+    /// for a grid or a hand-made setting to be compared with it.
+    pub fn evaluate_values(&self, values: &[f64]) -> Result<(f64, Vec<RunFigures>), TuneError> {
+        let parameters = &self.space.parameters;
+        if values.len() != parameters.len() {
+            return Err(space_error(
+                "parameter",
+                format!(
+                    "{} values for {} parameters",
+                    values.len(),
+                    parameters.len()
+                ),
+            ));
+        }
+        let u: Vec<f64> = parameters
+            .iter()
+            .zip(values)
+            .map(|(p, &v)| p.normalise(v))
+            .collect();
+        Ok(self.score(&u)?)
+    }
 }
 
 /// Runs the search. `progress(evaluations_done, best_objective)` is called
@@ -561,14 +594,8 @@ pub fn tune(
     stop: &AtomicUsize,
     mut progress: impl FnMut(usize, f64),
 ) -> Result<TuneResult, TuneError> {
-    space.check()?;
-    let kind = space.kind()?;
-    let training = named(&space.training)?;
-    let held_out = named(&space.held_out)?;
-    let model = training
-        .first()
-        .map_or_else(WireParams::thesis_table1, |s| s.controller_model);
-    let base = base_params(kind, &model);
+    let prepared = Prepared::new(space)?;
+    let (training, held_out, base) = (&prepared.training, &prepared.held_out, prepared.base);
     let start: Vec<f64> = space
         .parameters
         .iter()
@@ -577,29 +604,20 @@ pub fn tune(
             shipped.map_or(0.5, |v| p.normalise(v))
         })
         .collect();
-    let shipped_training = evaluate(&base, &training)?;
+    let shipped_training = evaluate(&base, training)?;
     let shipped_objective = mean_objective(&shipped_training);
     let history = Mutex::new(Vec::<f64>::new());
     let failure = Mutex::new(None::<ModelError>);
     let objective = |x: &DVector<f64>| -> f64 {
         let clamped: Vec<f64> = x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
         let outside: f64 = x.iter().zip(&clamped).map(|(a, b)| (a - b).powi(2)).sum();
-        let p = setting(space, &base, &clamped);
-        let value = if JointConfig::try_new(model, p).is_err() {
-            REFUSED_OBJECTIVE
-        } else {
-            match training
-                .iter()
-                .map(|sc| run_figures(sc, &p))
-                .collect::<Result<Vec<_>, _>>()
-            {
-                Ok(runs) => mean_objective(&runs),
-                Err(e) => {
-                    if let Ok(mut f) = failure.lock() {
-                        f.get_or_insert(e);
-                    }
-                    REFUSED_OBJECTIVE
+        let value = match prepared.score(&clamped) {
+            Ok((value, _)) => value,
+            Err(e) => {
+                if let Ok(mut f) = failure.lock() {
+                    f.get_or_insert(e);
                 }
+                REFUSED_OBJECTIVE
             }
         } + outside;
         if let Ok(mut h) = history.lock() {
@@ -644,7 +662,7 @@ pub fn tune(
     });
     // The shipped setting is a candidate too: a search that found nothing better keeps it.
     let found_params = setting(space, &base, &best_u);
-    let found_training = evaluate(&found_params, &training)?;
+    let found_training = evaluate(&found_params, training)?;
     let (params, training_runs) = if mean_objective(&found_training) <= shipped_objective {
         (found_params, found_training)
     } else {
@@ -682,8 +700,8 @@ pub fn tune(
         shipped_objective,
         history: history.into_inner().unwrap_or_default(),
         training: training_runs,
-        held_out: evaluate(&params, &held_out)?,
-        held_out_shipped: evaluate(&base, &held_out)?,
+        held_out: evaluate(&params, held_out)?,
+        held_out_shipped: evaluate(&base, held_out)?,
         params: Some(params),
     })
 }
