@@ -19,6 +19,15 @@ fn find<'a>(summary: &'a Summary, name: &str, controller: &str) -> Option<&'a Sc
         .find(|s| s.name == name && s.controller == controller)
 }
 
+/// A run's faults for a table cell: "none" or the list.
+fn fmt_faults(faults: &[String]) -> String {
+    if faults.is_empty() {
+        "none".into()
+    } else {
+        faults.join(", ")
+    }
+}
+
 fn fmt_rad(v: Option<f64>) -> String {
     v.map_or("—".into(), |v| format!("{v:.4}"))
 }
@@ -59,7 +68,7 @@ fn held_out_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) {
     }
     md.push_str("\n## Held-out references\n\n");
     md.push_str("References and rooms no shipped parameter was tuned on (other frequencies, amplitudes and offsets, irregular levels, a colder room, the interlock on a slow sine): RMS error, rad. The ratio is the best PID baseline's RMS over the DISMC's; the shipped `pid` and `pid-preview` gains are the untuned baseline (`smartjoint tune` tunes them; BENCHMARKS.md).\n\n");
-    md.push_str("| scenario | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview | best PID / dismc | max T dismc (°C) | faults dismc |\n|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| scenario | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview | best untuned PID / dismc | max T dismc (°C) | faults dismc |\n|---|---|---|---|---|---|---|---|---|\n");
     for s in held {
         let rms = |k: ControllerKind| find(summary, &s.name, k.name()).map(|e| e.rms_error_rad);
         let d = find(summary, &s.name, "dismc");
@@ -80,11 +89,7 @@ fn held_out_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) {
             fmt_rad(rms(ControllerKind::Pid)),
             fmt_rad(rms(ControllerKind::PidPreview)),
             d.map_or("—".into(), |e| format!("{:.1}", e.max_temperature_c)),
-            d.map_or("—".into(), |e| if e.faults.is_empty() {
-                "none".into()
-            } else {
-                e.faults.join(", ")
-            }),
+            d.map_or("—".into(), |e| fmt_faults(&e.faults)),
         ));
     }
 }
@@ -134,11 +139,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
                 fmt_rad(cell(ControllerKind::Pid)),
                 fmt_rad(cell(ControllerKind::PidPreview)),
                 d.map_or("—".into(), |e| format!("{:.1}", e.max_temperature_c)),
-                d.map_or("—".into(), |e| if e.faults.is_empty() {
-                    "none".into()
-                } else {
-                    e.faults.join(", ")
-                }),
+                d.map_or("—".into(), |e| fmt_faults(&e.faults)),
             ),
         );
     }
@@ -159,7 +160,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     );
     w(
         &mut md,
-        "| F (Hz) | dismc | dismc-thesis | pid | dismc / best baseline |".into(),
+        "| F (Hz) | dismc | dismc-thesis | pid | best of dismc-thesis and untuned pid / dismc |".into(),
     );
     w(&mut md, "|---|---|---|---|---|".into());
     let mut tracked = None;
@@ -209,11 +210,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
         for s in ABLATION_SCENARIOS {
             match ablation.iter().find(|(n, x, _)| n == s && *x == a) {
                 Some((_, _, m)) => {
-                    let faults = if m.faults.is_empty() {
-                        "none".into()
-                    } else {
-                        m.faults.join(", ")
-                    };
+                    let faults = fmt_faults(&m.faults);
                     let _ = write!(
                         row,
                         " {:.4} | {:.1} | {} |",
