@@ -160,7 +160,8 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     );
     w(
         &mut md,
-        "| F (Hz) | dismc | dismc-thesis | pid | best of dismc-thesis and untuned pid / dismc |".into(),
+        "| F (Hz) | dismc | dismc-thesis | pid | best of dismc-thesis and untuned pid / dismc |"
+            .into(),
     );
     w(&mut md, "|---|---|---|---|---|".into());
     let mut tracked = None;

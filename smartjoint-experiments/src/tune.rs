@@ -99,54 +99,30 @@ fn any(_: &ControllerParams<f64>) -> bool {
     true
 }
 
-fn pid_gains(p: &mut ControllerParams<f64>) -> Option<&mut smartjoint_core::PidGains<f64>> {
-    match &mut p.law {
-        ControlLaw::Pid(g) => Some(g),
-        _ => None,
-    }
+/// A PID gain as a tunable field: read and written through the law's gains.
+macro_rules! pid_gain {
+    ($name:literal, $field:ident) => {
+        Tunable {
+            name: $name,
+            applies: is_pid,
+            get: |p| match p.law {
+                ControlLaw::Pid(g) => Some(g.$field),
+                _ => None,
+            },
+            set: |p, v| {
+                if let ControlLaw::Pid(g) = &mut p.law {
+                    g.$field = v;
+                }
+            },
+        }
+    };
 }
 
 /// Every field `tune` can search.
 const TUNABLES: [Tunable; 10] = [
-    Tunable {
-        name: "kp_a2_per_rad",
-        applies: is_pid,
-        get: |p| match p.law {
-            ControlLaw::Pid(g) => Some(g.kp_a2_per_rad),
-            _ => None,
-        },
-        set: |p, v| {
-            if let Some(g) = pid_gains(p) {
-                g.kp_a2_per_rad = v;
-            }
-        },
-    },
-    Tunable {
-        name: "ki_a2_per_rad_s",
-        applies: is_pid,
-        get: |p| match p.law {
-            ControlLaw::Pid(g) => Some(g.ki_a2_per_rad_s),
-            _ => None,
-        },
-        set: |p, v| {
-            if let Some(g) = pid_gains(p) {
-                g.ki_a2_per_rad_s = v;
-            }
-        },
-    },
-    Tunable {
-        name: "kd_a2_s_per_rad",
-        applies: is_pid,
-        get: |p| match p.law {
-            ControlLaw::Pid(g) => Some(g.kd_a2_s_per_rad),
-            _ => None,
-        },
-        set: |p, v| {
-            if let Some(g) = pid_gains(p) {
-                g.kd_a2_s_per_rad = v;
-            }
-        },
-    },
+    pid_gain!("kp_a2_per_rad", kp_a2_per_rad),
+    pid_gain!("ki_a2_per_rad_s", ki_a2_per_rad_s),
+    pid_gain!("kd_a2_s_per_rad", kd_a2_s_per_rad),
     Tunable {
         name: "integral_gain",
         applies: is_dismc,
