@@ -339,7 +339,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // Each draw runs the file as the DISMC and with the baseline's PID gains:
     // a PID file would run under the DISMC's label.
     if let (Some(p), Some(path)) = (&controller, &args.controller_params) {
-        if matches!(p.law, smartjoint::core::ControlLaw::Pid(_)) {
+        if !robustness::CONTROLLERS.iter().all(|k| k.fits(p)) {
             return Err(CliError::Usage(format!(
                 "--controller-params {}: its law is the PID; robustness runs a DISMC file (and the PID baseline beside it)",
                 path.display()

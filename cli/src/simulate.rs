@@ -3,7 +3,7 @@
 use crate::error::CliError;
 use crate::output::{json, say};
 use indicatif::ProgressBar;
-use smartjoint::core::{ControlLaw, ControllerParams};
+use smartjoint::core::ControllerParams;
 use smartjoint::experiments::run::SensorKind;
 use smartjoint::experiments::scenario::{self, ControllerKind};
 use smartjoint::experiments::{config, files, metrics, report};
@@ -111,7 +111,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     };
     let kind = args.controller;
     // A PID file run as a DISMC would be labelled with a law that did not run.
-    if matches!(base.law, ControlLaw::Pid(_)) && !kind.is_pid() {
+    if !kind.fits(&base) {
         return Err(CliError::Usage(format!(
             "--controller {}: the controller file's law is the PID; run it with --controller pid or pid-preview",
             kind.name()

@@ -83,6 +83,13 @@ impl ControllerKind {
     pub fn is_pid(self) -> bool {
         matches!(self, Self::Pid | Self::PidPreview)
     }
+
+    /// Whether `base` (a controller file) runs as this kind under its label:
+    /// a file whose law is the PID does only as `pid` or `pid-preview` (as a
+    /// DISMC kind it would run the PID under the DISMC's name).
+    pub fn fits(self, base: &ControllerParams<f64>) -> bool {
+        self.is_pid() || !matches!(base.law, ControlLaw::Pid(_))
+    }
 }
 
 /// One part of a scenario: a fresh rig from rest (the thesis let the wires
