@@ -349,7 +349,7 @@ fn virtual_world(
 /// The drivers on the emulated bench: one CPX200DP per joint (joint j's
 /// wires on supply j's outputs 1 and 2) and the tracker's coil chain, read
 /// about the axis file's axis or, without one, the setup's true axis.
-fn connect_virtual(
+pub(crate) fn connect_virtual(
     world: &VirtualRig,
     axis: Option<AxisFile>,
     joints: usize,

@@ -9,6 +9,7 @@
 mod axis_cmd;
 mod bench;
 mod calibration_cmd;
+mod commission_cmd;
 mod emulate;
 mod error;
 mod guard_cmd;
@@ -41,6 +42,7 @@ enum Command {
     Robustness(robustness_cmd::Args),
     Params(params_cmd::Args),
     Tune(tune_cmd::Args),
+    Commission(commission_cmd::Args),
     Calibration(calibration_cmd::Args),
     Rig(bench::RigArgs),
     Run(bench::RunArgs),
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
         Command::Robustness(a) => robustness_cmd::run(a),
         Command::Params(a) => params_cmd::run(a),
         Command::Tune(a) => tune_cmd::run(a),
+        Command::Commission(a) => commission_cmd::run(a),
         Command::Calibration(a) => calibration_cmd::run(a),
         Command::Rig(a) => bench::rig(a),
         Command::Run(a) => bench::run(a),

@@ -56,8 +56,14 @@ pub struct Args {
     /// list of convection, resistance, specific-heat, stress-influence,
     /// recoverable-strain, temperatures). Shows what knowing them is worth;
     /// a real controller does not know its plant.
-    #[arg(long, value_parser = parse_oracle)]
+    #[arg(long, value_parser = parse_oracle, conflicts_with = "commission")]
     oracle: Option<Oracle>,
+    /// Commission each draw first (`smartjoint commission`'s experiment on
+    /// the drawn plant through the emulated bench's sensor models, the room
+    /// thermometer ± 0.5 °C), then control it on the identified model with
+    /// the defaults for it. A refused commissioning counts as a fault.
+    #[arg(long, conflicts_with = "controller_params")]
+    commission: bool,
     /// Output directory (robustness.json, robustness.svg).
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -362,18 +368,31 @@ pub fn run(args: Args) -> Result<(), CliError> {
         ));
     }
     let stop = crate::signals::interrupt_flag()?;
+    let stopped = || stop.load(std::sync::atomic::Ordering::Relaxed) != 0;
     let drawn = pool.install(|| {
-        robustness::run_stoppable(
-            &sc,
-            controller,
-            &oracle,
-            args.spread,
-            args.seed,
-            args.runs,
-            range,
-            &|| bar.inc(1),
-            &|| stop.load(std::sync::atomic::Ordering::Relaxed) != 0,
-        )
+        if args.commission {
+            robustness::run_commissioned(
+                &sc,
+                args.spread,
+                args.seed,
+                args.runs,
+                range,
+                &|| bar.inc(1),
+                &stopped,
+            )
+        } else {
+            robustness::run_stoppable(
+                &sc,
+                controller,
+                &oracle,
+                args.spread,
+                args.seed,
+                args.runs,
+                range,
+                &|| bar.inc(1),
+                &stopped,
+            )
+        }
     });
     bar.finish_and_clear();
     let study = match drawn {
@@ -413,7 +432,8 @@ fn write_study(study: &Study, out: &Path, stem: &str) -> Result<(), CliError> {
         "scenario": study.scenario, "spread": study.spread, "seed": study.seed,
         "draws": study.draws.len() / robustness::CONTROLLERS.len(),
         "total_runs": study.total_runs, "internal_step_s": study.internal_step_s,
-        "oracle": study.oracle, "stats": stats, "hottest": study.hottest,
+        "oracle": study.oracle, "commissioned": study.commissioned,
+        "stats": stats, "hottest": study.hottest,
     }))
 }
 

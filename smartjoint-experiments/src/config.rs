@@ -50,6 +50,10 @@ pub struct PlantFile {
     pub sensors: SensorParams,
     /// Damage.
     pub damage: DamageParams,
+    /// A commissioned file's intervals and residuals (`smartjoint
+    /// commission`); no plant quantity, read by people and reports.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fit: Option<crate::commission::FitTable>,
 }
 
 impl From<PlantParams> for PlantFile {
@@ -61,6 +65,7 @@ impl From<PlantParams> for PlantFile {
             joint: p.joint,
             sensors: p.sensors,
             damage: p.damage,
+            fit: None,
         }
     }
 }

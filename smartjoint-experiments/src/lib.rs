@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 mod ablation;
+pub mod commission;
 pub mod config;
 mod decimal;
 pub mod files;

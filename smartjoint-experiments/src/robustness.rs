@@ -133,6 +133,14 @@ pub fn draw(nominal: &PlantParams, spread: f64, seed: u64, index: u64) -> PlantP
     p
 }
 
+/// The room thermometer of draw `index`: the drawn ambient read to ± 0.5 °C
+/// (uniform, seeded), what a user reads off the wall.
+fn thermometer(ambient_c: f64, seed: u64, index: u64) -> f64 {
+    let mut rng =
+        Pcg64Mcg::seed_from_u64(seed ^ 0x7E43_0000 ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03));
+    ambient_c + 0.5 * (2.0 * rand::RngExt::random::<f64>(&mut rng) - 1.0)
+}
+
 /// One draw's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -286,6 +294,10 @@ pub struct Study {
     /// otherwise an oracle reference, not a robustness result.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub oracle: Vec<Known>,
+    /// Whether each draw's controller model was commissioned on the drawn
+    /// plant ([`run_commissioned`]) instead of nominal.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub commissioned: bool,
     /// Every draw run here.
     pub draws: Vec<DrawResult>,
     /// Per controller, over `draws`.
@@ -414,7 +426,7 @@ pub fn run_stoppable(
     let study = study(
         scenario,
         controller,
-        known,
+        Model::Oracle(known),
         (spread, seed, total_runs),
         indices,
         progress,
@@ -461,11 +473,58 @@ pub fn run_oracle(
     )
 }
 
+/// [`run_stoppable`] with each draw first commissioned on its own drawn
+/// plant ([`crate::commission::run_in_process`]: the experiment through the
+/// rig's sensor models, the room thermometer at the drawn ambient ± 0.5 °C)
+/// and then controlled on the identified model with the defaults for it. A
+/// draw whose commissioning refuses counts as faulted ("commission: …"); the
+/// experiment's hottest true wire counts in the draw's temperature.
+#[allow(clippy::too_many_arguments)]
+pub fn run_commissioned(
+    scenario: &Scenario,
+    spread: f64,
+    seed: u64,
+    total_runs: u64,
+    indices: std::ops::Range<u64>,
+    progress: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Study, ModelError> {
+    let skipped = std::sync::atomic::AtomicBool::new(false);
+    let study = study(
+        scenario,
+        None,
+        Model::Commissioned,
+        (spread, seed, total_runs),
+        indices,
+        progress,
+        &|| {
+            let s = stop();
+            if s {
+                skipped.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+            s
+        },
+    )?;
+    if skipped.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(ModelError::Stopped);
+    }
+    Ok(study)
+}
+
+/// Where each draw's controller model comes from.
+#[derive(Clone, Copy)]
+enum Model<'a> {
+    /// The nominal model, with `known` quantities copied from the draw.
+    Oracle(&'a [Known]),
+    /// Commissioning on the drawn plant.
+    Commissioned,
+}
+
 /// The study's draws; a draw for which `skip()` is true is not run.
 fn study(
     scenario: &Scenario,
     controller: Option<ControllerParams<f64>>,
-    known: &[Known],
+    model: Model<'_>,
     (spread, seed, total_runs): (f64, u64, u64),
     indices: std::ops::Range<u64>,
     progress: &(dyn Fn() + Sync),
@@ -483,9 +542,19 @@ fn study(
             reason: "must be in [0, 1)",
         });
     }
-    let mut known = known.to_vec();
+    let mut known = match model {
+        Model::Oracle(k) => k.to_vec(),
+        Model::Commissioned => Vec::new(),
+    };
     known.sort();
     known.dedup();
+    let design = match model {
+        Model::Commissioned => Some(
+            crate::commission::Design::from_nominal(&scenario.plant, &scenario.controller_model)
+                .map_err(|e| ModelError::Io(format!("commissioning's design: {e}")))?,
+        ),
+        Model::Oracle(_) => None,
+    };
     // Without an oracle the controller keeps the nominal wire whatever the draw.
     let nominal_controller =
         controller.unwrap_or_else(|| ControllerParams::for_wire(&scenario.controller_model));
@@ -498,6 +567,42 @@ fn study(
             let mut sc = scenario.clone();
             sc.plant = draw(&scenario.plant, spread, seed, i);
             let mut params = nominal_controller;
+            // The commissioning experiment's hottest true wire, °C.
+            let mut commission_hottest = None;
+            if let Some(design) = design {
+                let mut design = design;
+                design.ambient_c = thermometer(sc.plant.wire.ambient_c, seed, i);
+                let plan = crate::commission::Plan::for_wire(&scenario.controller_model);
+                let (identified, hottest) = crate::commission::run_in_process(
+                    &sc.plant,
+                    plan,
+                    design,
+                    seed.wrapping_add(i),
+                );
+                commission_hottest = Some(hottest);
+                match identified {
+                    Ok(c) => {
+                        sc.controller_model = c.wire;
+                        params = ControllerParams::for_wire(&sc.controller_model);
+                    }
+                    Err(e) => {
+                        progress();
+                        return CONTROLLERS
+                            .iter()
+                            .map(|k| DrawResult {
+                                index: i,
+                                controller: k.name().into(),
+                                rms_error_rad: None,
+                                faults: vec![format!("commission: {e}")],
+                                max_temperature_c: Some(hottest),
+                                over_t_max_c: nominal_controller
+                                    .max_temperature_c
+                                    .map(|t| (hottest - t).max(0.0)),
+                            })
+                            .collect();
+                    }
+                }
+            }
             if !known.is_empty() {
                 for k in &known {
                     k.apply(&mut sc.controller_model, &sc.plant.wire);
@@ -511,13 +616,19 @@ fn study(
                     |k| match scenario::run(&sc, k.params(params), seed.wrapping_add(i)) {
                         Ok(r) => {
                             let m = metrics(&r);
+                            // The wire does not care whether commissioning or control heated it.
+                            let hottest = commission_hottest
+                                .map_or(m.max_temperature_c, |h| h.max(m.max_temperature_c));
                             DrawResult {
                                 index: i,
                                 controller: k.name().into(),
                                 rms_error_rad: Some(m.rms_error_rad),
                                 faults: m.faults,
-                                max_temperature_c: Some(m.max_temperature_c),
-                                over_t_max_c: m.over_t_max_c,
+                                max_temperature_c: Some(hottest),
+                                over_t_max_c: m
+                                    .over_t_max_c
+                                    .zip(r.t_max_c)
+                                    .map(|(over, t)| over.max(hottest - t).max(0.0)),
                             }
                         }
                         Err(e) => DrawResult {
@@ -544,6 +655,7 @@ fn study(
         controller_params: controller,
         internal_step_s: scenario.plant.internal_step_s,
         oracle: known,
+        commissioned: matches!(model, Model::Commissioned),
         stats: stats(&draws),
         hottest: hottest(&draws, |index| draw(&scenario.plant, spread, seed, index)),
         draws,
@@ -661,6 +773,13 @@ fn merge_parts(parts: Vec<(String, Study)>) -> Result<Study, String> {
                 "internal_step_s",
                 &p.internal_step_s,
                 &first.internal_step_s,
+            ));
+        }
+        if p.commissioned != first.commissioned {
+            return Err(differs(
+                "commissioned",
+                &p.commissioned,
+                &first.commissioned,
             ));
         }
         if p.oracle != first.oracle {
@@ -843,7 +962,9 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
                 study.draws.len() / 2,
                 study.spread,
                 over_t_max_caption(study),
-                if study.oracle.is_empty() {
+                if study.commissioned {
+                    " — each draw commissioned on its own plant".to_string()
+                } else if study.oracle.is_empty() {
                     String::new()
                 } else {
                     format!(" — ORACLE: the model knows {}", Known::names(&study.oracle))
