@@ -50,7 +50,7 @@ pub struct Args {
 /// `--controller`: the model's own list of controllers (`ControllerKind`), by name.
 pub(crate) fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
     use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(ControllerKind::ALL.map(ControllerKind::name))
+    clap::builder::PossibleValuesParser::new(ControllerKind::NAMED.map(ControllerKind::name))
         .try_map(|name| ControllerKind::from_name(&name).ok_or("not a controller"))
 }
 

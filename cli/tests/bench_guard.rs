@@ -289,7 +289,10 @@ fn every_signal_at_random_moments_leaves_every_output_off() {
                     || (delay_ms < 50 && asked_term && status.0 == stop_exit(15))
             };
             assert!(ok, "{case}: ended {status:?}: {stderr}");
-            if FATAL.contains(&sig) && status.1 == Some(sig) && heated {
+            // The guard speaks when it had to act; a fatal signal right after
+            // SIGTERM may land once the command has confirmed the outputs off
+            // (and disarmed the guard) but before its message, as above.
+            if FATAL.contains(&sig) && status.1 == Some(sig) && heated && moment != 2 {
                 assert!(
                     stderr.contains("output guard: the control process ended"),
                     "{case}: the guard acted: {stderr}"

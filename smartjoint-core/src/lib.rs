@@ -91,7 +91,7 @@ pub use joint_array::JointArray;
 pub use joint_config::JointConfig;
 pub use mode::{FaultReason, Mode};
 pub use observer::DisturbanceObserver;
-pub use pid::{Pid, PidConfig, PidGains, PidState};
+pub use pid::{Pid, PidConfig, PidGains, PidState, PID_PREVIEW_PREHEAT_ABOVE_DEFAULT_C};
 pub use plant::{simplified_angle_rad, GainForm, LinearizedPlant};
 pub use preview::{PreviewParams, MAX_PREVIEW_SAMPLES};
 pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};

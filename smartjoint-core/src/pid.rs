@@ -201,8 +201,13 @@ impl<T: RealField + Copy> Pid<T> {
     }
 }
 
+/// How far above the preview's default preheat ((A_s + A_f)/2) the tuned
+/// PID with preview pre-heats, °C: `smartjoint tune` found 67.42 °C on the
+/// Table 1 wire, whose default is 50 °C.
+pub const PID_PREVIEW_PREHEAT_ABOVE_DEFAULT_C: f64 = 17.416942;
+
 impl<T: RealField + Copy> PidGains<T> {
-    /// Baseline gains for the thesis preset: K_p Γ = 0.3 per sample on the
+    /// The untuned baseline gains for the thesis preset: K_p Γ = 0.3 per sample on the
     /// nominal model (K_p = 1.9 A²/rad), integral time 2 s, a light
     /// derivative, feed-forward on.
     pub fn baseline() -> Self {
@@ -210,6 +215,34 @@ impl<T: RealField + Copy> PidGains<T> {
             kp_a2_per_rad: c(1.9),
             ki_a2_per_rad_s: c(0.95),
             kd_a2_s_per_rad: c(0.05),
+            feed_forward: true,
+        }
+    }
+
+    /// The gains `smartjoint tune --controller pid-preview` found for the
+    /// thesis preset with the preview on (CMA-ES, 200 evaluations, seed 1,
+    /// trained on sine-0.04, sine-0.08 and continuous-interlock only; its
+    /// preheat is [`PID_PREVIEW_PREHEAT_ABOVE_DEFAULT_C`] above the
+    /// default): K_p 134.17 A²/rad, K_i 48.16 A²/(rad·s), K_d 0.0352 A²·s/rad.
+    pub fn tuned_with_preview() -> Self {
+        Self {
+            kp_a2_per_rad: c(134.170356),
+            ki_a2_per_rad_s: c(48.161924),
+            kd_a2_s_per_rad: c(0.035182),
+            feed_forward: true,
+        }
+    }
+
+    /// The gains `smartjoint tune --controller pid` found without the
+    /// preview (the same training set, budget and seed): K_p 942.48 A²/rad,
+    /// K_i 11.18 A²/(rad·s), K_d 0.124 A²·s/rad. K_p sits near the search
+    /// space's bound and stalls on slow small references it was not trained
+    /// on; it is the tuner's answer, shipped as found.
+    pub fn tuned_without_preview() -> Self {
+        Self {
+            kp_a2_per_rad: c(942.480330),
+            ki_a2_per_rad_s: c(11.177286),
+            kd_a2_s_per_rad: c(0.124090),
             feed_forward: true,
         }
     }

@@ -147,7 +147,7 @@ fn thermometer(ambient_c: f64, seed: u64, index: u64) -> f64 {
 pub struct DrawResult {
     /// Draw index.
     pub index: u64,
-    /// "dismc" or "pid".
+    /// "dismc" or "pid-preview" ([`CONTROLLERS`]).
     pub controller: String,
     /// RMS error of the true angle, rad (`None` if the run failed).
     pub rms_error_rad: Option<f64>,
@@ -175,7 +175,7 @@ pub const OVER_T_MAX_MARGIN_C: f64 = 2.0;
 pub struct HotDraw {
     /// Draw index.
     pub index: u64,
-    /// "dismc" or "pid".
+    /// "dismc" or "pid-preview" ([`CONTROLLERS`]).
     pub controller: String,
     /// Highest true wire temperature, °C.
     pub max_temperature_c: f64,
@@ -313,8 +313,9 @@ fn exact_internal_step_s() -> f64 {
     1e-3
 }
 
-/// The controllers compared.
-pub const CONTROLLERS: [ControllerKind; 2] = [ControllerKind::Dismc, ControllerKind::Pid];
+/// The controllers compared: the DISMC and the best tuned baseline, the PID
+/// with the preview (issue 31).
+pub const CONTROLLERS: [ControllerKind; 2] = [ControllerKind::Dismc, ControllerKind::PidPreview];
 
 fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
     sorted
@@ -952,7 +953,8 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
         }
         c
     };
-    let (cd, cp) = (count("dismc"), count("pid"));
+    let baseline = CONTROLLERS[1].name();
+    let (cd, cp) = (count(CONTROLLERS[0].name()), count(baseline));
     let top = cd.iter().chain(&cp).copied().max().unwrap_or(1) as f64 * 1.1;
     let mut chart = ChartBuilder::on(&root)
         .caption(
@@ -984,7 +986,7 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
         .y_desc("runs")
         .draw()
         .map_err(|e| e.to_string())?;
-    for (c, colour, label) in [(&cd, BLUE.mix(0.6), "dismc"), (&cp, RED.mix(0.6), "pid")] {
+    for (c, colour, label) in [(&cd, BLUE.mix(0.6), "dismc"), (&cp, RED.mix(0.6), baseline)] {
         chart
             .draw_series(c.iter().enumerate().map(|(i, &n)| {
                 let x0 = i as f64 * width;

@@ -21,6 +21,9 @@ pub enum ControllerKind {
     /// Exactly the thesis' law: fixed saturation, no anti-windup, no T_max
     /// cap, no deadband or switch hysteresis.
     DismcThesis,
+    /// The thesis' law without its observer: Fig. 10's other half (run by
+    /// `simulate`, not in the suite's tables).
+    DismcThesisNoDob,
     /// PID with model feed-forward on the same arbiter, without the preview.
     Pid,
     /// The same PID with the DISMC's preview (pre-cooling, pre-heating,
@@ -45,24 +48,39 @@ impl ControllerKind {
             Self::Dismc => "dismc",
             Self::DismcNoDob => "dismc-no-dob",
             Self::DismcThesis => "dismc-thesis",
+            Self::DismcThesisNoDob => "dismc-thesis-no-dob",
             Self::Pid => "pid",
             Self::PidPreview => "pid-preview",
         }
     }
 
+    /// Every kind a name selects: [`ControllerKind::ALL`] and the ones only
+    /// `simulate` runs.
+    pub const NAMED: [Self; 6] = [
+        Self::Dismc,
+        Self::DismcNoDob,
+        Self::DismcThesis,
+        Self::DismcThesisNoDob,
+        Self::Pid,
+        Self::PidPreview,
+    ];
+
     /// Parses a name.
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
+        Self::NAMED.into_iter().find(|k| k.name() == name)
     }
 
     /// The controller parameters of this kind on top of `base` (the
     /// scenario's interlock setting is applied by the caller). A `base`
     /// whose law is already the PID (a tuned controller file) keeps its
-    /// gains for `pid` and `pid-preview`; any other base gets the baseline gains.
+    /// gains for `pid` and `pid-preview`; any other base gets the tuned gains
+    /// of its kind ([`PidGains::tuned_without_preview`], [`PidGains::tuned_with_preview`]
+    /// and its preheat).
     pub fn params(self, base: ControllerParams<f64>) -> ControllerParams<f64> {
-        let pid = || match base.law {
+        // A PID file keeps its own gains; otherwise the tuned ones of each kind.
+        let pid = |gains: PidGains<f64>| match base.law {
             ControlLaw::Pid(_) => base,
-            _ => base.pid(PidGains::baseline()),
+            _ => base.pid(gains),
         };
         match self {
             Self::Dismc => base,
@@ -71,11 +89,26 @@ impl ControllerKind {
                 ..base
             },
             Self::DismcThesis => base.thesis_literal(),
+            Self::DismcThesisNoDob => ControllerParams {
+                dob_enabled: false,
+                ..base.thesis_literal()
+            },
             Self::Pid => ControllerParams {
                 preview: None,
-                ..pid()
+                ..pid(PidGains::tuned_without_preview())
             },
-            Self::PidPreview => pid(),
+            Self::PidPreview => match base.law {
+                ControlLaw::Pid(_) => base,
+                _ => {
+                    let mut p = pid(PidGains::tuned_with_preview());
+                    if let Some(preview) = p.preview.as_mut() {
+                        preview.preheat_c = preview
+                            .preheat_c
+                            .map(|t| t + smartjoint_core::PID_PREVIEW_PREHEAT_ABOVE_DEFAULT_C);
+                    }
+                    p
+                }
+            },
         }
     }
 

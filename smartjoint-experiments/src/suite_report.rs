@@ -60,15 +60,15 @@ fn over_t_max_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) 
 }
 
 /// The held-out references: RMS per controller, the DISMC's ratio to the
-/// best of the PID baselines (as shipped: untuned), its hottest wire and faults.
+/// best of the PID baselines (as shipped: tuned by `smartjoint tune`), its hottest wire and faults.
 fn held_out_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) {
     let held: Vec<&Scenario> = scenarios.iter().filter(|s| s.held_out).collect();
     if held.is_empty() {
         return;
     }
     md.push_str("\n## Held-out references\n\n");
-    md.push_str("References and rooms no shipped parameter was tuned on (other frequencies, amplitudes and offsets, irregular levels, a colder room, the interlock on a slow sine): RMS error, rad. The ratio is the best PID baseline's RMS over the DISMC's; the shipped `pid` and `pid-preview` gains are the untuned baseline (`smartjoint tune` tunes them; BENCHMARKS.md).\n\n");
-    md.push_str("| scenario | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview | best untuned PID / dismc | max T dismc (°C) | faults dismc |\n|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("References and rooms no shipped parameter was tuned on (other frequencies, amplitudes and offsets, irregular levels, a colder room, the interlock on a slow sine): RMS error, rad. The ratio is the best PID baseline's RMS over the DISMC's; the shipped `pid` and `pid-preview` gains are the ones `smartjoint tune` found on sine-0.04, sine-0.08 and continuous-interlock (200 evaluations each, seed 1; BENCHMARKS.md), never on these.\n\n");
+    md.push_str("| scenario | dismc | dismc-no-dob | dismc-thesis | pid | pid-preview | best tuned PID / dismc | max T dismc (°C) | faults dismc |\n|---|---|---|---|---|---|---|---|---|\n");
     for s in held {
         let rms = |k: ControllerKind| find(summary, &s.name, k.name()).map(|e| e.rms_error_rad);
         let d = find(summary, &s.name, "dismc");
@@ -160,17 +160,24 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     );
     w(
         &mut md,
-        "| F (Hz) | dismc | dismc-thesis | pid | best of dismc-thesis and untuned pid / dismc |"
+        "| F (Hz) | dismc | dismc-thesis | pid | pid-preview | best of dismc-thesis and the tuned PIDs / dismc |"
             .into(),
     );
-    w(&mut md, "|---|---|---|---|---|".into());
+    w(&mut md, "|---|---|---|---|---|---|".into());
     let mut tracked = None;
     for f in SINE_FREQUENCIES_HZ {
         let name = format!("sine-{f}");
         let get = |c: &str| find(summary, &name, c).map(|e| e.rms_error_rad);
-        let (d, t, p) = (get("dismc"), get("dismc-thesis"), get("pid"));
-        let ratio = match (d, t, p) {
-            (Some(d), Some(t), Some(p)) if d > 0.0 => format!("{:.2}", t.min(p) / d),
+        let (d, t, p, pp) = (
+            get("dismc"),
+            get("dismc-thesis"),
+            get("pid"),
+            get("pid-preview"),
+        );
+        let ratio = match (d, t, p, pp) {
+            (Some(d), Some(t), Some(p), Some(pp)) if d > 0.0 => {
+                format!("{:.2}", t.min(p).min(pp) / d)
+            }
             _ => "—".into(),
         };
         if d.is_some_and(|d| d <= 0.0112) {
@@ -179,10 +186,11 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
         w(
             &mut md,
             format!(
-                "| {f} | {} | {} | {} | {ratio} |",
+                "| {f} | {} | {} | {} | {} | {ratio} |",
                 fmt_rad(d),
                 fmt_rad(t),
-                fmt_rad(p)
+                fmt_rad(p),
+                fmt_rad(pp)
             ),
         );
     }
@@ -299,6 +307,7 @@ mod tests {
                 .expect("ran")
         };
         assert_eq!(cells[2], format!("{:.4}", rms("dismc")));
-        assert_eq!(cells[7], format!("{:.2}", rms("pid") / rms("dismc")));
+        let best = rms("pid").min(rms("pid-preview"));
+        assert_eq!(cells[7], format!("{:.2}", best / rms("dismc")));
     }
 }

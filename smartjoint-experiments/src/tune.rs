@@ -234,9 +234,10 @@ impl SearchSpace {
                 p("ki_a2_per_rad_s", 0.01, 100.0, true),
                 p("kd_a2_s_per_rad", 0.01, 100.0, true),
             ],
-            ControllerKind::Dismc | ControllerKind::DismcNoDob | ControllerKind::DismcThesis => {
-                vec![p("integral_gain", 0.01, 1.0, true)]
-            }
+            ControllerKind::Dismc
+            | ControllerKind::DismcNoDob
+            | ControllerKind::DismcThesis
+            | ControllerKind::DismcThesisNoDob => vec![p("integral_gain", 0.01, 1.0, true)],
         };
         if matches!(kind, ControllerKind::Dismc) {
             parameters.push(p("dob_weight", 0.0, 1.0, false));
@@ -286,7 +287,7 @@ impl SearchSpace {
                 format!(
                     "`{}` is not one of {}",
                     self.controller,
-                    ControllerKind::ALL.map(ControllerKind::name).join(", ")
+                    ControllerKind::NAMED.map(ControllerKind::name).join(", ")
                 ),
             )
         })

@@ -565,7 +565,7 @@ fn a_study_lists_its_hottest_draws_with_their_wires() {
         .expect("builds")
         .expect("exists");
     let whole = run(&sc, 0.3, 4, 8, 0..8, &|| {}).expect("runs");
-    for controller in ["dismc", "pid"] {
+    for controller in ["dismc", "pid-preview"] {
         let hot: Vec<_> = whole
             .hottest
             .iter()
