@@ -15,6 +15,7 @@ mod error;
 mod guard_cmd;
 mod output;
 mod params_cmd;
+mod pil_cmd;
 mod robustness_cmd;
 mod signals;
 mod simulate;
@@ -42,7 +43,10 @@ enum Command {
     Robustness(robustness_cmd::Args),
     Params(params_cmd::Args),
     Tune(tune_cmd::Args),
+    /// Commission one joint: an open-loop experiment that fits the controller's model of its wire.
     Commission(commission_cmd::Args),
+    /// Processor-in-the-loop: the controller on an emulated Cortex-M4F, the rig here.
+    Pil(pil_cmd::Args),
     Calibration(calibration_cmd::Args),
     Rig(bench::RigArgs),
     Run(bench::RunArgs),
@@ -78,6 +82,7 @@ fn main() -> ExitCode {
         Command::Params(a) => params_cmd::run(a),
         Command::Tune(a) => tune_cmd::run(a),
         Command::Commission(a) => commission_cmd::run(a),
+        Command::Pil(a) => pil_cmd::run(a),
         Command::Calibration(a) => calibration_cmd::run(a),
         Command::Rig(a) => bench::rig(a),
         Command::Run(a) => bench::run(a),

@@ -15,7 +15,11 @@ use smartjoint_core::{JointConfig, JointState, Mode, Profile, ReferenceGenerator
 #[entry]
 fn main() -> ! {
     let ok = run();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     loop {}
 }
 

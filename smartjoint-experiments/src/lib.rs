@@ -28,6 +28,7 @@ pub mod config;
 mod decimal;
 pub mod files;
 pub mod metrics;
+pub mod pil;
 pub mod report;
 pub mod robustness;
 pub mod run;

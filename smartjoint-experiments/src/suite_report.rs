@@ -278,7 +278,11 @@ mod tests {
             scenarios: Vec::new(),
         };
         for sc in &chosen {
-            for kind in [ControllerKind::Dismc, ControllerKind::Pid] {
+            for kind in [
+                ControllerKind::Dismc,
+                ControllerKind::Pid,
+                ControllerKind::PidPreview,
+            ] {
                 let p = kind.params(ControllerParams::for_wire(&sc.controller_model));
                 let m = metrics(&scenario::run(sc, p, 1).expect("runs"));
                 summary
