@@ -3,9 +3,9 @@
 use crate::error::CliError;
 use crate::output::{json, say};
 use indicatif::ProgressBar;
-use smartjoint::core::ControllerParams;
 use smartjoint::experiments::run::SensorKind;
 use smartjoint::experiments::scenario::{self, ControllerKind};
+use smartjoint::experiments::simulate::{self, Request, RequestError};
 use smartjoint::experiments::{config, files, metrics, report};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -67,69 +67,47 @@ enum OnOff {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
-    let scenarios = scenario::all()?;
     if args.scenario == "list" {
-        for s in &scenarios {
+        for s in &scenario::all()? {
             say(format!("{:22} {}", s.name, s.description))?;
         }
         return Ok(());
     }
-    let mut sc = scenarios
-        .into_iter()
-        .find(|s| s.name == args.scenario)
-        .ok_or_else(|| {
-            CliError::Usage(format!(
-                "no scenario `{}` (`smartjoint simulate list` lists them)",
-                args.scenario
-            ))
-        })?;
-    if let Some(path) = &args.plant_params {
-        sc.set_plant(config::read(&path.to_string_lossy(), config::parse_plant)?);
-    }
-    if let Some(i) = args.interlock {
-        sc.interlock = matches!(i, OnOff::On);
-    }
-    if let Some(sensor) = args.sensor {
-        sc.sensor = match sensor {
+    let read_plant = |path: &PathBuf| config::read(&path.to_string_lossy(), config::parse_plant);
+    let controller_params = match &args.controller_params {
+        Some(path) => {
+            let name = path.to_string_lossy().into_owned();
+            let text = config::read(&name, |_, t| Ok(t.to_string()))?;
+            Some((name, text))
+        }
+        None => None,
+    };
+    let request = Request {
+        scenario: args.scenario.clone(),
+        controller: args.controller,
+        interlock: args.interlock.map(|i| matches!(i, OnOff::On)),
+        sensor: args.sensor.map(|s| match s {
             Sensor::Encoder => SensorKind::Encoder,
             Sensor::Emt => SensorKind::Emt,
-        };
-    }
-    if let Some(p) = args.preview {
-        sc.preview = matches!(p, OnOff::On);
-    }
-    // The controller keeps its own model whatever the plant file says.
-    if let Some(path) = &args.controller_model {
-        sc.controller_model = config::read(&path.to_string_lossy(), config::parse_plant)?.wire;
-    }
-    let model = sc.controller_model;
-    let base = match &args.controller_params {
-        Some(path) => config::read(&path.to_string_lossy(), |p, t| {
-            config::parse_controller(p, t, &model)
-        })?,
-        None => ControllerParams::for_wire(&model),
+        }),
+        preview: args.preview.map(|p| matches!(p, OnOff::On)),
+        plant: args.plant_params.as_ref().map(read_plant).transpose()?,
+        controller_model: args
+            .controller_model
+            .as_ref()
+            .map(read_plant)
+            .transpose()?
+            .map(|p| p.wire),
+        controller_params,
+        seed: args.seed,
     };
+    let (sc, params) = simulate::prepare(&request).map_err(|e| match e {
+        RequestError::NoScenario(m) => CliError::Usage(m),
+        RequestError::Setting(m) => CliError::Usage(format!("--{m}")),
+        RequestError::File(f) => CliError::File(f),
+        RequestError::Model(m) => CliError::Model(m),
+    })?;
     let kind = args.controller;
-    // A PID file run as a DISMC would be labelled with a law that did not run.
-    if !kind.fits(&base) {
-        return Err(CliError::Usage(format!(
-            "--controller {}: the controller file's law is the PID; run it with --controller pid or pid-preview",
-            kind.name()
-        )));
-    }
-    let params = kind.params(base);
-    // Asked for, a preview the controller cannot have is an error, not ignored.
-    if matches!(args.preview, Some(OnOff::On)) && params.preview.is_none() {
-        let hint = match kind {
-            ControllerKind::Pid => "; `pid-preview` is the PID with one",
-            ControllerKind::DismcThesis => ": the thesis' law has none",
-            _ => ": its parameters have no [preview] table",
-        };
-        return Err(CliError::Usage(format!(
-            "--preview on: `{}` has no preview{hint}",
-            kind.name()
-        )));
-    }
     let stem = format!("{}-{}", sc.name, kind.name());
     let (csv, svg) = (format!("{stem}.csv"), format!("{stem}.svg"));
     // Before the run: an unusable --out fails now, not after the work.

@@ -34,6 +34,7 @@ pub mod robustness;
 pub mod run;
 pub mod scenario;
 mod scenario_table;
+pub mod simulate;
 pub mod suite;
 mod suite_report;
 pub mod tune;

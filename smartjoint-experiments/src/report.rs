@@ -339,6 +339,8 @@ mod tests {
             mode: Mode::Waiting(Wire::Resetting),
             latent_b_c: 3.541,
             latent_r_c: -0.000_4,
+            power_b_w: 1.2,
+            power_r_w: 0.0,
         };
         let missing = Sample {
             joint: 0,

@@ -86,6 +86,11 @@ pub struct Sample {
     pub latent_b_c: f64,
     /// The same for SMA_R, °C.
     pub latent_r_c: f64,
+    /// The supply's power readback (V·I) of this sample's SMA_B current, W:
+    /// what the controller was given after the step.
+    pub power_b_w: f64,
+    /// The same for SMA_R, W.
+    pub power_r_w: f64,
 }
 
 /// The outcome of one closed-loop run.
@@ -297,6 +302,8 @@ fn run_recorded(
                 mode: out.mode,
                 latent_b_c,
                 latent_r_c,
+                power_b_w: 0.0,
+                power_r_w: 0.0,
             });
             // The supply's V·I readback, taken right after the currents are set (as on the bench).
             let (delivered_b_a, delivered_r_a) =
@@ -305,6 +312,10 @@ fn run_recorded(
             let (readback_b, readback_r) = &mut readbacks[j];
             let power_b_w = readback_b.power_w(delivered_b_a, r_b);
             let power_r_w = readback_r.power_w(delivered_r_a, r_r);
+            if let Some(last) = samples.last_mut() {
+                last.power_b_w = power_b_w;
+                last.power_r_w = power_r_w;
+            }
             let currents = (out.current_b_a, out.current_r_a);
             let same = |(b, r): (f64, f64)| {
                 b.to_bits() == currents.0.to_bits() && r.to_bits() == currents.1.to_bits()

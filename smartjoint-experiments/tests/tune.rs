@@ -1,5 +1,5 @@
 //! The tuner (`smartjoint_experiments::tune`) on the real rig: a small
-//! search finds a far better PID than the untuned baseline and reports it on
+//! search finds a far better integral gain for the thesis' law than its untuned one and reports it on
 //! a held-out run; the same seed gives the same result; a stop request ends
 //! it after one generation with the best so far; a bad search space is
 //! refused naming the field.
@@ -14,12 +14,14 @@ fn small() -> SearchSpace {
         training: vec!["sine-0.08".into()],
         held_out: vec!["sine-0.06".into()],
         evaluations: 24,
-        ..SearchSpace::default_for(ControllerKind::PidPreview)
+        // The thesis' law with its untuned integral gain: the shipped PIDs
+        // are the tuner's own answer now, so they leave a search nothing to find.
+        ..SearchSpace::default_for(ControllerKind::DismcThesis)
     }
 }
 
 #[test]
-fn a_small_search_beats_the_untuned_baseline_and_is_reproducible() {
+fn a_small_search_beats_an_untuned_setting_and_is_reproducible() {
     let space = small();
     let go = AtomicUsize::new(0);
     let mut calls = Vec::new();
@@ -35,8 +37,8 @@ fn a_small_search_beats_the_untuned_baseline_and_is_reproducible() {
     assert!(!result.stopped);
     assert_eq!(result.evaluations, result.history.len());
     assert!(result.evaluations >= 24, "{}", result.evaluations);
-    // The untuned baseline (kp 1.9 A²/rad) lags the sine badly; the search finds
-    // a setting with under half its objective, and it holds on the held-out sine.
+    // The thesis' law at G = 0.1 lags the sine badly (0.462); the search finds a
+    // setting with under half its objective, and it holds on the held-out sine.
     assert!(
         result.objective < 0.5 * result.shipped_objective,
         "{} vs {}",
@@ -93,7 +95,12 @@ fn a_bad_search_space_is_refused_naming_the_field() {
         Err(TuneError::Space { field, reason }) => format!("{field}: {reason}"),
         other => panic!("{other:?}"),
     };
-    let base = small();
+    // The PID's space: its fields (kp …) are the ones the checks name.
+    let base = SearchSpace {
+        controller: "pid-preview".into(),
+        parameters: SearchSpace::default_for(ControllerKind::PidPreview).parameters,
+        ..small()
+    };
     let with_param = |name: &str, min: f64, max: f64, log: bool| {
         let mut s = base.clone();
         s.parameters[0].name = name.into();
