@@ -25,8 +25,22 @@ fn toml_text(text: &str, is_json: bool) -> PyResult<String> {
     if !is_json {
         return Ok(text.to_string());
     }
-    let value: serde_json::Value = serde_json::from_str(text).map_err(err)?;
+    let mut value: serde_json::Value = serde_json::from_str(text).map_err(err)?;
+    drop_nulls(&mut value);
     toml::to_string(&value).map_err(|e| err(format!("not a parameter table: {e}")))
+}
+
+/// TOML has no null: a `None` field of the dict is left out (the file's
+/// reader takes a missing optional field as none).
+fn drop_nulls(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.retain(|_, x| !x.is_null());
+            m.values_mut().for_each(drop_nulls);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(drop_nulls),
+        _ => {}
+    }
 }
 
 fn plant(name: &str, text: &str, is_json: bool) -> PyResult<PlantParams> {
