@@ -117,10 +117,16 @@ fn simulate(
     };
     let t = PyDict::new(py);
     t.set_item("t_s", col(&|x| x.time_s))?;
-    t.set_item("joint", s.iter().map(|x| x.joint as u32).collect::<Vec<_>>())?;
+    t.set_item(
+        "joint",
+        s.iter().map(|x| x.joint as u32).collect::<Vec<_>>(),
+    )?;
     t.set_item("reference_rad", col(&|x| x.reference_rad))?;
     t.set_item("angle_rad", col(&|x| x.true_rad))?;
-    t.set_item("measured_angle_rad", col(&|x| x.measured_rad.unwrap_or(f64::NAN)))?;
+    t.set_item(
+        "measured_angle_rad",
+        col(&|x| x.measured_rad.unwrap_or(f64::NAN)),
+    )?;
     t.set_item("current_b_a", col(&|x| x.current_b_a))?;
     t.set_item("current_r_a", col(&|x| x.current_r_a))?;
     t.set_item("temperature_b_c", col(&|x| x.temp_b_c))?;
@@ -131,7 +137,10 @@ fn simulate(
     t.set_item("latent_r_c", col(&|x| x.latent_r_c))?;
     t.set_item("power_b_w", col(&|x| x.power_b_w))?;
     t.set_item("power_r_w", col(&|x| x.power_r_w))?;
-    t.set_item("mode", s.iter().map(|x| x.mode.as_str()).collect::<Vec<_>>())?;
+    t.set_item(
+        "mode",
+        s.iter().map(|x| x.mode.as_str()).collect::<Vec<_>>(),
+    )?;
     d.set_item("trace", t)?;
     Ok(d.unbind())
 }
@@ -181,8 +190,10 @@ fn default_plant_json() -> PyResult<String> {
 /// The default controller parameters for Table 1, as JSON text.
 #[pyfunction]
 fn default_controller_json() -> PyResult<String> {
-    serde_json::to_string(&ControllerParams::for_wire(&WireParams::<f64>::thesis_table1()))
-        .map_err(err)
+    serde_json::to_string(&ControllerParams::for_wire(
+        &WireParams::<f64>::thesis_table1(),
+    ))
+    .map_err(err)
 }
 
 /// The controller's design model (thesis Eq. 15): dθ/dt = B u, u = I²; the
@@ -230,8 +241,10 @@ impl JointController {
             None => WireParams::thesis_table1(),
         };
         let base = match controller_params {
-            Some((t, j)) => config::parse_controller("controller_params", &toml_text(&t, j)?, &wire)
-                .map_err(err)?,
+            Some((t, j)) => {
+                config::parse_controller("controller_params", &toml_text(&t, j)?, &wire)
+                    .map_err(err)?
+            }
             None => ControllerParams::for_wire(&wire),
         };
         let k = kind(controller)?;
