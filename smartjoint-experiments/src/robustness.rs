@@ -941,12 +941,15 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
     let hi = finite.iter().copied().fold(0.01f64, f64::max) * 1.05;
     let bins = 40usize;
     let width = hi / bins as f64;
-    let count = |name: &str| {
+    // Per bin, the draws, and those whose true wire went more than the
+    // margin over T_max (marked darker: a burnt wire is a failure).
+    let count = |name: &str, hot_only: bool| {
         let mut c = vec![0u32; bins];
         for v in study
             .draws
             .iter()
             .filter(|d| d.controller == name)
+            .filter(|d| !hot_only || d.over_t_max_c.is_some_and(|o| o > OVER_T_MAX_MARGIN_C))
             .filter_map(|d| d.rms_error_rad)
         {
             c[((v / width) as usize).min(bins - 1)] += 1;
@@ -954,16 +957,26 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
         c
     };
     let baseline = CONTROLLERS[1].name();
-    let (cd, cp) = (count(CONTROLLERS[0].name()), count(baseline));
+    let (cd, cp) = (count(CONTROLLERS[0].name(), false), count(baseline, false));
+    let (hd, hp) = (count(CONTROLLERS[0].name(), true), count(baseline, true));
     let top = cd.iter().chain(&cp).copied().max().unwrap_or(1) as f64 * 1.1;
+    // Two lines: what was drawn, then how hot the wires ran.
+    let root = root
+        .titled(
+            &format!(
+                "{} — RMS error over {} draws, spread {}",
+                study.scenario,
+                study.draws.len() / 2,
+                study.spread
+            ),
+            ("sans-serif", 18),
+        )
+        .map_err(|e| e.to_string())?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "{} — RMS error over {} draws, spread {}{}{}",
-                study.scenario,
-                study.draws.len() / 2,
-                study.spread,
-                over_t_max_caption(study),
+                "{}{}",
+                over_t_max_caption(study).trim_start_matches("; "),
                 if study.commissioned {
                     " — each draw commissioned on its own plant".to_string()
                 } else if study.oracle.is_empty() {
@@ -972,7 +985,7 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
                     format!(" — ORACLE: the model knows {}", Known::names(&study.oracle))
                 }
             ),
-            ("sans-serif", 18),
+            ("sans-serif", 14),
         )
         .margin(10)
         .x_label_area_size(36)
@@ -996,6 +1009,29 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
             .label(label)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
     }
+    let hot_label = format!("over T_max + {OVER_T_MAX_MARGIN_C} °C");
+    // Side by side within the bin, so that neither hides the other.
+    for (half, c, colour, label) in [
+        (0.0, &hd, RGBColor(0, 0, 120), format!("dismc {hot_label}")),
+        (
+            0.5,
+            &hp,
+            RGBColor(120, 0, 0),
+            format!("{baseline} {hot_label}"),
+        ),
+    ] {
+        chart
+            .draw_series(c.iter().enumerate().filter(|(_, &n)| n > 0).map(|(i, &n)| {
+                let x0 = (i as f64 + half) * width;
+                Rectangle::new(
+                    [(x0, 0.0), (x0 + 0.5 * width, f64::from(n))],
+                    colour.filled(),
+                )
+            }))
+            .map_err(|e| e.to_string())?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+    }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
@@ -1003,4 +1039,50 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The histogram marks the draws whose true wire went over T_max + the
+    /// margin, per controller, beside the counts of every draw.
+    #[test]
+    fn the_histogram_marks_the_hot_draws() {
+        let draw = |index, controller: &str, rms, over| DrawResult {
+            index,
+            controller: controller.into(),
+            rms_error_rad: Some(rms),
+            faults: vec![],
+            max_temperature_c: Some(90.0 + over),
+            over_t_max_c: Some(over),
+        };
+        let draws = vec![
+            draw(0, "dismc", 0.01, 0.0),
+            draw(1, "dismc", 0.05, 5.0),
+            draw(0, "pid-preview", 0.02, 9.0),
+            draw(1, "pid-preview", 0.08, 0.0),
+        ];
+        let study = Study {
+            scenario: "sine-0.04".into(),
+            spread: 0.3,
+            seed: 1,
+            total_runs: 2,
+            controller_params: None,
+            internal_step_s: 0.001,
+            oracle: Vec::new(),
+            commissioned: false,
+            stats: stats(&draws),
+            hottest: Vec::new(),
+            draws,
+        };
+        let mut svg = String::new();
+        draw_histogram(&mut svg, &study).expect("draws");
+        assert!(svg.contains("dismc over T_max + 2 °C"), "{svg}");
+        assert!(svg.contains("pid-preview over T_max + 2 °C"));
+        // One dark bar each (plus its legend swatch).
+        assert_eq!(svg.matches("fill=\"#000078\"").count(), 2);
+        assert_eq!(svg.matches("fill=\"#780000\"").count(), 2);
+        assert!(svg.contains("dismc: 50.0 % over T_max + 2 °C"));
+    }
 }

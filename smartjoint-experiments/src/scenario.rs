@@ -404,6 +404,8 @@ pub struct ScenarioRun {
     /// The controller's T_max cap, °C (`None` when it ran without one):
     /// what the true wire temperature is judged against.
     pub t_max_c: Option<f64>,
+    /// The interlock's threshold, °C (`None` when it was off).
+    pub interlock_c: Option<f64>,
 }
 
 /// Runs `scenario` with the controller parameters `controller` (its
@@ -444,6 +446,7 @@ fn run_segments(
         energy_j: 0.0,
         steady_windows_s: Vec::new(),
         t_max_c: controller.max_temperature_c,
+        interlock_c: controller.interlock_threshold_c,
     };
     let mut recordings = Vec::new();
     let mut offset = 0.0;

@@ -61,6 +61,81 @@ fn over_t_max_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) 
 
 /// The held-out references: RMS per controller, the DISMC's ratio to the
 /// best of the PID baselines (as shipped: tuned by `smartjoint tune`), its hottest wire and faults.
+/// Two figures that surprise, explained from this run's own numbers: where
+/// the DISMC without its observer is ahead, and how far the thesis' literal
+/// law sits from the thesis' hardware figures (and which of our additions
+/// the ablation shows matter).
+fn reading(
+    md: &mut String,
+    scenarios: &[Scenario],
+    summary: &Summary,
+    ablation: &[(String, Ablation, Metrics)],
+) {
+    let nominal: Vec<&Scenario> = scenarios.iter().filter(|s| !s.held_out).collect();
+    let value = |s: &Scenario, k: &str| find(summary, &s.name, k).and_then(|e| headline(s, e));
+    let ahead: Vec<String> = nominal
+        .iter()
+        .filter_map(|s| {
+            let (d, n) = (value(s, "dismc")?, value(s, "dismc-no-dob")?);
+            (n < d).then(|| format!("{} ({:.4} against {:.4})", s.name, n, d))
+        })
+        .collect();
+    let behind = nominal
+        .iter()
+        .filter(|s| {
+            matches!((value(s, "dismc"), value(s, "dismc-no-dob")), (Some(d), Some(n)) if d < n)
+        })
+        .count();
+    md.push_str("\n## Reading these figures\n\n");
+    let large = scenarios.iter().find(|s| s.name == "large-steps");
+    let pair = |s: Option<&Scenario>| {
+        s.and_then(|s| Some((value(s, "dismc")?, value(s, "dismc-no-dob")?)))
+            .map_or("—".to_string(), |(d, n)| {
+                format!("{d:.4} with it against {n:.4} without")
+            })
+    };
+    md.push_str(&format!(
+        "**The DISMC without its observer is ahead on {} of {} entries** ({}), and behind on {behind}. \
+The observer feeds back its estimate of the model's error; these are slow references on the nominal wire, where \
+the linear model is closest to the rig and the estimate has least to remove, so there it costs (which part of it \
+— the 0.6° encoder's steps, the hysteresis — is not isolated yet). Where the model is further off it earns its \
+place: large-steps {}, and the spread studies in BENCHMARKS.md.\n\n",
+        ahead.len(),
+        nominal.len(),
+        if ahead.is_empty() { "none".into() } else { ahead.join(", ") },
+        pair(large),
+    ));
+    let mut ratios: Vec<(f64, &str)> = nominal
+        .iter()
+        .filter_map(|s| {
+            Some((
+                value(s, "dismc-thesis")? / s.thesis_value_rad?,
+                s.name.as_str(),
+            ))
+        })
+        .filter(|(r, _)| r.is_finite())
+        .collect();
+    ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let rms = |scenario: &str, a: Ablation| {
+        ablation
+            .iter()
+            .find(|(n, x, _)| n == scenario && *x == a)
+            .map(|(_, _, m)| m.rms_error_rad)
+    };
+    if let (Some(&(lo, lo_name)), Some(&(hi, hi_name))) = (ratios.first(), ratios.last()) {
+        md.push_str(&format!(
+            "**The thesis' literal law is {lo:.2}× ({lo_name}) to {hi:.1}× ({hi_name}) the thesis' own figures** where the thesis gives one. It \
+has no anti-windup, no T_max cap and no preview, and the ablation below shows what that costs on this rig: \
+without anti-windup alone our DISMC goes from {} to {} rad on sine-0.04 (the integral winds up while a wire takes \
+seconds to cool and the arbiter cannot pull back), without the preview to {} rad. The thesis' bench figures came \
+from its own hand-set runs; our rig is calibrated to its open-loop figures only, never to a closed-loop result.\n",
+            fmt_rad(rms("sine-0.04", Ablation::Full)),
+            fmt_rad(rms("sine-0.04", Ablation::NoAntiWindup)),
+            fmt_rad(rms("sine-0.04", Ablation::NoPreview)),
+        ));
+    }
+}
+
 fn held_out_table(md: &mut String, scenarios: &[Scenario], summary: &Summary) {
     let held: Vec<&Scenario> = scenarios.iter().filter(|s| s.held_out).collect();
     if held.is_empty() {
@@ -143,6 +218,7 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
             ),
         );
     }
+    reading(&mut md, scenarios, summary, ablation);
     held_out_table(&mut md, scenarios, summary);
     over_t_max_table(&mut md, scenarios, summary);
     if let Some(e) = find(summary, "two-joints", "dismc") {
