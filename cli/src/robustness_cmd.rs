@@ -11,7 +11,7 @@ use std::time::Instant;
 /// The most worker threads (`--threads`).
 const MAX_THREADS: usize = 256;
 
-/// Monte Carlo robustness: plant parameters drawn around nominal, DISMC and PID on each draw.
+/// Monte Carlo robustness: plant parameters drawn around nominal, the DISMC and the tuned PID with the preview on each draw.
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
