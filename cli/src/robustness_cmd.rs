@@ -369,30 +369,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     let stop = crate::signals::interrupt_flag()?;
     let stopped = || stop.load(std::sync::atomic::Ordering::Relaxed) != 0;
+    let source = if args.commission {
+        robustness::ModelSource::Commissioned
+    } else {
+        robustness::ModelSource::Oracle(&oracle)
+    };
     let drawn = pool.install(|| {
-        if args.commission {
-            robustness::run_commissioned(
-                &sc,
-                args.spread,
-                args.seed,
-                args.runs,
-                range,
-                &|| bar.inc(1),
-                &stopped,
-            )
-        } else {
-            robustness::run_stoppable(
-                &sc,
-                controller,
-                &oracle,
-                args.spread,
-                args.seed,
-                args.runs,
-                range,
-                &|| bar.inc(1),
-                &stopped,
-            )
-        }
+        robustness::run_stoppable(
+            &sc,
+            controller,
+            source,
+            args.spread,
+            args.seed,
+            args.runs,
+            range,
+            &|| bar.inc(1),
+            &stopped,
+        )
     });
     bar.finish_and_clear();
     let study = match drawn {

@@ -169,13 +169,16 @@ fn robustness_json(
     let sc = scenario::by_name(scenario)
         .map_err(err)?
         .ok_or_else(|| err(format!("no scenario `{scenario}`")))?;
+    let model = if commission {
+        robustness::ModelSource::Commissioned
+    } else {
+        robustness::ModelSource::Oracle(&[])
+    };
     let study = py
         .detach(|| {
-            if commission {
-                robustness::run_commissioned(&sc, spread, seed, runs, 0..runs, &|| {}, &|| false)
-            } else {
-                robustness::run(&sc, spread, seed, runs, 0..runs, &|| {})
-            }
+            robustness::run_stoppable(&sc, None, model, spread, seed, runs, 0..runs, &|| {}, &|| {
+                false
+            })
         })
         .map_err(err)?;
     serde_json::to_string(&study).map_err(err)

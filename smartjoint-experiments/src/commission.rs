@@ -7,19 +7,23 @@
 //! 1. **rest**: outputs off, the angle at rest;
 //! 2. **staircase on SMA_B**: I² from `first_level_a2` up in `level_step_a2`
 //!    steps of `dwell_s`, until the motion saturates (the last level added
-//!    under 3 % of the motion so far) or the next level would pass the
-//!    budget: the I² that holds T_max at steady state for the wire as
-//!    estimated so far (the nominal wire until the band's middle is seen);
+//!    under 3 % of the motion so far), or the controller's I_max, or the next
+//!    level's end would pass T_max on the running estimate of SMA_B's
+//!    temperature (from the measured power; the nominal wire until the
+//!    band's middle is seen, then the band's own h·A, each times its
+//!    [`Plan`] budget factor);
 //! 3. **cool**, then **SMA_R** held at the staircase's last level: it must
 //!    pull the joint back;
 //! 4. **cool**, outputs off.
 //!
 //! The fit: the wire's heat as "steady-state power" z, τ·ż = P − z with P the
-//! readback's V·I, for τ on a grid; the angle's fraction of the stroke y
-//! maps to the cosine band u = acos(1 − 2y)/π, which is linear in z on the
-//! heating branch; τ is the grid value with the smallest residual. The
-//! band's middle in z is then h·A·(T_mid − T_a): with the room thermometer's
-//! T_a and the design's band temperature T_mid it gives h, and τ gives c_p.
+//! readback's V·I and τ = m·c_p/(h·A) on the current h·A (the fit repeats as
+//! h·A moves); the angle's fraction of the stroke y maps to the cosine band
+//! u = acos(1 − 2y)/π, which is linear in z on the heating branch. The band's
+//! middle in z is h·A·(T_mid − T_a): with the room thermometer's T_a and the
+//! design's band temperature T_mid it gives h. c_p is not fitted (it stays
+//! the data sheet's, ± [`SPECIFIC_HEAT_TOLERANCE`] in the time constant's
+//! interval).
 //!
 //! **What it cannot determine, and says so:** the bench has no thermometer on
 //! the wire, and the rig's (like a real wire's) resistance follows the phase,
@@ -57,15 +61,25 @@ pub struct Plan {
     pub check_s: f64,
     /// The controller's current limit, A.
     pub max_current_a: f64,
-    /// The cap the budget holds the wire under at steady state, °C.
+    /// The cap no level's end may pass on the running estimate, °C.
     pub max_temperature_c: f64,
+    /// The budget's h·A as a share of the nominal wire's until the band's
+    /// middle is seen (1: the nominal wire; lower: a wire cooled worse).
+    pub budget_h_factor_before_band: f64,
+    /// The budget's h·A as a share of the band's own once its middle is seen
+    /// (that h·A fitted as if the motion ended there, itself the lowest the
+    /// band allows).
+    pub budget_h_factor: f64,
 }
 
 impl Plan {
     /// The plan for a nominal wire model: τ = 50 ms, 2 s rest, levels from
     /// 0.15 A² in 0.05 A² steps of 6 s, 15 s cooling, a 10 s check; I_max and
-    /// T_max as the controller's defaults have them (A_f + 25 °C). About
-    /// 2 minutes on the nominal joint.
+    /// T_max as the controller's defaults have them (A_f + 25 °C); the
+    /// budget on the nominal wire, then on 0.85 of the band's h·A (on 200
+    /// drawn plants at spread 0.3 the experiment's hottest true wire was
+    /// 86.3 °C with 0.85 and 96.4 °C with 1: `examples/commission_study.rs`).
+    /// About 2 minutes on the nominal joint.
     pub fn for_wire(wire: &WireParams<f64>) -> Self {
         let defaults = smartjoint_core::ControllerParams::for_wire(wire);
         Self {
@@ -80,6 +94,8 @@ impl Plan {
             max_temperature_c: defaults
                 .max_temperature_c
                 .unwrap_or(wire.austenite_finish_c + 25.0),
+            budget_h_factor_before_band: 1.0,
+            budget_h_factor: 0.85,
         }
     }
 
@@ -102,6 +118,17 @@ impl Plan {
         }
         if !self.max_temperature_c.is_finite() {
             return Err(CommissionError::Plan("max_temperature_c"));
+        }
+        for (v, field) in [
+            (
+                self.budget_h_factor_before_band,
+                "budget_h_factor_before_band",
+            ),
+            (self.budget_h_factor, "budget_h_factor"),
+        ] {
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(CommissionError::Plan(field));
+            }
         }
         if self.dwell_s < 4.0 * self.sample_period_s || self.rest_s < self.sample_period_s {
             return Err(CommissionError::Plan("dwell_s"));
@@ -273,7 +300,7 @@ pub enum CommissionError {
 impl fmt::Display for CommissionError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Plan(field) => write!(f, "commissioning plan: `{field}` must be finite and positive (dwell ≥ 4 samples)"),
+            Self::Plan(field) => write!(f, "commissioning plan: `{field}` must be finite and positive (dwell ≥ 4 samples, budget factors at most 1)"),
             Self::Output { wire, asked_a, read_a } => write!(
                 f,
                 "{wire} output: asked {asked_a:.3} A, the supply reads {read_a:.3} A (an open wire, a loose lead or a current limit); outputs off"
@@ -346,9 +373,8 @@ pub struct Experiment {
     budget_a2: f64,
     /// Whether the staircase ended because the motion saturated (not on the budget).
     saturated: bool,
-    /// The budget's h·A as a share of the estimate: 1 on the nominal wire
-    /// until the band's middle is seen, then [`BUDGET_H_FACTOR`] of this
-    /// wire's.
+    /// The budget's h·A as a share of the estimate: the plan's factor
+    /// before the band's middle is seen, then its factor for the band.
     budget_h_factor: f64,
     record: Vec<Sample>,
 }
@@ -375,7 +401,7 @@ impl Experiment {
             estimate_c: design.ambient_c,
             budget_a2: plan.max_current_a * plan.max_current_a,
             saturated: false,
-            budget_h_factor: 1.0,
+            budget_h_factor: plan.budget_h_factor_before_band,
             record: Vec::new(),
         })
     }
@@ -480,7 +506,7 @@ impl Experiment {
                 )
             {
                 self.h_a_w_c = band.h_a_w_c;
-                self.budget_h_factor = BUDGET_H_FACTOR;
+                self.budget_h_factor = self.plan.budget_h_factor;
             }
         }
         let n = self.level_ends.len();
@@ -545,13 +571,6 @@ fn check_output(wire: &'static str, asked_a: f64, read_a: f64) -> Result<(), Com
 fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
-
-/// Once the band's middle is seen, the temperature budget takes the wire
-/// as cooled this share of its fitted h·A (fitted as if the motion ended
-/// there, itself the lowest h·A the band allows): on 100 drawn plants at
-/// spread 0.3 the hottest true wire of the experiment was 86 °C with 0.85,
-/// 115 °C with 1 (DECISIONS.md).
-pub const BUDGET_H_FACTOR: f64 = 0.85;
 
 /// The data sheet's tolerance on c_p (relative): commissioning does not fit
 /// c_p.
@@ -942,6 +961,19 @@ fn fit(
     Ok(Commissioned { wire, fit })
 }
 
+/// A room thermometer's reading of a room at `ambient_c` (°C): within
+/// ± 0.5 °C (uniform), seeded by `seed` and `index` — what a user reads off
+/// the wall, and all the experiment learns of the room. The emulated bench's
+/// and the robustness study's commissioning read the simulated room through
+/// it, never exactly.
+pub fn room_thermometer_c(ambient_c: f64, seed: u64, index: u64) -> f64 {
+    use rand::SeedableRng;
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(
+        seed ^ 0x7E43_0000 ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03),
+    );
+    ambient_c + 0.5 * (2.0 * rand::RngExt::random::<f64>(&mut rng) - 1.0)
+}
+
 /// Runs the experiment on an in-process rig of `plant` through its sensor
 /// models (the supply's readback, the EMT chain with its noise and lost
 /// frames), seeded; the record, with the rig's highest true wire
@@ -966,20 +998,19 @@ fn record_in_process(
     plan: Plan,
     seed: u64,
 ) -> Result<Vec<Sample>, CommissionError> {
-    // The design's own experiment: no band temperature yet, so no adaptive budget.
+    // The design's own experiment, on the nominal wire: no band temperature
+    // yet (so the budget stays the nominal wire's), and a 1 rad stand-in for
+    // the stroke it is about to measure (the saturation test's scale).
     let design = Design {
         nominal: plant.wire,
         band_mid_c: f64::NAN,
         band_uncertainty_c: 0.0,
-        stroke_rad: f64::INFINITY,
+        stroke_rad: 1.0,
         resistance_per_cold: 1.0,
         ambient_c: plant.wire.ambient_c,
         ambient_uncertainty_c: 0.0,
     };
     let mut experiment = Experiment::new(plan, design)?;
-    // Levels to the controller's I_max and the nominal wire's temperature
-    // budget, stopping when the motion saturates.
-    experiment.design.stroke_rad = 1.0;
     let mut hottest = f64::NEG_INFINITY;
     drive_in_process(plant, &mut experiment, seed, &mut hottest)?;
     Ok(experiment.record)
@@ -1094,9 +1125,10 @@ mod tests {
     }
 
     /// On drawn plants (spread 0.3) the h interval holds the drawn h in at
-    /// least 70 % of draws (measured: 78 % of 1,000; issue 30 asks 90 %, which
-    /// the band temperature's spread does not allow), and the experiment's
-    /// hottest true wire stays within T_max + 5 °C.
+    /// least 70 % of draws (measured: 77.8 % of 198 with
+    /// `examples/commission_study.rs`; issue 30 asks 90 %, which the band
+    /// temperature's spread does not allow), and the experiment's hottest
+    /// true wire stays within T_max + 5 °C.
     #[test]
     fn the_intervals_hold_on_drawn_plants() {
         let (nominal, design, plan) = setup();

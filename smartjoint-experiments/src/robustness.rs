@@ -133,14 +133,6 @@ pub fn draw(nominal: &PlantParams, spread: f64, seed: u64, index: u64) -> PlantP
     p
 }
 
-/// The room thermometer of draw `index`: the drawn ambient read to ± 0.5 °C
-/// (uniform, seeded), what a user reads off the wall.
-fn thermometer(ambient_c: f64, seed: u64, index: u64) -> f64 {
-    let mut rng =
-        Pcg64Mcg::seed_from_u64(seed ^ 0x7E43_0000 ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03));
-    ambient_c + 0.5 * (2.0 * rand::RngExt::random::<f64>(&mut rng) - 1.0)
-}
-
 /// One draw's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -295,7 +287,7 @@ pub struct Study {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub oracle: Vec<Known>,
     /// Whether each draw's controller model was commissioned on the drawn
-    /// plant ([`run_commissioned`]) instead of nominal.
+    /// plant ([`ModelSource::Commissioned`]) instead of nominal.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub commissioned: bool,
     /// Every draw run here.
@@ -410,12 +402,13 @@ pub fn run_with(
 
 /// [`run_oracle`] that stops between draws once `stop()` is true: the draws
 /// under way finish, none starts, and the result is [`ModelError::Stopped`]
-/// (no partial study passes for a complete one).
+/// (no partial study passes for a complete one). `model` says where each
+/// draw's controller model comes from.
 #[allow(clippy::too_many_arguments)]
 pub fn run_stoppable(
     scenario: &Scenario,
     controller: Option<ControllerParams<f64>>,
-    known: &[Known],
+    model: ModelSource<'_>,
     spread: f64,
     seed: u64,
     total_runs: u64,
@@ -427,7 +420,7 @@ pub fn run_stoppable(
     let study = study(
         scenario,
         controller,
-        Model::Oracle(known),
+        model,
         (spread, seed, total_runs),
         indices,
         progress,
@@ -464,7 +457,7 @@ pub fn run_oracle(
     run_stoppable(
         scenario,
         controller,
-        known,
+        ModelSource::Oracle(known),
         spread,
         seed,
         total_runs,
@@ -474,50 +467,19 @@ pub fn run_oracle(
     )
 }
 
-/// [`run_stoppable`] with each draw first commissioned on its own drawn
-/// plant ([`crate::commission::run_in_process`]: the experiment through the
-/// rig's sensor models, the room thermometer at the drawn ambient ± 0.5 °C)
-/// and then controlled on the identified model with the defaults for it. A
-/// draw whose commissioning refuses counts as faulted ("commission: …"); the
-/// experiment's hottest true wire counts in the draw's temperature.
-#[allow(clippy::too_many_arguments)]
-pub fn run_commissioned(
-    scenario: &Scenario,
-    spread: f64,
-    seed: u64,
-    total_runs: u64,
-    indices: std::ops::Range<u64>,
-    progress: &(dyn Fn() + Sync),
-    stop: &(dyn Fn() -> bool + Sync),
-) -> Result<Study, ModelError> {
-    let skipped = std::sync::atomic::AtomicBool::new(false);
-    let study = study(
-        scenario,
-        None,
-        Model::Commissioned,
-        (spread, seed, total_runs),
-        indices,
-        progress,
-        &|| {
-            let s = stop();
-            if s {
-                skipped.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
-            s
-        },
-    )?;
-    if skipped.load(std::sync::atomic::Ordering::Relaxed) {
-        return Err(ModelError::Stopped);
-    }
-    Ok(study)
-}
-
 /// Where each draw's controller model comes from.
-#[derive(Clone, Copy)]
-enum Model<'a> {
-    /// The nominal model, with `known` quantities copied from the draw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelSource<'a> {
+    /// The nominal model, with these quantities copied from the drawn plant
+    /// (none: a robustness study; some: an oracle reference).
     Oracle(&'a [Known]),
-    /// Commissioning on the drawn plant.
+    /// Each draw first commissioned on its own drawn plant
+    /// ([`crate::commission::run_in_process`]: the experiment through the
+    /// rig's sensor models, the room thermometer
+    /// [`crate::commission::room_thermometer_c`]), then controlled on the
+    /// identified model (with the defaults for it, or the parameter file). A
+    /// draw whose commissioning refuses counts as faulted ("commission: …");
+    /// the experiment's hottest true wire counts in the draw's temperature.
     Commissioned,
 }
 
@@ -525,7 +487,7 @@ enum Model<'a> {
 fn study(
     scenario: &Scenario,
     controller: Option<ControllerParams<f64>>,
-    model: Model<'_>,
+    model: ModelSource<'_>,
     (spread, seed, total_runs): (f64, u64, u64),
     indices: std::ops::Range<u64>,
     progress: &(dyn Fn() + Sync),
@@ -544,17 +506,17 @@ fn study(
         });
     }
     let mut known = match model {
-        Model::Oracle(k) => k.to_vec(),
-        Model::Commissioned => Vec::new(),
+        ModelSource::Oracle(k) => k.to_vec(),
+        ModelSource::Commissioned => Vec::new(),
     };
     known.sort();
     known.dedup();
     let design = match model {
-        Model::Commissioned => Some(
+        ModelSource::Commissioned => Some(
             crate::commission::Design::from_nominal(&scenario.plant, &scenario.controller_model)
                 .map_err(|e| ModelError::Io(format!("commissioning's design: {e}")))?,
         ),
-        Model::Oracle(_) => None,
+        ModelSource::Oracle(_) => None,
     };
     // Without an oracle the controller keeps the nominal wire whatever the draw.
     let nominal_controller =
@@ -572,7 +534,8 @@ fn study(
             let mut commission_hottest = None;
             if let Some(design) = design {
                 let mut design = design;
-                design.ambient_c = thermometer(sc.plant.wire.ambient_c, seed, i);
+                design.ambient_c =
+                    crate::commission::room_thermometer_c(sc.plant.wire.ambient_c, seed, i);
                 let plan = crate::commission::Plan::for_wire(&scenario.controller_model);
                 let (identified, hottest) = crate::commission::run_in_process(
                     &sc.plant,
@@ -584,7 +547,8 @@ fn study(
                 match identified {
                     Ok(c) => {
                         sc.controller_model = c.wire;
-                        params = ControllerParams::for_wire(&sc.controller_model);
+                        params = controller
+                            .unwrap_or_else(|| ControllerParams::for_wire(&sc.controller_model));
                     }
                     Err(e) => {
                         progress();
@@ -656,7 +620,7 @@ fn study(
         controller_params: controller,
         internal_step_s: scenario.plant.internal_step_s,
         oracle: known,
-        commissioned: matches!(model, Model::Commissioned),
+        commissioned: matches!(model, ModelSource::Commissioned),
         stats: stats(&draws),
         hottest: hottest(&draws, |index| draw(&scenario.plant, spread, seed, index)),
         draws,
