@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long)]
     plant_params: Option<PathBuf>,
     /// The room temperature read off a thermometer, °C (default: the
-    /// emulated room's, as a thermometer would read it).
+    /// emulated room read by a ± 0.5 °C thermometer, seeded by --seed).
     #[arg(long)]
     ambient_c: Option<f64>,
     /// Swap the emulated joint's two wires on their outputs (a wiring fault
@@ -53,7 +53,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(p) => config::read(&p.to_string_lossy(), config::parse_plant)?,
         None => nominal,
     };
-    let ambient_c = args.ambient_c.unwrap_or(plant.wire.ambient_c);
+    // Never the plant file's ambient itself: the experiment sees the room
+    // only through a thermometer, as on a real bench.
+    let ambient_c = args.ambient_c.unwrap_or_else(|| {
+        smartjoint::experiments::commission::room_thermometer_c(plant.wire.ambient_c, args.seed, 0)
+    });
     if !(ambient_c.is_finite() && (-40.0..=60.0).contains(&ambient_c)) {
         return Err(CliError::Usage(format!(
             "--ambient-c {ambient_c}: the room must be -40 to 60 °C"
