@@ -188,6 +188,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let host = pil::run_loop(
         &sc,
         &mut Local(smartjoint::core::JointController::new(cfg)),
+        false,
         args.seed,
     )
     .map_err(|e| CliError::Failed(e.to_string()))?;
@@ -195,8 +196,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut remote = Remote::new(link, sc.interlock, sc.preview);
     remote.deadline = Duration::from_millis(args.deadline_ms);
     remote.fault = args.fault;
-    let chip =
-        pil::run_loop(&sc, &mut remote, args.seed).map_err(|e| CliError::Failed(e.to_string()))?;
+    let chip = pil::run_loop(&sc, &mut remote, true, args.seed)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     if let Some(f) = &chip.fault {
         return Err(CliError::Bench(format!(
             "pil: {f} (the rig's currents at 0 A from then on, after {} samples)",

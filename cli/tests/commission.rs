@@ -26,7 +26,7 @@ fn stderr(o: &Output) -> String {
 /// A wire cooled 50 % more than Table 1 says (a fan): commissioning finds
 /// its h within its interval, and the controller on the written model tracks
 /// sine-0.04 at least 3× better than on the nominal model, whose estimate runs
-/// hot and stops the wire short (measured: 0.0102 against 0.1127 rad).
+/// hot and stops the wire short (measured: 0.0094 against 0.1127 rad).
 #[test]
 fn commissioning_writes_a_model_that_simulate_runs_on() {
     let dir = scratch("ok");

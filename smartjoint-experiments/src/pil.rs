@@ -373,12 +373,10 @@ pub struct LoopResult {
     pub rms_error_rad: f64,
     /// Samples run.
     pub samples: u32,
-    /// The currents of every sample (SMA_B, SMA_R), A.
-    #[serde(skip)]
-    pub currents_a: Vec<(f32, f32)>,
     /// The largest |controller − shadow| current over the run, A (the
-    /// shadow: `JointController<f32>` on the host fed the same inputs).
-    pub max_current_difference_a: f64,
+    /// shadow: `JointController<f32>` on the host fed the same inputs;
+    /// `None` when the run had none).
+    pub max_current_difference_a: Option<f64>,
     /// Mean and worst SysTick ticks per step.
     pub mean_ticks: f64,
     /// See `mean_ticks`.
@@ -387,12 +385,15 @@ pub struct LoopResult {
     pub fault: Option<String>,
 }
 
-/// Runs `scenario` (one joint, one segment) with `end` as the controller and
-/// a host `JointController<f32>` as its shadow, seeded. The true rig sees the
-/// end's currents; on a fault its outputs are switched to 0 A and the run ends.
+/// Runs `scenario` (one joint, one segment) with `end` as the controller,
+/// seeded; with `shadow`, a host `JointController<f32>` is fed the same
+/// inputs and its currents compared with the end's (pointless when the end is
+/// [`Local`] itself). The true rig sees the end's currents; on a fault its
+/// outputs are switched to 0 A and the run ends.
 pub fn run_loop(
     scenario: &Scenario,
     end: &mut dyn ControllerEnd,
+    shadow: bool,
     seed: u64,
 ) -> Result<LoopResult, PilError> {
     if scenario.joints != 1 || scenario.segments.len() != 1 {
@@ -409,7 +410,7 @@ pub fn run_loop(
         .params()
         .preview
         .map_or(1, |p| p.window_samples as usize);
-    let mut shadow = Local(JointController::new(cfg));
+    let mut shadow = shadow.then(|| Local(JointController::new(cfg)));
     let mut rig = Rig::new(scenario.plant)?;
     let sensors = scenario.plant.sensors;
     let mut encoder = NoisyEncoder::new(&sensors, seed)?;
@@ -424,9 +425,8 @@ pub fn run_loop(
         *a = *b as f32;
     }
     end.start(&ahead32)?;
-    let (mut sq, mut last_power, mut max_diff, mut ticks_sum, mut worst) =
-        (0.0, None, 0.0f64, 0u64, 0u32);
-    let mut currents = Vec::with_capacity(steps as usize);
+    let (mut sq, mut last_power, mut max_diff, mut ticks_sum, mut worst, mut samples) =
+        (0.0, None, None::<f64>, 0u64, 0u32, 0u32);
     let mut fault = None;
     for k in 0..steps {
         let now = if k == 0 {
@@ -460,15 +460,17 @@ pub fn run_loop(
                 break;
             }
         };
-        let mine = shadow.step(inputs)?;
-        max_diff = max_diff
-            .max(f64::from((out.currents_a.0 - mine.currents_a.0).abs()))
-            .max(f64::from((out.currents_a.1 - mine.currents_a.1).abs()));
+        if let Some(shadow) = shadow.as_mut() {
+            let mine = shadow.step(inputs)?.currents_a;
+            let d = f64::from((out.currents_a.0 - mine.0).abs())
+                .max(f64::from((out.currents_a.1 - mine.1).abs()));
+            max_diff = Some(max_diff.map_or(d, |m| m.max(d)));
+        }
         ticks_sum += u64::from(out.ticks);
         worst = worst.max(out.ticks);
         let e = now - truth;
         sq += e * e;
-        currents.push(out.currents_a);
+        samples += 1;
         let (ib, ir) = (f64::from(out.currents_a.0), f64::from(out.currents_a.1));
         let (db, dr) = rig.delivered_currents_a(ib, ir);
         let (rb, rr) = rig.resistances_ohm();
@@ -478,18 +480,13 @@ pub fn run_loop(
         ));
         rig.step(ib, ir, tau)?;
     }
-    if fault.is_some() {
-        // The outputs off, as the bench does: the rig cools with no current.
-        rig.step(0.0, 0.0, tau)?;
-    }
-    let n = currents.len().max(1) as f64;
+    let n = f64::from(samples.max(1));
     Ok(LoopResult {
         rms_error_rad: (sq / n).sqrt(),
-        samples: currents.len() as u32,
+        samples,
         max_current_difference_a: max_diff,
         mean_ticks: ticks_sum as f64 / n,
         worst_ticks: worst,
-        currents_a: currents,
         fault,
     })
 }
@@ -512,14 +509,15 @@ mod tests {
             .expect("builds")
             .expect("exists");
         let cfg = config(sc.interlock, sc.preview).expect("config");
-        let r = run_loop(&sc, &mut Local(JointController::new(cfg)), 1).expect("runs");
-        assert_eq!(r.max_current_difference_a, 0.0);
+        let r = run_loop(&sc, &mut Local(JointController::new(cfg)), true, 1).expect("runs");
+        assert_eq!(r.max_current_difference_a, Some(0.0));
         assert!(r.rms_error_rad < 0.02, "{}", r.rms_error_rad);
         assert_eq!(r.fault, None);
         let two = crate::scenario::by_name("two-joints")
             .expect("builds")
             .expect("exists");
-        let e = run_loop(&two, &mut Local(JointController::new(cfg)), 1).expect_err("refused");
+        let e =
+            run_loop(&two, &mut Local(JointController::new(cfg)), false, 1).expect_err("refused");
         assert!(matches!(e, PilError::Scenario(_)), "{e}");
     }
 }
