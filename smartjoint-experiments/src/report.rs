@@ -81,6 +81,21 @@ fn panel<'a>(
     Ok(chart)
 }
 
+/// Draws a chart's series labels in the box every figure uses (white,
+/// framed): the tuner's objective and the robustness histogram.
+pub(crate) fn legend_box<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Why a figure was not made.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]

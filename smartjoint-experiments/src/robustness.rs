@@ -996,12 +996,7 @@ fn draw_histogram(text: &mut String, study: &Study) -> Result<(), String> {
             .label(label)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    crate::report::legend_box(&mut chart)?;
     root.present().map_err(|e| e.to_string())
 }
 

@@ -756,12 +756,7 @@ pub fn history_svg(result: &TuneResult) -> Result<String, String> {
             .map_err(|e| e.to_string())?
             .label("shipped setting")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 12, y)], BLACK));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        crate::report::legend_box(&mut chart)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(text)
