@@ -176,9 +176,17 @@ fn robustness_json(
     };
     let study = py
         .detach(|| {
-            robustness::run_stoppable(&sc, None, model, spread, seed, runs, 0..runs, &|| {}, &|| {
-                false
-            })
+            robustness::run_stoppable(
+                &sc,
+                None,
+                model,
+                spread,
+                seed,
+                runs,
+                0..runs,
+                &|| {},
+                &|| false,
+            )
         })
         .map_err(err)?;
     serde_json::to_string(&study).map_err(err)
@@ -250,13 +258,7 @@ impl JointController {
             }
             None => ControllerParams::for_wire(&wire),
         };
-        let k = kind(controller)?;
-        if !k.fits(&base) {
-            return Err(err(format!(
-                "controller {controller}: the controller file's law is the PID; use pid or pid-preview"
-            )));
-        }
-        let mut params = k.params(base);
+        let mut params = sim::kind_params(kind(controller)?, base).map_err(err)?;
         if !interlock {
             params.interlock_threshold_c = None;
         }

@@ -99,8 +99,9 @@ impl ControllerKind {
             },
             Self::PidPreview => match base.law {
                 ControlLaw::Pid(_) => base,
+                // The tuned gains with the preheat they were tuned with.
                 _ => {
-                    let mut p = pid(PidGains::tuned_with_preview());
+                    let mut p = base.pid(PidGains::tuned_with_preview());
                     if let Some(preview) = p.preview.as_mut() {
                         preview.preheat_c = preview
                             .preheat_c

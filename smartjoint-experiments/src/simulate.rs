@@ -70,6 +70,22 @@ pub enum RequestError {
     Model(#[from] ModelError),
 }
 
+/// `kind`'s parameters on top of `base` (a controller file's, or the
+/// defaults): refused when the file's law is the PID and `kind` is a DISMC,
+/// which would run the PID under the DISMC's name.
+pub fn kind_params(
+    kind: ControllerKind,
+    base: ControllerParams<f64>,
+) -> Result<ControllerParams<f64>, RequestError> {
+    if !kind.fits(&base) {
+        return Err(RequestError::Setting(format!(
+            "controller {}: the controller file's law is the PID; run it as pid or pid-preview",
+            kind.name()
+        )));
+    }
+    Ok(kind.params(base))
+}
+
 /// The scenario and the controller parameters a request runs.
 pub fn prepare(req: &Request) -> Result<(Scenario, ControllerParams<f64>), RequestError> {
     let mut sc = scenario::all()?
@@ -103,14 +119,7 @@ pub fn prepare(req: &Request) -> Result<(Scenario, ControllerParams<f64>), Reque
         None => ControllerParams::for_wire(&model),
     };
     let kind = req.controller;
-    // A PID file run as a DISMC would be labelled with a law that did not run.
-    if !kind.fits(&base) {
-        return Err(RequestError::Setting(format!(
-            "controller {}: the controller file's law is the PID; run it as pid or pid-preview",
-            kind.name()
-        )));
-    }
-    let params = kind.params(base);
+    let params = kind_params(kind, base)?;
     // Asked for, a preview the controller cannot have is an error, not ignored.
     if req.preview == Some(true) && params.preview.is_none() {
         let hint = match kind {
