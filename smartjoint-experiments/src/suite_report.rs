@@ -236,6 +236,19 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     );
     w(
         &mut md,
+        format!(
+            "The shipped PID gains were tuned on {} (`smartjoint tune`'s default training set), so the sweep's {} rows are their training runs, and the DISMC's defaults were set by hand on the suite: the held-out table above is where neither was tuned.\n",
+            crate::tune::DEFAULT_TRAINING.join(", "),
+            crate::tune::DEFAULT_TRAINING
+                .iter()
+                .filter(|n| n.starts_with("sine-"))
+                .copied()
+                .collect::<Vec<_>>()
+                .join(" and ")
+        ),
+    );
+    w(
+        &mut md,
         "| F (Hz) | dismc | dismc-thesis | pid | pid-preview | best of dismc-thesis and the tuned PIDs / dismc |"
             .into(),
     );
