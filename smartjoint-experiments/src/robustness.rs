@@ -511,11 +511,13 @@ fn study(
     };
     known.sort();
     known.dedup();
-    let design = match model {
-        ModelSource::Commissioned => Some(
+    // Commissioning's design and plan, the same for every draw.
+    let commissioning = match model {
+        ModelSource::Commissioned => Some((
             crate::commission::Design::from_nominal(&scenario.plant, &scenario.controller_model)
                 .map_err(|e| ModelError::Io(format!("commissioning's design: {e}")))?,
-        ),
+            crate::commission::Plan::for_wire(&scenario.controller_model),
+        )),
         ModelSource::Oracle(_) => None,
     };
     // Without an oracle the controller keeps the nominal wire whatever the draw.
@@ -532,11 +534,9 @@ fn study(
             let mut params = nominal_controller;
             // The commissioning experiment's hottest true wire, °C.
             let mut commission_hottest = None;
-            if let Some(design) = design {
-                let mut design = design;
+            if let Some((mut design, plan)) = commissioning {
                 design.ambient_c =
                     crate::commission::room_thermometer_c(sc.plant.wire.ambient_c, seed, i);
-                let plan = crate::commission::Plan::for_wire(&scenario.controller_model);
                 let (identified, hottest) = crate::commission::run_in_process(
                     &sc.plant,
                     plan,
