@@ -160,7 +160,7 @@ impl Bench {
     }
 }
 
-/// Every row of the log is whole: 14 fields and a final newline.
+/// Every row of the log is whole: 15 fields and a final newline.
 fn assert_log_complete(path: &Option<PathBuf>, case: &str) -> usize {
     let Some(text) = path.as_ref().and_then(|p| std::fs::read_to_string(p).ok()) else {
         return 0;
@@ -170,7 +170,7 @@ fn assert_log_complete(path: &Option<PathBuf>, case: &str) -> usize {
     }
     assert!(text.ends_with('\n'), "{case}: the last row is complete");
     for row in text.lines() {
-        assert_eq!(row.split(',').count(), 14, "{case}: complete row {row}");
+        assert_eq!(row.split(',').count(), 15, "{case}: complete row {row}");
     }
     text.lines().count() - 1
 }

@@ -135,6 +135,7 @@ fn simulate(
     t.set_item("estimate_r_c", col(&|x| x.est_r_c))?;
     t.set_item("latent_b_c", col(&|x| x.latent_b_c))?;
     t.set_item("latent_r_c", col(&|x| x.latent_r_c))?;
+    t.set_item("cooling_factor", col(&|x| x.cooling_factor))?;
     t.set_item("power_b_w", col(&|x| x.power_b_w))?;
     t.set_item("power_r_w", col(&|x| x.power_r_w))?;
     t.set_item(

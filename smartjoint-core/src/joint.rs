@@ -25,6 +25,7 @@ mod planner;
 mod step;
 
 use crate::arbiter::Wire;
+use crate::cooling::CoolingTracker;
 use crate::error::ConfigError;
 use crate::joint_config::JointConfig;
 use crate::latent::LatentDeficit;
@@ -113,6 +114,8 @@ pub struct JointState<T> {
     /// Each wire's latent heat booked over its present heating (`latent_stroke_rad`).
     latent_b: LatentDeficit<T>,
     latent_r: LatentDeficit<T>,
+    /// The factor on h from the run's own history (`cooling_tracking`).
+    cooling: CoolingTracker<T>,
 }
 
 impl<T: RealField + Copy> JointState<T> {
@@ -139,6 +142,7 @@ impl<T: RealField + Copy> JointState<T> {
             bound_r: cfg.thermal_bound.map(|m| UpperBound::new(m, ambient)),
             latent_b: LatentDeficit::new(),
             latent_r: LatentDeficit::new(),
+            cooling: CoolingTracker::new(),
         }
     }
 
@@ -261,6 +265,11 @@ impl<T: RealField + Copy> JointController<T> {
     /// [`JointState::latent_deficits_c`].
     pub fn latent_deficits_c(&self) -> (T, T) {
         self.state.latent_deficits_c()
+    }
+
+    /// [`JointState::cooling_factor`].
+    pub fn cooling_factor(&self) -> T {
+        self.state.cooling_factor()
     }
 
     /// [`JointState::resistances_ohm`].

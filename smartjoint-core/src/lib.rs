@@ -63,6 +63,7 @@
 )]
 
 pub mod arbiter;
+pub mod cooling;
 pub mod direction;
 pub mod discretize;
 pub mod dismc;
@@ -83,6 +84,7 @@ pub mod tuning;
 pub mod wire;
 
 pub use arbiter::{Arbiter, ArbiterLimits, Decision, Selection, Wire};
+pub use cooling::{CoolingTracking, COOLING_BINS};
 pub use discretize::{zoh, Discrete};
 pub use dismc::{AntiWindup, Dismc, DismcConfig, DismcState, DismcStep, StepError};
 pub use error::ConfigError;

@@ -90,6 +90,24 @@ impl<T: RealField + Copy> ThermalModel<T> {
         }
     }
 
+    /// The same model for a wire cooled `factor` times as well (h × factor,
+    /// positive and finite; anything else, and 1, leave the model as it is):
+    /// τ_th shrinks by the factor and so does the rise per A² at equilibrium.
+    pub fn with_convection_factor(self, factor: T) -> Self {
+        if !(factor.is_finite() && factor > T::zero()) || factor == T::one() {
+            return self;
+        }
+        let e_folds_per_sample = self.e_folds_per_sample * factor;
+        let decay = (-e_folds_per_sample).exp();
+        Self {
+            decay,
+            e_folds_per_sample,
+            rise_c_per_a2: self.rise_c_per_a2 / (T::one() - self.decay) / factor
+                * (T::one() - decay),
+            ..self
+        }
+    }
+
     /// Temperature after one sample with `power_w` of electrical power
     /// (W, held over the sample) from `temp_c`, °C.
     pub fn next_with_power_c(&self, temp_c: T, power_w: T) -> T {

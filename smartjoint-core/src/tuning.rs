@@ -4,6 +4,7 @@
 //! With the `serde` feature the struct is a parameter file as it stands:
 //! every field is required, an `Option` limit is a number or `"off"`.
 
+use crate::cooling::CoolingTracking;
 use crate::error::{check, ConfigError};
 use crate::pid::PidGains;
 use crate::plant::GainForm;
@@ -178,6 +179,13 @@ pub struct ControllerParams<T> {
         serde(default = "crate::tuning::off", with = "crate::off_or_value")
     )]
     pub latent_stroke_rad: Option<T>,
+    /// Track cooling that improves during the run (a fan switched on) from
+    /// SMA_B's own history: the factor on h rises while the wire sits at its
+    /// T_max cap short of an angle it passed earlier at a clearly cooler
+    /// estimate ([`crate::cooling`]). `None` (and a file without a
+    /// `[cooling_tracking]` table) is off.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub cooling_tracking: Option<CoolingTracking<T>>,
 }
 
 /// NiTi's latent heat of transformation, J/kg (Dynalloy: 5.78 cal/g).
@@ -258,6 +266,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             thermal_uncertainty: None,
             feed_forward_s: None,
             latent_stroke_rad: Some(c(120f64.to_radians())),
+            cooling_tracking: Some(CoolingTracking::defaults()),
         }
     }
 
@@ -282,6 +291,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             thermal_uncertainty: None,
             feed_forward_s: None,
             latent_stroke_rad: None,
+            cooling_tracking: None,
             ..self
         }
     }
@@ -398,6 +408,9 @@ impl<T: RealField + Copy> ControllerParams<T> {
                     });
                 }
             }
+        }
+        if let Some(t) = &self.cooling_tracking {
+            t.validate()?;
         }
         Ok(())
     }

@@ -16,10 +16,11 @@ pub fn write_csv(path: &Path, run: &ScenarioRun) -> Result<(), smartjoint_model:
 }
 
 /// Every sample as CSV (angles in rad, currents in A, temperatures in °C;
-/// the last two columns are the latent heat booked for each wire's T_max cap,
-/// °C, after the mode so the earlier columns keep their places).
+/// after the mode, so the earlier columns keep their places: the latent heat
+/// booked for each wire's T_max cap, °C, and the factor on h the estimates
+/// run with, `cooling_factor`).
 pub fn csv(run: &ScenarioRun) -> Vec<u8> {
-    const HEADER: &[u8] = b"time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode,latent_b_c,latent_r_c\n";
+    const HEADER: &[u8] = b"time_s,joint,reference_rad,measured_rad,true_rad,current_b_a,current_r_a,temp_b_c,temp_r_c,est_temp_b_c,est_temp_r_c,mode,latent_b_c,latent_r_c,cooling_factor\n";
     // A number as `{:.N}` writes it (`decimal::push_fixed`), then the separator.
     fn field(w: &mut Vec<u8>, x: f64, decimals: usize, end: u8) {
         push_fixed(w, x, decimals);
@@ -47,7 +48,8 @@ pub fn csv(run: &ScenarioRun) -> Vec<u8> {
         w.extend_from_slice(s.mode.as_str().as_bytes());
         w.push(b',');
         field(&mut w, s.latent_b_c, 3, b',');
-        field(&mut w, s.latent_r_c, 3, b'\n');
+        field(&mut w, s.latent_r_c, 3, b',');
+        field(&mut w, s.cooling_factor, 4, b'\n');
     }
     w
 }
@@ -502,7 +504,7 @@ mod tests {
     fn expected_row(s: &Sample) -> String {
         let measured = s.measured_rad.map_or(String::new(), |m| format!("{m:.6}"));
         format!(
-            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{},{:.3},{:.3}",
+            "{:.3},{},{:.6},{},{:.6},{:.4},{:.4},{:.3},{:.3},{:.3},{:.3},{},{:.3},{:.3},{:.4}",
             s.time_s,
             s.joint,
             s.reference_rad,
@@ -516,7 +518,8 @@ mod tests {
             s.est_r_c,
             s.mode.as_str(),
             s.latent_b_c,
-            s.latent_r_c
+            s.latent_r_c,
+            s.cooling_factor
         )
     }
 
@@ -539,6 +542,7 @@ mod tests {
             mode: Mode::Waiting(Wire::Resetting),
             latent_b_c: 3.541,
             latent_r_c: -0.000_4,
+            cooling_factor: 1.234_56,
             power_b_w: 1.2,
             power_r_w: 0.0,
         };

@@ -86,6 +86,9 @@ pub struct Sample {
     pub latent_b_c: f64,
     /// The same for SMA_R, °C.
     pub latent_r_c: f64,
+    /// The factor on the model's h the controller's estimates run with after
+    /// the sample (1 unless `cooling_tracking` found the wire cooled better).
+    pub cooling_factor: f64,
     /// The supply's power readback (V·I) of this sample's SMA_B current, W:
     /// what the controller was given after the step.
     pub power_b_w: f64,
@@ -287,6 +290,7 @@ fn run_recorded(
             let out = ctl.step_preview(now_rad, ahead, measured[j]);
             let (temp_b_c, temp_r_c) = rig.temperatures_c();
             let (latent_b_c, latent_r_c) = ctl.latent_deficits_c();
+            let cooling_factor = ctl.cooling_factor();
             samples.push(Sample {
                 time_s: t,
                 joint: j,
@@ -302,6 +306,7 @@ fn run_recorded(
                 mode: out.mode,
                 latent_b_c,
                 latent_r_c,
+                cooling_factor,
                 power_b_w: 0.0,
                 power_r_w: 0.0,
             });

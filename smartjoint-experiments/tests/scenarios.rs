@@ -420,7 +420,10 @@ fn samples_record_the_latent_heat_booked_for_the_cap() {
     }
     let csv = String::from_utf8(smartjoint_experiments::report::csv(&r)).expect("utf-8");
     let header = csv.lines().next().expect("a header");
-    assert!(header.ends_with(",mode,latent_b_c,latent_r_c"), "{header}");
+    assert!(
+        header.ends_with(",mode,latent_b_c,latent_r_c,cooling_factor"),
+        "{header}"
+    );
     let widths: Vec<usize> = csv.lines().map(|l| l.split(',').count()).collect();
     assert!(widths.iter().all(|&w| w == widths[0]), "ragged rows");
 }
@@ -459,4 +462,79 @@ fn the_room_changes_at_30_s_and_the_controller_is_not_told() {
         nominal.plant.wire.ambient_c + 5.0
     );
     assert_eq!(warm.controller_model, nominal.controller_model);
+}
+
+/// Issue 30's fan (h × 1.5 at 30 s, the controller not told): the cooling
+/// tracker finds it from SMA_B's own history and keeps the sine within
+/// 1.5× the still room's RMS, no wire over T_max + 2 °C; without it the cap,
+/// on an estimate now hot of the wire, holds the joint short. The draught
+/// that stops and the warm room are left as they were (nothing is read as a
+/// fan there) and stay within the same bounds.
+#[test]
+fn the_controller_tracks_a_fan_switched_on_mid_run() {
+    let get = |name: &str| scenario::by_name(name).expect("builds").expect(name);
+    let nominal = get("sine-0.04");
+    let params = ControllerParams::for_wire(&nominal.controller_model);
+    assert!(params.cooling_tracking.is_some(), "on by default");
+    let untracked = ControllerParams {
+        cooling_tracking: None,
+        ..params
+    };
+    let still = metrics(&scenario::run(&nominal, params, 1).expect("runs"));
+    let t_max = params.max_temperature_c.expect("a cap");
+    let fan = get("sine-0.04-fan-on");
+    let tracked = scenario::run(&fan, params, 1).expect("runs");
+    let m = metrics(&tracked);
+    assert!(
+        m.rms_error_rad <= 1.5 * still.rms_error_rad,
+        "fan on: {} rad against {} in the still room",
+        m.rms_error_rad,
+        still.rms_error_rad
+    );
+    assert!(
+        m.max_temperature_c <= t_max + 2.0,
+        "{} °C",
+        m.max_temperature_c
+    );
+    let factor = tracked
+        .samples
+        .iter()
+        .map(|s| s.cooling_factor)
+        .fold(0.0, f64::max);
+    assert!(factor > 1.2, "the factor on h reached only {factor}");
+    assert!(
+        tracked
+            .samples
+            .iter()
+            .filter(|s| s.time_s < 30.0)
+            .all(|s| s.cooling_factor == 1.0),
+        "raised before the fan"
+    );
+    let blind = metrics(&scenario::run(&fan, untracked, 1).expect("runs"));
+    assert!(
+        blind.rms_error_rad > 3.0 * m.rms_error_rad,
+        "{}",
+        blind.rms_error_rad
+    );
+    for name in ["sine-0.04-fan-off", "sine-0.04-warm-room"] {
+        let sc = get(name);
+        let with = scenario::run(&sc, params, 1).expect("runs");
+        let without = scenario::run(&sc, untracked, 1).expect("runs");
+        assert_eq!(with.samples.len(), without.samples.len());
+        assert!(
+            with.samples.iter().all(|s| s.cooling_factor == 1.0),
+            "{name}"
+        );
+        let m = metrics(&with);
+        assert!(
+            m.rms_error_rad <= 1.5 * still.rms_error_rad,
+            "{name}: {}",
+            m.rms_error_rad
+        );
+        assert!(
+            m.max_temperature_c <= t_max + 2.0,
+            "{name}: {}",
+            m.max_temperature_c
+        );
+    }
 }

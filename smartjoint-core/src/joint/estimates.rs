@@ -3,7 +3,8 @@
 //! the measured power (`power_feedback`), and the T_max cap they feed.
 
 use super::JointState;
-use crate::arbiter::{Decision, Wire};
+use crate::arbiter::{Decision, Selection, Wire};
+use crate::cooling::Observation;
 use crate::joint_config::JointConfig;
 use crate::thermal::{ThermalBound, ThermalModel};
 use nalgebra::RealField;
@@ -113,7 +114,7 @@ impl<T: RealField + Copy> JointState<T> {
             nominal * crate::c(RESISTANCE_RANGE.0),
             nominal * crate::c(RESISTANCE_RANGE.1),
         );
-        let thermal = cfg.thermal;
+        let thermal = self.base_thermal(cfg);
         let update = |power: Option<T>,
                       current: T,
                       before: T,
@@ -207,6 +208,49 @@ impl<T: RealField + Copy> JointState<T> {
                 per_rad,
                 whole_c,
             );
+        }
+    }
+
+    /// The factor on the model's h the estimates run with (1 unless
+    /// `cooling_tracking` found the wire cooled better than at the start of
+    /// the run, [`crate::cooling`]).
+    pub fn cooling_factor(&self) -> T {
+        self.cooling.factor()
+    }
+
+    /// The thermal model at the nominal resistance and the tracked h.
+    fn base_thermal(&self, cfg: &JointConfig<T>) -> ThermalModel<T> {
+        cfg.thermal.with_convection_factor(self.cooling.factor())
+    }
+
+    /// Books this sample for the cooling tracker (`cooling_tracking`):
+    /// `theta` (rad, finite) measured after a sample in which SMA_B was
+    /// heated or not, and `decision`, the arbiter's on this one. A changed
+    /// factor on h moves both wires' models (at their measured resistance).
+    pub(super) fn track_cooling(&mut self, cfg: &JointConfig<T>, theta: T, decision: &Decision<T>) {
+        let Some(p) = &cfg.params.cooling_tracking else {
+            return;
+        };
+        let estimate_c = self.capped_temp_c(Wire::Bending);
+        // Held short by the cap (not by I_max): the estimate sits at T_max.
+        let at_cap = decision.limited
+            && decision.selection == Selection::Energized(Wire::Bending)
+            && cfg
+                .params
+                .max_temperature_c
+                .is_some_and(|t_max| estimate_c >= t_max - T::one());
+        let seen = Observation {
+            theta_rad: theta,
+            heated_b: self.last_current_b_a > T::zero(),
+            estimate_c,
+            at_cap,
+            cold_below_c: cfg.wire.austenite_start_c,
+            antagonist_c: self.temp_r_c,
+        };
+        if self.cooling.observe(p, seen, cfg.params.sample_period_s) {
+            let base = self.base_thermal(cfg);
+            self.thermal_b = base.with_resistance(self.thermal_b.resistance_ohm);
+            self.thermal_r = base.with_resistance(self.thermal_r.resistance_ohm);
         }
     }
 

@@ -93,6 +93,7 @@ impl<T: RealField + Copy> JointState<T> {
             .and_then(|pv| self.preheat_wire(cfg, pv, u_law, hold_lead, (theta, now_rad, window)));
         let (request, preheating) = self.request(cfg, preheat, u_requested);
         let decision = self.arbitrate(cfg, request);
+        self.track_cooling(cfg, theta, &decision);
         if preheating {
             // Pre-heating stays below the band the law's model moves in: to
             // the law nothing was applied, and it restarts from the error

@@ -330,7 +330,7 @@ impl<F: FnMut(f64) -> f64> ReferenceSource for Previewed<F> {
 /// the controller's estimates (°C); `latent_*_c` the latent heat booked for
 /// each wire's T_max cap after the sample (°C, the cap acts on the estimate
 /// less it; the simulation CSV has the same two last columns).
-pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode,latent_b_c,latent_r_c";
+pub const LOG_HEADER: &str = "time_s,wall_s,joint,reference_rad,measured_rad,current_b_a,current_r_a,measured_b_a,measured_r_a,temp_b_c,temp_r_c,mode,latent_b_c,latent_r_c,cooling_factor";
 
 /// Runs one or more joints for `config.duration_s`, or until a joint's
 /// `setpoints` run out (a [`ReferenceSource`]: an iterator of r_k, r_{k+1},
@@ -704,10 +704,11 @@ impl Joints {
             .enumerate()
         {
             let (latent_b_c, latent_r_c) = controller.latent_deficits_c();
+            let cooling = controller.cooling_factor();
             log_row(
                 log,
                 format_args!(
-                    "{t:.3},{wall_s:.3},{j},{sp:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{},{latent_b_c:.3},{latent_r_c:.3}",
+                    "{t:.3},{wall_s:.3},{j},{sp:.6},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{},{latent_b_c:.3},{latent_r_c:.3},{cooling:.4}",
                     Blank(*m),
                     out.current_b_a,
                     out.current_r_a,

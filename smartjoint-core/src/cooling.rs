@@ -1,0 +1,435 @@
+//! Cooling that improves during a run (a fan switched on), found from the
+//! run's own history of SMA_B's motion.
+//!
+//! On a heating stroke the angle SMA_B reaches rises with its temperature,
+//! so the estimate at which it first passes an angle reads the temperature
+//! that angle takes. When the wire later sits at its T_max cap short of an
+//! angle it passed earlier in the run at an estimate more than `margin_c`
+//! cooler, the estimate runs hot of the wire: the room cools it better than
+//! the model says (a larger h). The factor on h is then raised, at most
+//! `rate_per_s` a second and to `max_factor`, while that evidence lasts,
+//! and falls back toward 1 with the time constant `relax_s` when it does
+//! not — should the fan stop again, the estimate returns to the model.
+//!
+//! The factor only rises above 1: a wire cooled worse than its model is
+//! what the cap, the latent book and the bound guard, and this never
+//! relaxes the bound (`thermal_uncertainty`). A wire that never passed an
+//! angle at a cool estimate (one whose band lies hot: it stalls at the cap
+//! from its first stroke) gives no evidence, so a static model error is
+//! never read as a fan. Records are first passages of a heating stroke —
+//! the angle beyond the farthest of the present heating, on a stroke that
+//! started with the wire cold — so neither the cooling branch nor a minor
+//! loop sets them — and only with SMA_R cold: a warm antagonist loads SMA_B
+//! harder and shifts its band up (a law that heats both at once would
+//! otherwise read its own co-contraction as a fan).
+
+use crate::error::{check, ConfigError};
+use nalgebra::RealField;
+
+/// How many angle bins the record keeps (from 0 rad up, `bin_rad` each).
+pub const COOLING_BINS: usize = 16;
+
+/// The cooling tracker's settings ([`crate::ControllerParams::cooling_tracking`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct CoolingTracking<T> {
+    /// Width of one angle bin of the record, rad (the record covers
+    /// [`COOLING_BINS`] of them from 0 rad).
+    pub bin_rad: T,
+    /// How much hotter than the record the estimate at the cap must be
+    /// before it counts as running hot, °C: the spread of the estimate at
+    /// one angle from stroke to stroke (the first stroke from cold differs
+    /// by up to about 10 °C from the later ones on the nominal rig).
+    pub margin_c: T,
+    /// How long the wire must have sat at the cap, gaining less than one
+    /// bin, before that counts, s (a wire that touches the cap while it
+    /// still follows is not short of anything yet).
+    pub hold_s: T,
+    /// Fastest rise of the factor on h, per second (relative).
+    pub rate_per_s: T,
+    /// Largest factor on h (> 1).
+    pub max_factor: T,
+    /// Time constant of the factor's return toward 1 without evidence, s.
+    pub relax_s: T,
+}
+
+impl<T: RealField + Copy> CoolingTracking<T> {
+    /// Defaults: 0.05 rad bins, 8 °C margin, held 0.25 s, 50 %/s, up to × 2,
+    /// back over 120 s.
+    pub fn defaults() -> Self {
+        Self {
+            bin_rad: crate::c(0.05),
+            margin_c: crate::c(8.0),
+            hold_s: crate::c(0.25),
+            rate_per_s: crate::c(0.5),
+            max_factor: crate::c(2.0),
+            relax_s: crate::c(120.0),
+        }
+    }
+
+    /// Checks every field; the error names the bad one.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let pos = |v: T, field, lo: f64, hi: f64, range| {
+            check::within(v, crate::c(lo), crate::c(hi), false, field, range)
+        };
+        pos(
+            self.bin_rad,
+            "cooling_tracking.bin_rad",
+            1e-3,
+            1.0,
+            "1e-3 to 1 rad",
+        )?;
+        pos(
+            self.margin_c,
+            "cooling_tracking.margin_c",
+            0.0,
+            100.0,
+            "0 to 100 °C",
+        )?;
+        pos(
+            self.hold_s,
+            "cooling_tracking.hold_s",
+            0.0,
+            1e3,
+            "0 to 1000 s",
+        )?;
+        pos(
+            self.rate_per_s,
+            "cooling_tracking.rate_per_s",
+            0.0,
+            10.0,
+            "0 to 10 per s",
+        )?;
+        pos(
+            self.max_factor,
+            "cooling_tracking.max_factor",
+            1.0,
+            10.0,
+            "1 to 10",
+        )?;
+        pos(
+            self.relax_s,
+            "cooling_tracking.relax_s",
+            1.0,
+            1e6,
+            "1 to 1e6 s",
+        )?;
+        Ok(())
+    }
+}
+
+/// What one sample showed the tracker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Observation<T> {
+    /// The measured angle after the sample, rad (finite).
+    pub theta_rad: T,
+    /// SMA_B was heated over the sample.
+    pub heated_b: bool,
+    /// SMA_B's estimate the cap acts on, °C.
+    pub estimate_c: T,
+    /// SMA_B was held at its T_max cap short of its request.
+    pub at_cap: bool,
+    /// Below this estimate a wire is cold (martensite): the model's A_s, °C.
+    pub cold_below_c: T,
+    /// SMA_R's estimate, °C: a warm antagonist loads SMA_B harder and
+    /// shifts its band up, so only samples with SMA_R cold are compared.
+    pub antagonist_c: T,
+}
+
+/// The record and the factor on h.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CoolingTracker<T> {
+    /// Lowest estimate at which each bin was first passed on a heating stroke, °C.
+    record_c: [Option<T>; COOLING_BINS],
+    /// The farthest angle of the present heating, rad (`None` while off or
+    /// for a heating that started warm).
+    mark_rad: Option<T>,
+    /// SMA_B is heated now (its present heating has started).
+    heating: bool,
+    /// How long SMA_B has sat at its cap without gaining a bin, s, and
+    /// the angle it sat at when that began, rad.
+    held_s: T,
+    held_from_rad: T,
+    factor: T,
+}
+
+impl<T: RealField + Copy> CoolingTracker<T> {
+    /// No record, factor 1.
+    pub(crate) fn new() -> Self {
+        Self {
+            record_c: [None; COOLING_BINS],
+            mark_rad: None,
+            heating: false,
+            held_s: T::zero(),
+            held_from_rad: T::zero(),
+            factor: T::one(),
+        }
+    }
+
+    /// The factor on the model's h (≥ 1).
+    pub(crate) fn factor(&self) -> T {
+        self.factor
+    }
+
+    /// The bin of `theta`, if the record covers it.
+    fn bin(p: &CoolingTracking<T>, theta: T) -> Option<usize> {
+        if !theta.is_finite() || theta < T::zero() {
+            return None;
+        }
+        let k = (theta / p.bin_rad).floor();
+        (k < crate::c(COOLING_BINS as f64)).then(|| {
+            // k is a whole number in [0, COOLING_BINS): count up to it.
+            let mut i = 0;
+            while crate::c::<T>(i as f64 + 1.0) <= k {
+                i += 1;
+            }
+            i
+        })
+    }
+
+    /// Books one sample of `period_s` and returns whether the factor changed.
+    pub(crate) fn observe(
+        &mut self,
+        p: &CoolingTracking<T>,
+        o: Observation<T>,
+        period_s: T,
+    ) -> bool {
+        let before = self.factor;
+        let comparable = o.antagonist_c < o.cold_below_c;
+        if !o.heated_b {
+            self.heating = false;
+            self.mark_rad = None;
+        } else if !self.heating {
+            // Only a stroke from a cold wire is on the heating branch; one that
+            // starts warm (a pause, a chattering law) may retrace a minor loop.
+            self.heating = true;
+            self.mark_rad = (o.estimate_c < o.cold_below_c).then_some(o.theta_rad);
+        } else if comparable && self.mark_rad.is_some_and(|m| o.theta_rad > m) {
+            let bin = Self::bin(p, o.theta_rad).and_then(|k| self.record_c.get_mut(k));
+            if let Some(r) = bin.filter(|_| o.estimate_c.is_finite()) {
+                *r = Some(r.map_or(o.estimate_c, |v| v.min(o.estimate_c)));
+            }
+            self.mark_rad = Some(o.theta_rad);
+        }
+        let held = o.at_cap && o.heated_b && comparable;
+        if held && self.held_s > T::zero() && o.theta_rad - self.held_from_rad <= p.bin_rad {
+            self.held_s += period_s;
+        } else if held {
+            self.held_s = period_s;
+            self.held_from_rad = o.theta_rad;
+        } else {
+            self.held_s = T::zero();
+        }
+        // Evidence: held at the cap, and an angle above this one was passed
+        // at a clearly cooler estimate.
+        let hot = held
+            && self.held_s >= p.hold_s
+            && Self::bin(p, o.theta_rad).is_some_and(|k| {
+                self.record_c
+                    .iter()
+                    .skip(k + 1)
+                    .flatten()
+                    .any(|&r| o.estimate_c > r + p.margin_c)
+            });
+        if hot {
+            self.factor = (self.factor * (T::one() + p.rate_per_s * period_s)).min(p.max_factor);
+        } else if self.factor > T::one() {
+            let back = (-period_s / p.relax_s).exp();
+            self.factor = T::one() + (self.factor - T::one()) * back;
+        }
+        self.factor != before
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    const TAU_S: f64 = 0.05;
+
+    fn sample(theta_rad: f64, heated_b: bool, estimate_c: f64, at_cap: bool) -> Observation<f64> {
+        Observation {
+            theta_rad,
+            heated_b,
+            estimate_c,
+            at_cap,
+            cold_below_c: 35.0,
+            antagonist_c: 20.0,
+        }
+    }
+
+    /// A stroke from cold that passes 0 → 0.6 rad with the estimate rising
+    /// from 30 to 80 °C, then the wire off.
+    fn cold_stroke(t: &mut CoolingTracker<f64>, p: &CoolingTracking<f64>) {
+        for k in 0..=60 {
+            let x = k as f64 / 60.0;
+            t.observe(p, sample(0.6 * x, true, 30.0 + 50.0 * x, false), TAU_S);
+        }
+        t.observe(p, sample(0.6, false, 70.0, false), TAU_S);
+    }
+
+    /// Held at the cap at `theta` (rad) with the estimate at `estimate_c` for `s` seconds.
+    fn stall(
+        t: &mut CoolingTracker<f64>,
+        p: &CoolingTracking<f64>,
+        theta: f64,
+        estimate_c: f64,
+        s: f64,
+    ) {
+        t.observe(p, sample(0.0, true, 30.0, false), TAU_S);
+        for _ in 0..(s / TAU_S) as usize {
+            t.observe(p, sample(theta, true, estimate_c, true), TAU_S);
+        }
+    }
+
+    #[test]
+    fn a_wire_stalled_at_the_cap_short_of_an_angle_it_passed_cooler_raises_h() {
+        let p = CoolingTracking::defaults();
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        assert_eq!(t.factor(), 1.0);
+        // 0.3 rad was passed at 55 °C, 0.35 at ≈ 59 °C: at 89 °C the estimate runs hot.
+        stall(&mut t, &p, 0.3, 89.0, 2.0);
+        assert!(t.factor() > 1.5, "{}", t.factor());
+        assert!(t.factor() <= p.max_factor);
+        stall(&mut t, &p, 0.3, 89.0, 30.0);
+        assert_eq!(t.factor(), p.max_factor);
+        // Without evidence it returns toward 1 with relax_s.
+        for _ in 0..(120.0 / TAU_S) as usize {
+            t.observe(&p, sample(0.0, false, 30.0, false), TAU_S);
+        }
+        let expected = 1.0 + (p.max_factor - 1.0) * (-1.0f64).exp();
+        assert!((t.factor() - expected).abs() < 1e-3, "{}", t.factor());
+    }
+
+    #[test]
+    fn no_evidence_leaves_h_alone() {
+        let p = CoolingTracking::defaults();
+        // At the cap with nothing passed before (a wire whose band lies hot).
+        let mut t = CoolingTracker::new();
+        stall(&mut t, &p, 0.3, 89.0, 10.0);
+        assert_eq!(t.factor(), 1.0);
+        // Within the margin of the record above it.
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        stall(&mut t, &p, 0.3, 55.0 + p.margin_c, 10.0);
+        assert_eq!(t.factor(), 1.0);
+        // Touching the cap for less than hold_s at a time.
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        for _ in 0..20 {
+            stall(&mut t, &p, 0.3, 89.0, 0.2);
+            t.observe(&p, sample(0.3, false, 80.0, false), TAU_S);
+        }
+        assert_eq!(t.factor(), 1.0);
+        // Past the highest record: nothing above to compare with.
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        stall(&mut t, &p, 0.62, 89.0, 10.0);
+        assert_eq!(t.factor(), 1.0);
+    }
+
+    #[test]
+    fn a_warm_antagonist_or_a_warm_start_is_not_compared() {
+        let p = CoolingTracking::defaults();
+        let warm_r = |mut o: Observation<f64>| {
+            o.antagonist_c = 60.0;
+            o
+        };
+        // Records taken with SMA_R warm are not kept ...
+        let mut t = CoolingTracker::new();
+        for k in 0..=60 {
+            let x = k as f64 / 60.0;
+            t.observe(
+                &p,
+                warm_r(sample(0.6 * x, true, 30.0 + 50.0 * x, false)),
+                TAU_S,
+            );
+        }
+        t.observe(&p, sample(0.6, false, 70.0, false), TAU_S);
+        stall(&mut t, &p, 0.3, 89.0, 10.0);
+        assert_eq!(t.factor(), 1.0);
+        // ... a stall with SMA_R warm is no evidence ...
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
+        for _ in 0..200 {
+            t.observe(&p, warm_r(sample(0.3, true, 89.0, true)), TAU_S);
+        }
+        assert_eq!(t.factor(), 1.0);
+        // ... and a stroke that starts warm sets no record.
+        let mut t = CoolingTracker::new();
+        for k in 0..=60 {
+            let x = k as f64 / 60.0;
+            t.observe(&p, sample(0.6 * x, true, 40.0 + 40.0 * x, false), TAU_S);
+        }
+        t.observe(&p, sample(0.6, false, 70.0, false), TAU_S);
+        stall(&mut t, &p, 0.3, 89.0, 10.0);
+        assert_eq!(t.factor(), 1.0);
+    }
+
+    /// The factor on h gives the model of the wire with h × factor.
+    #[test]
+    fn a_factor_on_h_is_the_model_of_a_better_cooled_wire() {
+        use crate::thermal::ThermalModel;
+        use crate::wire::WireParams;
+        let wire = WireParams::<f64>::thesis_table1();
+        let fan = WireParams {
+            convection_w_m2_c: wire.convection_w_m2_c * 1.5,
+            ..wire
+        };
+        let scaled = ThermalModel::try_new(&wire, TAU_S)
+            .expect("valid")
+            .with_convection_factor(1.5);
+        let direct = ThermalModel::try_new(&fan, TAU_S).expect("valid");
+        for (a, b) in [
+            (scaled.decay, direct.decay),
+            (scaled.e_folds_per_sample, direct.e_folds_per_sample),
+            (scaled.rise_c_per_a2, direct.rise_c_per_a2),
+        ] {
+            assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} against {b}");
+        }
+        let model = ThermalModel::try_new(&wire, TAU_S).expect("valid");
+        for bad in [1.0, 0.0, -2.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(model.with_convection_factor(bad), model, "{bad}");
+        }
+    }
+
+    #[test]
+    fn hostile_samples_change_nothing_and_bad_settings_are_named() {
+        let p = CoolingTracking::defaults();
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, 1e300] {
+            t.observe(&p, sample(bad, true, 89.0, true), TAU_S);
+            t.observe(&p, sample(0.3, true, bad, true), TAU_S);
+        }
+        assert!(t.factor().is_finite() && t.factor() >= 1.0 && t.factor() <= p.max_factor);
+        assert_eq!(p.validate(), Ok(()));
+        let field = |q: CoolingTracking<f64>| q.validate().map_err(|e| e.field());
+        assert_eq!(
+            field(CoolingTracking { bin_rad: 0.0, ..p }),
+            Err("cooling_tracking.bin_rad")
+        );
+        assert_eq!(
+            field(CoolingTracking {
+                max_factor: 0.9,
+                ..p
+            }),
+            Err("cooling_tracking.max_factor")
+        );
+        assert_eq!(
+            field(CoolingTracking {
+                margin_c: f64::NAN,
+                ..p
+            }),
+            Err("cooling_tracking.margin_c")
+        );
+        assert_eq!(
+            field(CoolingTracking { relax_s: 0.0, ..p }),
+            Err("cooling_tracking.relax_s")
+        );
+    }
+}
