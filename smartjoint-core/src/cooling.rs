@@ -147,10 +147,13 @@ pub(crate) struct CoolingTracker<T> {
     mark_rad: Option<T>,
     /// SMA_B is heated now (its present heating has started).
     heating: bool,
-    /// How long SMA_B has sat at its cap without gaining a bin, s, and
-    /// the angle it sat at when that began, rad.
+    /// A bin at or below the present stroke's mark and its upper edge, rad.
+    mark_bin: (usize, T),
+    /// How long SMA_B has sat at its cap without gaining a bin, s, the
+    /// angle it sat at when that began, rad, and that angle's bin.
     held_s: T,
     held_from_rad: T,
+    held_bin: Option<usize>,
     factor: T,
 }
 
@@ -161,8 +164,10 @@ impl<T: RealField + Copy> CoolingTracker<T> {
             record_c: [None; COOLING_BINS],
             mark_rad: None,
             heating: false,
+            mark_bin: (0, T::zero()),
             held_s: T::zero(),
             held_from_rad: T::zero(),
+            held_bin: None,
             factor: T::one(),
         }
     }
@@ -172,20 +177,23 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         self.factor
     }
 
-    /// The bin of `theta`, if the record covers it.
-    fn bin(p: &CoolingTracking<T>, theta: T) -> Option<usize> {
+    /// The bin of `theta` and its upper edge (rad), if the record covers
+    /// it, walking up from bin `from` whose upper edge is `edge` (a bin at or
+    /// below `theta`'s): no float-to-index conversion on the chip, and a
+    /// stroke's passages, which only rise, resume where the last one ended.
+    fn locate(p: &CoolingTracking<T>, theta: T, (from, edge): (usize, T)) -> Option<(usize, T)> {
         if !theta.is_finite() || theta < T::zero() {
             return None;
         }
-        let k = (theta / p.bin_rad).floor();
-        (k < crate::c(COOLING_BINS as f64)).then(|| {
-            // k is a whole number in [0, COOLING_BINS): count up to it.
-            let mut i = 0;
-            while crate::c::<T>(i as f64 + 1.0) <= k {
-                i += 1;
+        let (mut k, mut edge) = (from, edge);
+        while k < COOLING_BINS {
+            if theta < edge {
+                return Some((k, edge));
             }
-            i
-        })
+            k += 1;
+            edge += p.bin_rad;
+        }
+        None
     }
 
     /// Books one sample of `period_s` and returns whether the factor changed.
@@ -195,29 +203,43 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         o: Observation<T>,
         period_s: T,
     ) -> bool {
+        if !o.heated_b {
+            return self.off(p, period_s);
+        }
         let before = self.factor;
         let comparable = o.antagonist_c < o.cold_below_c;
-        if !o.heated_b {
-            self.heating = false;
-            self.mark_rad = None;
-        } else if !self.heating {
+        if !self.heating {
             // Only a stroke from a cold wire is on the heating branch; one that
             // starts warm (a pause, a chattering law) may retrace a minor loop.
             self.heating = true;
             self.mark_rad = (o.estimate_c < o.cold_below_c).then_some(o.theta_rad);
+            self.mark_bin = (0, p.bin_rad);
         } else if comparable && self.mark_rad.is_some_and(|m| o.theta_rad > m) {
-            let bin = Self::bin(p, o.theta_rad).and_then(|k| self.record_c.get_mut(k));
-            if let Some(r) = bin.filter(|_| o.estimate_c.is_finite()) {
-                *r = Some(r.map_or(o.estimate_c, |v| v.min(o.estimate_c)));
+            // A bin's record is its first entry on the stroke (the estimate
+            // rises along it): only an angle past the bin's edge is looked up.
+            let entered = o.theta_rad >= self.mark_bin.1;
+            if let Some(found) = entered
+                .then(|| Self::locate(p, o.theta_rad, self.mark_bin))
+                .flatten()
+            {
+                self.mark_bin = found;
+                if let Some(r) = self
+                    .record_c
+                    .get_mut(found.0)
+                    .filter(|_| o.estimate_c.is_finite())
+                {
+                    *r = Some(r.map_or(o.estimate_c, |v| v.min(o.estimate_c)));
+                }
             }
             self.mark_rad = Some(o.theta_rad);
         }
-        let held = o.at_cap && o.heated_b && comparable;
+        let held = o.at_cap && comparable;
         if held && self.held_s > T::zero() && o.theta_rad - self.held_from_rad <= p.bin_rad {
             self.held_s += period_s;
         } else if held {
             self.held_s = period_s;
             self.held_from_rad = o.theta_rad;
+            self.held_bin = Self::locate(p, o.theta_rad, (0, p.bin_rad)).map(|(k, _)| k);
         } else {
             self.held_s = T::zero();
         }
@@ -225,7 +247,7 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         // at a clearly cooler estimate.
         let hot = held
             && self.held_s >= p.hold_s
-            && Self::bin(p, o.theta_rad).is_some_and(|k| {
+            && self.held_bin.is_some_and(|k| {
                 self.record_c
                     .iter()
                     .skip(k + 1)
@@ -235,10 +257,28 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         if hot {
             self.factor = (self.factor * (T::one() + p.rate_per_s * period_s)).min(p.max_factor);
         } else if self.factor > T::one() {
-            let back = (-period_s / p.relax_s).exp();
-            self.factor = T::one() + (self.factor - T::one()) * back;
+            self.relax(p, period_s);
         }
         self.factor != before
+    }
+
+    /// A sample with SMA_B off (the common one, nothing to compare):
+    /// returns whether the factor changed.
+    pub(crate) fn off(&mut self, p: &CoolingTracking<T>, period_s: T) -> bool {
+        self.heating = false;
+        self.mark_rad = None;
+        self.held_s = T::zero();
+        if self.factor > T::one() {
+            self.relax(p, period_s);
+            return true;
+        }
+        false
+    }
+
+    /// One sample of the factor's return toward 1.
+    fn relax(&mut self, p: &CoolingTracking<T>, period_s: T) {
+        let back = (-period_s / p.relax_s).exp();
+        self.factor = T::one() + (self.factor - T::one()) * back;
     }
 }
 

@@ -231,6 +231,26 @@ impl<T: RealField + Copy> JointState<T> {
         let Some(p) = &cfg.params.cooling_tracking else {
             return;
         };
+        let changed = if self.last_current_b_a > T::zero() {
+            self.cooling_sample(cfg, p, theta, decision)
+        } else {
+            self.cooling.off(p, cfg.params.sample_period_s)
+        };
+        if changed {
+            let base = self.base_thermal(cfg);
+            self.thermal_b = base.with_resistance(self.thermal_b.resistance_ohm);
+            self.thermal_r = base.with_resistance(self.thermal_r.resistance_ohm);
+        }
+    }
+
+    /// [`Self::track_cooling`] after a sample with SMA_B heated.
+    fn cooling_sample(
+        &mut self,
+        cfg: &JointConfig<T>,
+        p: &crate::cooling::CoolingTracking<T>,
+        theta: T,
+        decision: &Decision<T>,
+    ) -> bool {
         let estimate_c = self.capped_temp_c(Wire::Bending);
         // Held short by the cap (not by I_max): the estimate sits at T_max.
         let at_cap = decision.limited
@@ -241,17 +261,13 @@ impl<T: RealField + Copy> JointState<T> {
                 .is_some_and(|t_max| estimate_c >= t_max - T::one());
         let seen = Observation {
             theta_rad: theta,
-            heated_b: self.last_current_b_a > T::zero(),
+            heated_b: true,
             estimate_c,
             at_cap,
             cold_below_c: cfg.wire.austenite_start_c,
             antagonist_c: self.temp_r_c,
         };
-        if self.cooling.observe(p, seen, cfg.params.sample_period_s) {
-            let base = self.base_thermal(cfg);
-            self.thermal_b = base.with_resistance(self.thermal_b.resistance_ohm);
-            self.thermal_r = base.with_resistance(self.thermal_r.resistance_ohm);
-        }
+        self.cooling.observe(p, seen, cfg.params.sample_period_s)
     }
 
     /// The temperature the T_max cap acts on for `wire`, °C: the upper bound
