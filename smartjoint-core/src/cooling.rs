@@ -137,37 +137,47 @@ pub(crate) struct Observation<T> {
     pub antagonist_c: T,
 }
 
-/// The record and the factor on h.
+/// The record and the factor on h, small enough for a joint's RAM budget
+/// (40 B in f32): the records are whole degrees.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct CoolingTracker<T> {
-    /// Lowest estimate at which each bin was first passed on a heating stroke, °C.
-    record_c: [Option<T>; COOLING_BINS],
-    /// The farthest angle of the present heating, rad (`None` while off or
-    /// for a heating that started warm).
-    mark_rad: Option<T>,
+    /// The lowest estimate at which each bin was first entered on a heating
+    /// stroke, °C rounded up to a whole degree ([`NO_RECORD`]: none yet).
+    record_c: [u8; COOLING_BINS],
+    /// The present stroke's farthest angle, rad (while `marking`).
+    mark_rad: T,
+    /// The upper edge of the mark's bin, rad, and that bin.
+    mark_edge_rad: T,
+    mark_bin: u8,
     /// SMA_B is heated now (its present heating has started).
     heating: bool,
-    /// A bin at or below the present stroke's mark and its upper edge, rad.
-    mark_bin: (usize, T),
-    /// How long SMA_B has sat at its cap without gaining a bin, s, the
-    /// angle it sat at when that began, rad, and that angle's bin.
+    /// The present heating started cold, so its passages are recorded.
+    marking: bool,
+    /// The bin SMA_B sits in at its cap ([`NO_RECORD`] outside the record).
+    held_bin: u8,
+    /// How long SMA_B has sat at its cap within about a bin, s, and the
+    /// upper edge of the bin above the one it began in, rad.
     held_s: T,
-    held_from_rad: T,
-    held_bin: Option<usize>,
+    held_limit_rad: T,
     factor: T,
 }
+
+/// An empty record, and a bin outside the record.
+const NO_RECORD: u8 = u8::MAX;
 
 impl<T: RealField + Copy> CoolingTracker<T> {
     /// No record, factor 1.
     pub(crate) fn new() -> Self {
         Self {
-            record_c: [None; COOLING_BINS],
-            mark_rad: None,
+            record_c: [NO_RECORD; COOLING_BINS],
+            mark_rad: T::zero(),
+            mark_edge_rad: T::zero(),
+            mark_bin: 0,
             heating: false,
-            mark_bin: (0, T::zero()),
+            marking: false,
+            held_bin: NO_RECORD,
             held_s: T::zero(),
-            held_from_rad: T::zero(),
-            held_bin: None,
+            held_limit_rad: T::zero(),
             factor: T::one(),
         }
     }
@@ -181,12 +191,12 @@ impl<T: RealField + Copy> CoolingTracker<T> {
     /// it, walking up from bin `from` whose upper edge is `edge` (a bin at or
     /// below `theta`'s): no float-to-index conversion on the chip, and a
     /// stroke's passages, which only rise, resume where the last one ended.
-    fn locate(p: &CoolingTracking<T>, theta: T, (from, edge): (usize, T)) -> Option<(usize, T)> {
+    fn locate(p: &CoolingTracking<T>, theta: T, (from, edge): (u8, T)) -> Option<(u8, T)> {
         if !theta.is_finite() || theta < T::zero() {
             return None;
         }
         let (mut k, mut edge) = (from, edge);
-        while k < COOLING_BINS {
+        while usize::from(k) < COOLING_BINS {
             if theta < edge {
                 return Some((k, edge));
             }
@@ -194,6 +204,19 @@ impl<T: RealField + Copy> CoolingTracker<T> {
             edge += p.bin_rad;
         }
         None
+    }
+
+    /// A finite estimate (°C) as a record: rounded up to a whole degree
+    /// within 0–254 °C (rounding up makes the evidence only harder).
+    fn whole_degrees(estimate_c: T) -> u8 {
+        let x = estimate_c.to_subset().unwrap_or(f64::INFINITY);
+        // `as` saturates (NaN to 0); one step up where it truncated.
+        let d = (x as u8).min(NO_RECORD - 1);
+        if f64::from(d) < x && d < NO_RECORD - 1 {
+            d + 1
+        } else {
+            d
+        }
     }
 
     /// Books one sample of `period_s` and returns whether the factor changed.
@@ -212,34 +235,33 @@ impl<T: RealField + Copy> CoolingTracker<T> {
             // Only a stroke from a cold wire is on the heating branch; one that
             // starts warm (a pause, a chattering law) may retrace a minor loop.
             self.heating = true;
-            self.mark_rad = (o.estimate_c < o.cold_below_c).then_some(o.theta_rad);
-            self.mark_bin = (0, p.bin_rad);
-        } else if comparable && self.mark_rad.is_some_and(|m| o.theta_rad > m) {
+            self.marking = o.estimate_c < o.cold_below_c;
+            self.mark_rad = o.theta_rad;
+            (self.mark_bin, self.mark_edge_rad) = (0, p.bin_rad);
+        } else if self.marking && comparable && o.theta_rad > self.mark_rad {
             // A bin's record is its first entry on the stroke (the estimate
             // rises along it): only an angle past the bin's edge is looked up.
-            let entered = o.theta_rad >= self.mark_bin.1;
-            if let Some(found) = entered
-                .then(|| Self::locate(p, o.theta_rad, self.mark_bin))
-                .flatten()
-            {
-                self.mark_bin = found;
-                if let Some(r) = self
-                    .record_c
-                    .get_mut(found.0)
-                    .filter(|_| o.estimate_c.is_finite())
+            if o.theta_rad >= self.mark_edge_rad && o.estimate_c.is_finite() {
+                if let Some((k, edge)) =
+                    Self::locate(p, o.theta_rad, (self.mark_bin, self.mark_edge_rad))
                 {
-                    *r = Some(r.map_or(o.estimate_c, |v| v.min(o.estimate_c)));
+                    (self.mark_bin, self.mark_edge_rad) = (k, edge);
+                    let whole = Self::whole_degrees(o.estimate_c);
+                    if let Some(r) = self.record_c.get_mut(usize::from(k)) {
+                        *r = (*r).min(whole);
+                    }
                 }
             }
-            self.mark_rad = Some(o.theta_rad);
+            self.mark_rad = o.theta_rad;
         }
         let held = o.at_cap && comparable;
-        if held && self.held_s > T::zero() && o.theta_rad - self.held_from_rad <= p.bin_rad {
+        if held && self.held_s > T::zero() && o.theta_rad < self.held_limit_rad {
             self.held_s += period_s;
         } else if held {
             self.held_s = period_s;
-            self.held_from_rad = o.theta_rad;
-            self.held_bin = Self::locate(p, o.theta_rad, (0, p.bin_rad)).map(|(k, _)| k);
+            let found = Self::locate(p, o.theta_rad, (0, p.bin_rad));
+            self.held_bin = found.map_or(NO_RECORD, |(k, _)| k);
+            self.held_limit_rad = found.map_or(T::zero(), |(_, edge)| edge + p.bin_rad);
         } else {
             self.held_s = T::zero();
         }
@@ -247,13 +269,13 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         // at a clearly cooler estimate.
         let hot = held
             && self.held_s >= p.hold_s
-            && self.held_bin.is_some_and(|k| {
-                self.record_c
-                    .iter()
-                    .skip(k + 1)
-                    .flatten()
-                    .any(|&r| o.estimate_c > r + p.margin_c)
-            });
+            && usize::from(self.held_bin) < COOLING_BINS
+            && self
+                .record_c
+                .iter()
+                .skip(usize::from(self.held_bin) + 1)
+                .filter(|&&r| r != NO_RECORD)
+                .any(|&r| o.estimate_c > crate::c::<T>(f64::from(r)) + p.margin_c);
         if hot {
             self.factor = (self.factor * (T::one() + p.rate_per_s * period_s)).min(p.max_factor);
         } else if self.factor > T::one() {
@@ -266,7 +288,7 @@ impl<T: RealField + Copy> CoolingTracker<T> {
     /// returns whether the factor changed.
     pub(crate) fn off(&mut self, p: &CoolingTracking<T>, period_s: T) -> bool {
         self.heating = false;
-        self.mark_rad = None;
+        self.marking = false;
         self.held_s = T::zero();
         if self.factor > T::one() {
             self.relax(p, period_s);

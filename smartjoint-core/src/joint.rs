@@ -114,8 +114,11 @@ pub struct JointState<T> {
     /// Each wire's latent heat booked over its present heating (`latent_stroke_rad`).
     latent_b: LatentDeficit<T>,
     latent_r: LatentDeficit<T>,
-    /// The factor on h from the run's own history (`cooling_tracking`).
+    /// The factor on h from the run's own history (`cooling_tracking`),
+    /// and whether it changed in this sample: the models follow it after
+    /// the sample's update, which the cap was computed for.
     cooling: CoolingTracker<T>,
+    cooling_changed: bool,
 }
 
 impl<T: RealField + Copy> JointState<T> {
@@ -143,6 +146,7 @@ impl<T: RealField + Copy> JointState<T> {
             latent_b: LatentDeficit::new(),
             latent_r: LatentDeficit::new(),
             cooling: CoolingTracker::new(),
+            cooling_changed: false,
         }
     }
 

@@ -187,6 +187,12 @@ impl<T: RealField + Copy> JointState<T> {
         if let Some(b) = &mut self.bound_r {
             b.advance(decision.current_r_a);
         }
+        if self.cooling_changed {
+            self.cooling_changed = false;
+            let base = self.base_thermal(cfg);
+            self.thermal_b = base.with_resistance(self.thermal_b.resistance_ohm);
+            self.thermal_r = base.with_resistance(self.thermal_r.resistance_ohm);
+        }
     }
 
     /// Books the latent heat the motion to `theta` (rad) shows for each wire
@@ -226,21 +232,17 @@ impl<T: RealField + Copy> JointState<T> {
     /// Books this sample for the cooling tracker (`cooling_tracking`):
     /// `theta` (rad, finite) measured after a sample in which SMA_B was
     /// heated or not, and `decision`, the arbiter's on this one. A changed
-    /// factor on h moves both wires' models (at their measured resistance).
+    /// factor on h moves both wires' models (at their measured resistance)
+    /// once this sample's estimates have advanced on the models its cap used.
     pub(super) fn track_cooling(&mut self, cfg: &JointConfig<T>, theta: T, decision: &Decision<T>) {
         let Some(p) = &cfg.params.cooling_tracking else {
             return;
         };
-        let changed = if self.last_current_b_a > T::zero() {
+        self.cooling_changed = if self.last_current_b_a > T::zero() {
             self.cooling_sample(cfg, p, theta, decision)
         } else {
             self.cooling.off(p, cfg.params.sample_period_s)
         };
-        if changed {
-            let base = self.base_thermal(cfg);
-            self.thermal_b = base.with_resistance(self.thermal_b.resistance_ohm);
-            self.thermal_r = base.with_resistance(self.thermal_r.resistance_ohm);
-        }
     }
 
     /// [`Self::track_cooling`] after a sample with SMA_B heated.
