@@ -58,7 +58,7 @@ pub struct RigArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Output directory for the CSV log.
-    #[arg(long, default_value = "out")]
+    #[arg(long, default_value = "out/rig")]
     out: PathBuf,
 }
 
@@ -86,7 +86,7 @@ pub struct RunArgs {
     #[command(flatten)]
     deadline: DeadlineArgs,
     /// Output directory for the CSV log.
-    #[arg(long, default_value = "out")]
+    #[arg(long, default_value = "out/run")]
     out: PathBuf,
 }
 

@@ -65,7 +65,7 @@ pub struct Args {
     #[arg(long, conflicts_with = "controller_params")]
     commission: bool,
     /// Output directory (robustness.json, robustness.svg).
-    #[arg(long, default_value = "out")]
+    #[arg(long, default_value = "out/robustness")]
     out: PathBuf,
 }
 
@@ -77,7 +77,7 @@ enum Merge {
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Output directory.
-        #[arg(long, default_value = "out")]
+        #[arg(long, default_value = "out/robustness")]
         out: PathBuf,
     },
 }

@@ -42,8 +42,8 @@ pub struct Args {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output directory for the CSV and SVG.
-    #[arg(long, default_value = "out")]
+    /// Output directory for the CSV and SVG (its own under out/: `thesis` owns out/ itself).
+    #[arg(long, default_value = "out/simulate")]
     out: PathBuf,
 }
 

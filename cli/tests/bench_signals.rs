@@ -58,12 +58,12 @@ fn start_bench(name: &str, tracker_args: &[&str], run_args: &[&str]) -> (Bench, 
     )
 }
 
-/// Rows of the log after its header; every row complete (14 fields, a final newline).
+/// Rows of the log after its header; every row complete (15 fields, a final newline).
 fn log_rows(out: &Path) -> usize {
     let text = std::fs::read_to_string(out.join("run-sine-0.04.csv")).expect("log written");
     assert!(text.ends_with('\n'), "the last row is complete");
     for row in text.lines() {
-        assert_eq!(row.split(',').count(), 14, "complete row: {row}");
+        assert_eq!(row.split(',').count(), 15, "complete row: {row}");
     }
     text.lines().count() - 1
 }
