@@ -6,10 +6,12 @@
 //! that angle takes. When the wire later sits at its T_max cap short of an
 //! angle it passed earlier in the run at an estimate more than `margin_c`
 //! cooler, the estimate runs hot of the wire: the room cools it better than
-//! the model says (a larger h). The factor on h is then raised, at most
-//! `rate_per_s` a second and to `max_factor`, while that evidence lasts,
-//! and falls back toward 1 with the time constant `relax_s` when it does
-//! not — should the fan stop again, the estimate returns to the model.
+//! the model says (a larger h). The factor on h is then raised a `step`
+//! (10 %) at a time, each of which must let the wire move on (`confirm_rad`
+//! within `confirm_s`) or it is taken back: a wire held by an obstacle, not
+//! by its cap, looks the same until the cap opens, and then does not move.
+//! Without evidence the factor falls back toward 1 with the time constant
+//! `relax_s` — should the fan stop again, the estimate returns to the model.
 //!
 //! The factor only rises above 1: a wire cooled worse than its model is
 //! what the cap, the latent book and the bound guard, and this never
@@ -46,8 +48,21 @@ pub struct CoolingTracking<T> {
     /// bin, before that counts, s (a wire that touches the cap while it
     /// still follows is not short of anything yet).
     pub hold_s: T,
-    /// Fastest rise of the factor on h, per second (relative).
-    pub rate_per_s: T,
+    /// A pause of SMA_B's heating at most this long does not end its
+    /// stroke, s: what it passes beyond its farthest angle after the pause is
+    /// still its heating branch (a noisy sensor makes the law switch wires
+    /// for a sample or two near the top).
+    pub pause_s: T,
+    /// One step of the factor on h (relative): each step must be followed
+    /// by motion, or it is taken back.
+    pub step: T,
+    /// The motion a step must allow, rad (above the sensor's noise), and
+    /// within how long, s. A wire held by an obstacle, not by its cap, does
+    /// not move when the cap opens: its step is taken back and no other is
+    /// taken until it is next switched on.
+    pub confirm_rad: T,
+    /// See `confirm_rad`, s.
+    pub confirm_s: T,
     /// Largest factor on h (> 1).
     pub max_factor: T,
     /// Time constant of the factor's return toward 1 without evidence, s.
@@ -55,14 +70,18 @@ pub struct CoolingTracking<T> {
 }
 
 impl<T: RealField + Copy> CoolingTracking<T> {
-    /// Defaults: 0.05 rad bins, 8 °C margin, held 0.25 s, 50 %/s, up to × 2,
-    /// back over 120 s.
+    /// Defaults: 0.05 rad bins, 8 °C margin, held 0.25 s, pauses up to 1 s,
+    /// steps of 10 % each confirmed by 0.03 rad of motion within 2 s, up to
+    /// × 2, back over 120 s.
     pub fn defaults() -> Self {
         Self {
             bin_rad: crate::c(0.05),
             margin_c: crate::c(8.0),
             hold_s: crate::c(0.25),
-            rate_per_s: crate::c(0.5),
+            pause_s: crate::c(1.0),
+            step: crate::c(0.1),
+            confirm_rad: crate::c(0.03),
+            confirm_s: crate::c(2.0),
             max_factor: crate::c(2.0),
             relax_s: crate::c(120.0),
         }
@@ -95,11 +114,26 @@ impl<T: RealField + Copy> CoolingTracking<T> {
             "0 to 1000 s",
         )?;
         pos(
-            self.rate_per_s,
-            "cooling_tracking.rate_per_s",
+            self.pause_s,
+            "cooling_tracking.pause_s",
             0.0,
-            10.0,
-            "0 to 10 per s",
+            1e3,
+            "0 to 1000 s",
+        )?;
+        pos(self.step, "cooling_tracking.step", 0.0, 1.0, "0 to 1")?;
+        pos(
+            self.confirm_rad,
+            "cooling_tracking.confirm_rad",
+            0.0,
+            1.0,
+            "0 to 1 rad",
+        )?;
+        pos(
+            self.confirm_s,
+            "cooling_tracking.confirm_s",
+            0.0,
+            1e3,
+            "0 to 1000 s",
         )?;
         pos(
             self.max_factor,
@@ -153,6 +187,8 @@ pub(crate) struct CoolingTracker<T> {
     heating: bool,
     /// The present heating started cold, so its passages are recorded.
     marking: bool,
+    /// How long SMA_B has been off, s (while off).
+    off_s: T,
     /// The bin SMA_B sits in at its cap ([`NO_RECORD`] outside the record).
     held_bin: u8,
     /// How long SMA_B has sat at its cap within about a bin, s, and the
@@ -160,6 +196,14 @@ pub(crate) struct CoolingTracker<T> {
     held_s: T,
     held_limit_rad: T,
     factor: T,
+    /// A step awaiting its motion: since when, s, from which angle, rad,
+    /// and the factor before it; `blocked`: a step was taken back in this
+    /// heating.
+    probing: bool,
+    blocked: bool,
+    probe_s: T,
+    probe_from_rad: T,
+    factor_before: T,
 }
 
 /// An empty record, and a bin outside the record.
@@ -175,10 +219,16 @@ impl<T: RealField + Copy> CoolingTracker<T> {
             mark_bin: 0,
             heating: false,
             marking: false,
+            off_s: T::zero(),
             held_bin: NO_RECORD,
             held_s: T::zero(),
             held_limit_rad: T::zero(),
             factor: T::one(),
+            probing: false,
+            blocked: false,
+            probe_s: T::zero(),
+            probe_from_rad: T::zero(),
+            factor_before: T::one(),
         }
     }
 
@@ -232,12 +282,15 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         let before = self.factor;
         let comparable = o.antagonist_c < o.cold_below_c;
         if !self.heating {
-            // Only a stroke from a cold wire is on the heating branch; one that
-            // starts warm (a pause, a chattering law) may retrace a minor loop.
             self.heating = true;
-            self.marking = o.estimate_c < o.cold_below_c;
-            self.mark_rad = o.theta_rad;
-            (self.mark_bin, self.mark_edge_rad) = (0, p.bin_rad);
+            // Only a stroke from a cold wire is on the heating branch; one that
+            // starts warm (a chattering law) may retrace a minor loop. After a
+            // short pause a stroke goes on beyond its farthest angle.
+            if !(self.marking && self.off_s <= p.pause_s) {
+                self.marking = o.estimate_c < o.cold_below_c;
+                self.mark_rad = o.theta_rad;
+                (self.mark_bin, self.mark_edge_rad) = (0, p.bin_rad);
+            }
         } else if self.marking && comparable && o.theta_rad > self.mark_rad {
             // A bin's record is its first entry on the stroke (the estimate
             // rises along it): only an angle past the bin's edge is looked up.
@@ -276,9 +329,21 @@ impl<T: RealField + Copy> CoolingTracker<T> {
                 .skip(usize::from(self.held_bin) + 1)
                 .filter(|&&r| r != NO_RECORD)
                 .any(|&r| o.estimate_c > crate::c::<T>(f64::from(r)) + p.margin_c);
-        if hot {
-            self.factor = (self.factor * (T::one() + p.rate_per_s * period_s)).min(p.max_factor);
-        } else if self.factor > T::one() {
+        if self.probing {
+            self.probe_s += period_s;
+            if o.theta_rad >= self.probe_from_rad + p.confirm_rad {
+                self.probing = false;
+            } else if self.probe_s >= p.confirm_s {
+                self.take_back();
+            }
+        }
+        if hot && !self.probing && !self.blocked && self.factor < p.max_factor {
+            self.factor_before = self.factor;
+            self.factor = (self.factor * (T::one() + p.step)).min(p.max_factor);
+            self.probing = true;
+            self.probe_s = T::zero();
+            self.probe_from_rad = o.theta_rad;
+        } else if !hot && !self.probing && self.factor > T::one() {
             self.relax(p, period_s);
         }
         self.factor != before
@@ -287,14 +352,32 @@ impl<T: RealField + Copy> CoolingTracker<T> {
     /// A sample with SMA_B off (the common one, nothing to compare):
     /// returns whether the factor changed.
     pub(crate) fn off(&mut self, p: &CoolingTracking<T>, period_s: T) -> bool {
-        self.heating = false;
-        self.marking = false;
+        let before = self.factor;
+        // A step the heating ended before it moved the wire is not evidence
+        // (keeping it when the wire had moved half the way let a wire at an
+        // obstacle, under the EMT's noise, reach 93.6 °C).
+        if self.probing {
+            self.take_back();
+        }
+        self.blocked = false;
+        if self.heating {
+            self.heating = false;
+            self.off_s = T::zero();
+        } else if self.off_s <= p.pause_s {
+            self.off_s += period_s;
+        }
         self.held_s = T::zero();
         if self.factor > T::one() {
             self.relax(p, period_s);
-            return true;
         }
-        false
+        self.factor != before
+    }
+
+    /// The last step taken back: it did not move the wire.
+    fn take_back(&mut self) {
+        self.factor = self.factor_before;
+        self.probing = false;
+        self.blocked = true;
     }
 
     /// One sample of the factor's return toward 1.
@@ -346,24 +429,92 @@ mod tests {
         }
     }
 
+    /// Held at the cap at `theta` (rad) with the estimate at `estimate_c`
+    /// for `s` seconds, the heating going on.
+    fn sit(
+        t: &mut CoolingTracker<f64>,
+        p: &CoolingTracking<f64>,
+        theta: f64,
+        estimate_c: f64,
+        s: f64,
+    ) {
+        for _ in 0..(s / TAU_S).round() as usize {
+            t.observe(p, sample(theta, true, estimate_c, true), TAU_S);
+        }
+    }
+
     #[test]
-    fn a_wire_stalled_at_the_cap_short_of_an_angle_it_passed_cooler_raises_h() {
+    fn a_wire_held_at_its_cap_short_of_an_angle_it_passed_cooler_raises_h_step_by_step() {
         let p = CoolingTracking::defaults();
         let mut t = CoolingTracker::new();
         cold_stroke(&mut t, &p);
         assert_eq!(t.factor(), 1.0);
-        // 0.3 rad was passed at 55 °C, 0.35 at ≈ 59 °C: at 89 °C the estimate runs hot.
-        stall(&mut t, &p, 0.3, 89.0, 2.0);
-        assert!(t.factor() > 1.5, "{}", t.factor());
-        assert!(t.factor() <= p.max_factor);
-        stall(&mut t, &p, 0.3, 89.0, 30.0);
-        assert_eq!(t.factor(), p.max_factor);
+        // 0.35 rad was passed at ≈ 59 °C: at 89 °C the estimate runs hot. A
+        // new heating from cold sits at the cap at 0.3 rad.
+        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
+        sit(&mut t, &p, 0.3, 89.0, p.hold_s + TAU_S);
+        assert!((t.factor() - 1.1).abs() < 1e-12, "{}", t.factor());
+        // The step let the wire move on: it stays, and the next one follows
+        // while the wire still sits at the cap; that one waits for its own motion.
+        sit(&mut t, &p, 0.3 + p.confirm_rad, 89.0, 2.0 * TAU_S);
+        assert!((t.factor() - 1.21).abs() < 1e-12, "{}", t.factor());
+        sit(&mut t, &p, 0.3 + p.confirm_rad, 89.0, 0.5 * p.confirm_s);
+        assert!((t.factor() - 1.21).abs() < 1e-12, "{}", t.factor());
+        // Each step moves the wire on, up to max_factor.
+        let mut theta = 0.3 + p.confirm_rad;
+        let mut last = t.factor();
+        while theta < 0.55 {
+            theta += p.confirm_rad;
+            sit(&mut t, &p, theta, 89.0, 0.5);
+            assert!(t.factor() >= last, "{} after {last}", t.factor());
+            last = t.factor();
+        }
+        assert!(
+            t.factor() >= 1.6 && t.factor() <= p.max_factor,
+            "{}",
+            t.factor()
+        );
         // Without evidence it returns toward 1 with relax_s.
+        t.observe(&p, sample(0.5, false, 80.0, false), TAU_S);
+        let f0 = t.factor();
         for _ in 0..(120.0 / TAU_S) as usize {
             t.observe(&p, sample(0.0, false, 30.0, false), TAU_S);
         }
-        let expected = 1.0 + (p.max_factor - 1.0) * (-1.0f64).exp();
-        assert!((t.factor() - expected).abs() < 1e-3, "{}", t.factor());
+        let expected = 1.0 + (f0 - 1.0) * (-(120.0 + TAU_S) / 120.0f64).exp();
+        assert!(
+            (t.factor() - expected).abs() < 1e-3,
+            "{} against {expected}",
+            t.factor()
+        );
+    }
+
+    /// A wire held by an obstacle looks like a fan until the cap opens; then
+    /// it does not move, and the step is taken back, no other taken in that
+    /// heating, nor kept when the heating ends before the motion came.
+    #[test]
+    fn a_step_that_does_not_move_the_wire_is_taken_back() {
+        let p = CoolingTracking::defaults();
+        let mut t = CoolingTracker::new();
+        cold_stroke(&mut t, &p);
+        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
+        sit(&mut t, &p, 0.3, 89.0, p.hold_s + TAU_S);
+        assert!(t.factor() > 1.0);
+        // Noise below confirm_rad is no motion.
+        for k in 0..(p.confirm_s / TAU_S) as usize {
+            let noise = if k % 2 == 0 { 0.4 } else { -0.4 } * p.confirm_rad;
+            t.observe(&p, sample(0.3 + noise, true, 89.0, true), TAU_S);
+        }
+        assert_eq!(t.factor(), 1.0);
+        sit(&mut t, &p, 0.3, 89.0, 10.0);
+        assert_eq!(t.factor(), 1.0, "blocked for the rest of the heating");
+        // A new heating may try again; one it ends before the motion is taken back.
+        t.observe(&p, sample(0.3, false, 85.0, false), TAU_S);
+        sit(&mut t, &p, 0.3, 89.0, 5.0 * TAU_S);
+        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
+        sit(&mut t, &p, 0.3, 89.0, p.hold_s + TAU_S);
+        assert!(t.factor() > 1.0);
+        t.observe(&p, sample(0.3, false, 85.0, false), TAU_S);
+        assert_eq!(t.factor(), 1.0);
     }
 
     #[test]
