@@ -415,7 +415,8 @@ mod tests {
         t.observe(p, sample(0.6, false, 70.0, false), TAU_S);
     }
 
-    /// Held at the cap at `theta` (rad) with the estimate at `estimate_c` for `s` seconds.
+    /// A new heating from cold, then held at the cap at `theta` (rad) with
+    /// the estimate at `estimate_c` for `s` seconds.
     fn stall(
         t: &mut CoolingTracker<f64>,
         p: &CoolingTracking<f64>,
@@ -424,9 +425,7 @@ mod tests {
         s: f64,
     ) {
         t.observe(p, sample(0.0, true, 30.0, false), TAU_S);
-        for _ in 0..(s / TAU_S) as usize {
-            t.observe(p, sample(theta, true, estimate_c, true), TAU_S);
-        }
+        sit(t, p, theta, estimate_c, s);
     }
 
     /// Held at the cap at `theta` (rad) with the estimate at `estimate_c`
