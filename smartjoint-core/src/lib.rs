@@ -26,7 +26,7 @@
 //!
 //! Configuration is validated once ([`JointConfig::try_new`], errors name the
 //! field) and holds every derived constant; stepping never re-validates. It
-//! is kept apart from the state: a [`JointState`] per joint (260 B in `f32`;
+//! is kept apart from the state: a [`JointState`] per joint (320 B in `f32`;
 //! `cargo run -p smartjoint-core --example sizes`) is stepped as
 //! `state.step(&config, …)`, so joints of the same wire share one
 //! configuration ([`JointArray`]); [`JointController`] holds one of each.
@@ -99,7 +99,9 @@ pub use preview::{PreviewParams, MAX_PREVIEW_SAMPLES};
 pub use reference::{Profile, ReferenceGenerator, Setpoint, MAX_LEVELS};
 pub use sliding::IntegralSurface;
 pub use thermal::{ThermalBound, ThermalModel, ThermalUncertainty};
-pub use tuning::{ControlLaw, ControllerParams, FLEXINOL_LATENT_HEAT_J_KG};
+pub use tuning::{
+    ControlLaw, ControllerParams, FLEXINOL_LATENT_HEAT_J_KG, INTERLOCK_ABOVE_AMBIENT_C,
+};
 pub use wire::WireParams;
 
 pub use nalgebra;

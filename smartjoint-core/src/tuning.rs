@@ -85,6 +85,8 @@ pub struct ControllerParams<T> {
     pub max_temperature_c: Option<T>,
     /// Interlock threshold, °C: a wire is energized only while its
     /// antagonist's estimate is at or below it. `None` disables the interlock.
+    /// Default [`INTERLOCK_ABOVE_AMBIENT_C`] above the wire's ambient (the
+    /// thesis' 26 °C in Table 1's 20 °C room).
     #[cfg_attr(feature = "serde", serde(with = "crate::off_or_value"))]
     pub interlock_threshold_c: Option<T>,
     /// Requests with |u| at or below this are idle (both wires off), A².
@@ -188,6 +190,13 @@ pub struct ControllerParams<T> {
     pub cooling_tracking: Option<CoolingTracking<T>>,
 }
 
+/// The default interlock threshold's height above the wire's ambient, °C:
+/// the thesis' 26 °C in its 20 °C room (§4.6). Relative, so that a wire
+/// commissioned in a warmer room is not made to wait for a temperature its
+/// room barely lets it reach (at 26 °C fixed, a 25 °C room's wires waited
+/// most of the run, and one at or above 26 °C could not be configured).
+pub const INTERLOCK_ABOVE_AMBIENT_C: f64 = 6.0;
+
 /// NiTi's latent heat of transformation, J/kg (Dynalloy: 5.78 cal/g).
 pub const FLEXINOL_LATENT_HEAT_J_KG: f64 = 24_200.0;
 
@@ -226,7 +235,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
     /// filter, back-calculation anti-windup, T_max = A_f + 25 °C, I_max = 1.25×
     /// the current that holds T_max against convection (thesis §4.4.1: the
     /// current that finishes the transformation, with headroom to get there;
-    /// 1.10 A for Table 1), interlock at 26 °C, deadband 0.005 A², switch
+    /// 1.10 A for Table 1), interlock 6 °C above the ambient (26 °C), deadband 0.005 A², switch
     /// threshold 0.3 A² (above the request noise of one 0.6° encoder step,
     /// 0.0105 rad / Γ ≈ 0.07 A²), stall after 4 s within 0.02 rad, fault after
     /// 5 missing samples, |θ| ≤ π rad, the preview of
@@ -249,7 +258,7 @@ impl<T: RealField + Copy> ControllerParams<T> {
             anti_windup: AntiWindup::BackCalculation,
             max_current_a: hold_t_max_a2.sqrt() * c(1.25),
             max_temperature_c: Some(t_max),
-            interlock_threshold_c: Some(c(26.0)),
+            interlock_threshold_c: Some(wire.ambient_c + c(INTERLOCK_ABOVE_AMBIENT_C)),
             deadband_a2: c(0.005),
             switch_threshold_a2: c(0.3),
             stall_detection: true,

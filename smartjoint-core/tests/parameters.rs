@@ -533,3 +533,27 @@ fn the_law_does_not_depend_on_the_stress_influence() {
     }
     assert!(heated_b && heated_r, "both wires were driven");
 }
+
+/// The default interlock sits 6 °C above the wire's room: the thesis' 26 °C
+/// for Table 1, and a wire commissioned in a 30 °C room gets 36 °C and a
+/// valid configuration (at 26 °C fixed it could not be configured at all).
+#[test]
+fn the_default_interlock_follows_the_room() {
+    let wire = WireParams::<f64>::thesis_table1();
+    let table1 = ControllerParams::for_wire(&wire);
+    assert_eq!(table1.interlock_threshold_c, Some(26.0));
+    let warm = WireParams {
+        ambient_c: 30.0,
+        ..wire
+    };
+    let params = ControllerParams::for_wire(&warm);
+    assert_eq!(
+        params.interlock_threshold_c,
+        Some(30.0 + smartjoint_core::INTERLOCK_ABOVE_AMBIENT_C)
+    );
+    assert!(JointConfig::try_new(warm, params).is_ok());
+    assert!(
+        JointConfig::try_new(warm, table1).is_err(),
+        "26 °C in a 30 °C room is refused"
+    );
+}
