@@ -153,13 +153,30 @@ impl<T: RealField + Copy> CoolingTracking<T> {
     }
 }
 
-/// What one sample showed the tracker.
+/// The tracker's settings as one sample reads them: borrowed from the
+/// controller's parameters, with the per-sample constant its configuration
+/// derived once ([`relax_per_sample`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CoolingConfig<'a, T> {
+    pub params: &'a CoolingTracking<T>,
+    /// The sample period, s.
+    pub period_s: T,
+    /// [`relax_per_sample`] of these settings and period.
+    pub relax_per_sample: T,
+}
+
+/// The factor's excess over 1 kept per sample without evidence,
+/// e^{−period/relax_s} (computed once, by [`crate::JointConfig`]).
+pub(crate) fn relax_per_sample<T: RealField + Copy>(params: &CoolingTracking<T>, period_s: T) -> T {
+    (-period_s / params.relax_s).exp()
+}
+
+/// What a sample with SMA_B heated showed the tracker (one with it off is
+/// [`CoolingTracker::off`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Observation<T> {
-    /// The measured angle after the sample, rad (finite).
+    /// The measured angle after a sample with SMA_B heated, rad (finite).
     pub theta_rad: T,
-    /// SMA_B was heated over the sample.
-    pub heated_b: bool,
     /// SMA_B's estimate the cap acts on, °C.
     pub estimate_c: T,
     /// SMA_B was held at its T_max cap short of its request.
@@ -269,16 +286,9 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         }
     }
 
-    /// Books one sample of `period_s` and returns whether the factor changed.
-    pub(crate) fn observe(
-        &mut self,
-        p: &CoolingTracking<T>,
-        o: Observation<T>,
-        period_s: T,
-    ) -> bool {
-        if !o.heated_b {
-            return self.off(p, period_s);
-        }
+    /// Books one sample with SMA_B heated and returns whether the factor changed.
+    pub(crate) fn observe(&mut self, c: &CoolingConfig<'_, T>, o: Observation<T>) -> bool {
+        let (p, period_s) = (c.params, c.period_s);
         let before = self.factor;
         let comparable = o.antagonist_c < o.cold_below_c;
         if !self.heating {
@@ -344,14 +354,15 @@ impl<T: RealField + Copy> CoolingTracker<T> {
             self.probe_s = T::zero();
             self.probe_from_rad = o.theta_rad;
         } else if !hot && !self.probing && self.factor > T::one() {
-            self.relax(p, period_s);
+            self.relax(c);
         }
         self.factor != before
     }
 
     /// A sample with SMA_B off (the common one, nothing to compare):
     /// returns whether the factor changed.
-    pub(crate) fn off(&mut self, p: &CoolingTracking<T>, period_s: T) -> bool {
+    pub(crate) fn off(&mut self, c: &CoolingConfig<'_, T>) -> bool {
+        let (p, period_s) = (c.params, c.period_s);
         let before = self.factor;
         // A step the heating ended before it moved the wire is not evidence
         // (keeping it when the wire had moved half the way let a wire at an
@@ -368,7 +379,7 @@ impl<T: RealField + Copy> CoolingTracker<T> {
         }
         self.held_s = T::zero();
         if self.factor > T::one() {
-            self.relax(p, period_s);
+            self.relax(c);
         }
         self.factor != before
     }
@@ -381,9 +392,8 @@ impl<T: RealField + Copy> CoolingTracker<T> {
     }
 
     /// One sample of the factor's return toward 1.
-    fn relax(&mut self, p: &CoolingTracking<T>, period_s: T) {
-        let back = (-period_s / p.relax_s).exp();
-        self.factor = T::one() + (self.factor - T::one()) * back;
+    fn relax(&mut self, c: &CoolingConfig<'_, T>) {
+        self.factor = T::one() + (self.factor - T::one()) * c.relax_per_sample;
     }
 }
 
@@ -394,10 +404,9 @@ mod tests {
 
     const TAU_S: f64 = 0.05;
 
-    fn sample(theta_rad: f64, heated_b: bool, estimate_c: f64, at_cap: bool) -> Observation<f64> {
+    fn sample(theta_rad: f64, estimate_c: f64, at_cap: bool) -> Observation<f64> {
         Observation {
             theta_rad,
-            heated_b,
             estimate_c,
             at_cap,
             cold_below_c: 35.0,
@@ -407,64 +416,69 @@ mod tests {
 
     /// A stroke from cold that passes 0 → 0.6 rad with the estimate rising
     /// from 30 to 80 °C, then the wire off.
-    fn cold_stroke(t: &mut CoolingTracker<f64>, p: &CoolingTracking<f64>) {
+    fn cold_stroke(t: &mut CoolingTracker<f64>, c: &CoolingConfig<'_, f64>) {
         for k in 0..=60 {
             let x = k as f64 / 60.0;
-            t.observe(p, sample(0.6 * x, true, 30.0 + 50.0 * x, false), TAU_S);
+            t.observe(c, sample(0.6 * x, 30.0 + 50.0 * x, false));
         }
-        t.observe(p, sample(0.6, false, 70.0, false), TAU_S);
+        t.off(c);
     }
 
     /// A new heating from cold, then held at the cap at `theta` (rad) with
     /// the estimate at `estimate_c` for `s` seconds.
     fn stall(
         t: &mut CoolingTracker<f64>,
-        p: &CoolingTracking<f64>,
+        c: &CoolingConfig<'_, f64>,
         theta: f64,
         estimate_c: f64,
         s: f64,
     ) {
-        t.observe(p, sample(0.0, true, 30.0, false), TAU_S);
-        sit(t, p, theta, estimate_c, s);
+        t.observe(c, sample(0.0, 30.0, false));
+        sit(t, c, theta, estimate_c, s);
     }
 
     /// Held at the cap at `theta` (rad) with the estimate at `estimate_c`
     /// for `s` seconds, the heating going on.
     fn sit(
         t: &mut CoolingTracker<f64>,
-        p: &CoolingTracking<f64>,
+        c: &CoolingConfig<'_, f64>,
         theta: f64,
         estimate_c: f64,
         s: f64,
     ) {
         for _ in 0..(s / TAU_S).round() as usize {
-            t.observe(p, sample(theta, true, estimate_c, true), TAU_S);
+            t.observe(c, sample(theta, estimate_c, true));
         }
     }
 
     #[test]
     fn a_wire_held_at_its_cap_short_of_an_angle_it_passed_cooler_raises_h_step_by_step() {
         let p = CoolingTracking::defaults();
+        let c = CoolingConfig {
+            params: &p,
+            period_s: TAU_S,
+            relax_per_sample: relax_per_sample(&p, TAU_S),
+        };
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
+        cold_stroke(&mut t, &c);
         assert_eq!(t.factor(), 1.0);
         // 0.35 rad was passed at ≈ 59 °C: at 89 °C the estimate runs hot. A
         // new heating from cold sits at the cap at 0.3 rad.
-        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
-        sit(&mut t, &p, 0.3, 89.0, p.hold_s + TAU_S);
+        t.observe(&c, sample(0.0, 30.0, false));
+        sit(&mut t, &c, 0.3, 89.0, p.hold_s + TAU_S);
         assert!((t.factor() - 1.1).abs() < 1e-12, "{}", t.factor());
         // The step let the wire move on: it stays, and the next one follows
         // while the wire still sits at the cap; that one waits for its own motion.
-        sit(&mut t, &p, 0.3 + p.confirm_rad, 89.0, 2.0 * TAU_S);
+        sit(&mut t, &c, 0.3 + p.confirm_rad, 89.0, 2.0 * TAU_S);
         assert!((t.factor() - 1.21).abs() < 1e-12, "{}", t.factor());
-        sit(&mut t, &p, 0.3 + p.confirm_rad, 89.0, 0.5 * p.confirm_s);
+        sit(&mut t, &c, 0.3 + p.confirm_rad, 89.0, 0.5 * p.confirm_s);
         assert!((t.factor() - 1.21).abs() < 1e-12, "{}", t.factor());
         // Each step moves the wire on, up to max_factor.
         let mut theta = 0.3 + p.confirm_rad;
         let mut last = t.factor();
         while theta < 0.55 {
             theta += p.confirm_rad;
-            sit(&mut t, &p, theta, 89.0, 0.5);
+            sit(&mut t, &c, theta, 89.0, 0.5);
             assert!(t.factor() >= last, "{} after {last}", t.factor());
             last = t.factor();
         }
@@ -474,10 +488,10 @@ mod tests {
             t.factor()
         );
         // Without evidence it returns toward 1 with relax_s.
-        t.observe(&p, sample(0.5, false, 80.0, false), TAU_S);
+        t.off(&c);
         let f0 = t.factor();
         for _ in 0..(120.0 / TAU_S) as usize {
-            t.observe(&p, sample(0.0, false, 30.0, false), TAU_S);
+            t.off(&c);
         }
         let expected = 1.0 + (f0 - 1.0) * (-(120.0 + TAU_S) / 120.0f64).exp();
         assert!(
@@ -493,59 +507,74 @@ mod tests {
     #[test]
     fn a_step_that_does_not_move_the_wire_is_taken_back() {
         let p = CoolingTracking::defaults();
+        let c = CoolingConfig {
+            params: &p,
+            period_s: TAU_S,
+            relax_per_sample: relax_per_sample(&p, TAU_S),
+        };
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
-        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
-        sit(&mut t, &p, 0.3, 89.0, p.hold_s + TAU_S);
+        cold_stroke(&mut t, &c);
+        t.observe(&c, sample(0.0, 30.0, false));
+        sit(&mut t, &c, 0.3, 89.0, p.hold_s + TAU_S);
         assert!(t.factor() > 1.0);
         // Noise below confirm_rad is no motion.
         for k in 0..(p.confirm_s / TAU_S) as usize {
             let noise = if k % 2 == 0 { 0.4 } else { -0.4 } * p.confirm_rad;
-            t.observe(&p, sample(0.3 + noise, true, 89.0, true), TAU_S);
+            t.observe(&c, sample(0.3 + noise, 89.0, true));
         }
         assert_eq!(t.factor(), 1.0);
-        sit(&mut t, &p, 0.3, 89.0, 10.0);
+        sit(&mut t, &c, 0.3, 89.0, 10.0);
         assert_eq!(t.factor(), 1.0, "blocked for the rest of the heating");
         // A new heating may try again; one it ends before the motion is taken back.
-        t.observe(&p, sample(0.3, false, 85.0, false), TAU_S);
-        sit(&mut t, &p, 0.3, 89.0, 5.0 * TAU_S);
-        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
-        sit(&mut t, &p, 0.3, 89.0, p.hold_s + TAU_S);
+        t.off(&c);
+        sit(&mut t, &c, 0.3, 89.0, 5.0 * TAU_S);
+        t.observe(&c, sample(0.0, 30.0, false));
+        sit(&mut t, &c, 0.3, 89.0, p.hold_s + TAU_S);
         assert!(t.factor() > 1.0);
-        t.observe(&p, sample(0.3, false, 85.0, false), TAU_S);
+        t.off(&c);
         assert_eq!(t.factor(), 1.0);
     }
 
     #[test]
     fn no_evidence_leaves_h_alone() {
         let p = CoolingTracking::defaults();
+        let c = CoolingConfig {
+            params: &p,
+            period_s: TAU_S,
+            relax_per_sample: relax_per_sample(&p, TAU_S),
+        };
         // At the cap with nothing passed before (a wire whose band lies hot).
         let mut t = CoolingTracker::new();
-        stall(&mut t, &p, 0.3, 89.0, 10.0);
+        stall(&mut t, &c, 0.3, 89.0, 10.0);
         assert_eq!(t.factor(), 1.0);
         // Within the margin of the record above it.
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
-        stall(&mut t, &p, 0.3, 55.0 + p.margin_c, 10.0);
+        cold_stroke(&mut t, &c);
+        stall(&mut t, &c, 0.3, 55.0 + p.margin_c, 10.0);
         assert_eq!(t.factor(), 1.0);
         // Touching the cap for less than hold_s at a time.
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
+        cold_stroke(&mut t, &c);
         for _ in 0..20 {
-            stall(&mut t, &p, 0.3, 89.0, 0.2);
-            t.observe(&p, sample(0.3, false, 80.0, false), TAU_S);
+            stall(&mut t, &c, 0.3, 89.0, 0.2);
+            t.off(&c);
         }
         assert_eq!(t.factor(), 1.0);
         // Past the highest record: nothing above to compare with.
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
-        stall(&mut t, &p, 0.62, 89.0, 10.0);
+        cold_stroke(&mut t, &c);
+        stall(&mut t, &c, 0.62, 89.0, 10.0);
         assert_eq!(t.factor(), 1.0);
     }
 
     #[test]
     fn a_warm_antagonist_or_a_warm_start_is_not_compared() {
         let p = CoolingTracking::defaults();
+        let c = CoolingConfig {
+            params: &p,
+            period_s: TAU_S,
+            relax_per_sample: relax_per_sample(&p, TAU_S),
+        };
         let warm_r = |mut o: Observation<f64>| {
             o.antagonist_c = 60.0;
             o
@@ -554,31 +583,27 @@ mod tests {
         let mut t = CoolingTracker::new();
         for k in 0..=60 {
             let x = k as f64 / 60.0;
-            t.observe(
-                &p,
-                warm_r(sample(0.6 * x, true, 30.0 + 50.0 * x, false)),
-                TAU_S,
-            );
+            t.observe(&c, warm_r(sample(0.6 * x, 30.0 + 50.0 * x, false)));
         }
-        t.observe(&p, sample(0.6, false, 70.0, false), TAU_S);
-        stall(&mut t, &p, 0.3, 89.0, 10.0);
+        t.off(&c);
+        stall(&mut t, &c, 0.3, 89.0, 10.0);
         assert_eq!(t.factor(), 1.0);
         // ... a stall with SMA_R warm is no evidence ...
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
-        t.observe(&p, sample(0.0, true, 30.0, false), TAU_S);
+        cold_stroke(&mut t, &c);
+        t.observe(&c, sample(0.0, 30.0, false));
         for _ in 0..200 {
-            t.observe(&p, warm_r(sample(0.3, true, 89.0, true)), TAU_S);
+            t.observe(&c, warm_r(sample(0.3, 89.0, true)));
         }
         assert_eq!(t.factor(), 1.0);
         // ... and a stroke that starts warm sets no record.
         let mut t = CoolingTracker::new();
         for k in 0..=60 {
             let x = k as f64 / 60.0;
-            t.observe(&p, sample(0.6 * x, true, 40.0 + 40.0 * x, false), TAU_S);
+            t.observe(&c, sample(0.6 * x, 40.0 + 40.0 * x, false));
         }
-        t.observe(&p, sample(0.6, false, 70.0, false), TAU_S);
-        stall(&mut t, &p, 0.3, 89.0, 10.0);
+        t.off(&c);
+        stall(&mut t, &c, 0.3, 89.0, 10.0);
         assert_eq!(t.factor(), 1.0);
     }
 
@@ -612,11 +637,16 @@ mod tests {
     #[test]
     fn hostile_samples_change_nothing_and_bad_settings_are_named() {
         let p = CoolingTracking::defaults();
+        let c = CoolingConfig {
+            params: &p,
+            period_s: TAU_S,
+            relax_per_sample: relax_per_sample(&p, TAU_S),
+        };
         let mut t = CoolingTracker::new();
-        cold_stroke(&mut t, &p);
+        cold_stroke(&mut t, &c);
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, 1e300] {
-            t.observe(&p, sample(bad, true, 89.0, true), TAU_S);
-            t.observe(&p, sample(0.3, true, bad, true), TAU_S);
+            t.observe(&c, sample(bad, 89.0, true));
+            t.observe(&c, sample(0.3, bad, true));
         }
         assert!(t.factor().is_finite() && t.factor() >= 1.0 && t.factor() <= p.max_factor);
         assert_eq!(p.validate(), Ok(()));

@@ -3,6 +3,7 @@
 //! gains, the thermal estimator, the arbiter's limits, sample counts).
 
 use crate::arbiter::ArbiterLimits;
+use crate::cooling::relax_per_sample;
 use crate::discretize::zoh;
 use crate::dismc::DismcConfig;
 use crate::error::{check, ConfigError};
@@ -30,6 +31,9 @@ pub struct JointConfig<T> {
     pub(crate) feed_forward: Option<(u32, T)>,
     /// With `latent_stroke_rad`: ΔH/c_p per rad of stroke (°C/rad) and ΔH/c_p (°C).
     pub(crate) latent: Option<(T, T)>,
+    /// With `cooling_tracking`: the factor's excess kept per sample without
+    /// evidence (1 without).
+    pub(crate) cooling_relax_per_sample: T,
 }
 
 impl<T: RealField + Copy> JointConfig<T> {
@@ -99,6 +103,9 @@ impl<T: RealField + Copy> JointConfig<T> {
                 let whole_c = params.latent_heat_j_kg / wire.specific_heat_j_kg_c;
                 (whole_c / stroke, whole_c)
             });
+        let cooling_relax_per_sample = params
+            .cooling_tracking
+            .map_or(T::one(), |t| relax_per_sample(&t, params.sample_period_s));
         let thermal_bound = params
             .thermal_uncertainty
             .map(|u| ThermalBound::try_new(&wire, params.sample_period_s, &u))
@@ -128,6 +135,7 @@ impl<T: RealField + Copy> JointConfig<T> {
             unreachable_samples,
             feed_forward,
             latent,
+            cooling_relax_per_sample,
         })
     }
 

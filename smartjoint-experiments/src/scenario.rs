@@ -157,7 +157,7 @@ pub struct Scenario {
     pub joints: usize,
     /// Feedback sensor.
     pub sensor: SensorKind,
-    /// The 26 °C interlock on or off.
+    /// The interlock on or off (at the controller's threshold: 26 °C for Table 1).
     pub interlock: bool,
     /// Whether the controller's preview may act: off on the single-wire
     /// bench in the thesis table (its entries predate the single-wire rule

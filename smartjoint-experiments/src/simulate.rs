@@ -18,7 +18,7 @@ pub struct Request {
     pub scenario: String,
     /// The controller.
     pub controller: ControllerKind,
-    /// The 26 °C interlock on or off.
+    /// The interlock on or off (at the controller's threshold: 26 °C for Table 1).
     pub interlock: Option<bool>,
     /// The position sensor.
     pub sensor: Option<SensorKind>,

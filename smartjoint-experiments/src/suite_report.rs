@@ -326,12 +326,14 @@ Angles in rad; RMS of reference − true angle unless the thesis quotes a steady
     );
     let p = PlantParams::thesis_joint();
     let tau_th = p.wire.thermal_time_constant_s();
-    let cool =
-        tau_th * ((p.wire.austenite_finish_c - p.wire.ambient_c) / (26.0 - p.wire.ambient_c)).ln();
+    // The shipped default threshold for this wire (26 °C in its 20 °C room).
+    let interlock_c = p.wire.ambient_c + smartjoint_core::INTERLOCK_ABOVE_AMBIENT_C;
+    let cool = tau_th
+        * ((p.wire.austenite_finish_c - p.wire.ambient_c) / (interlock_c - p.wire.ambient_c)).ln();
     let q = p.sensors.encoder_resolution_rad;
     let cycle = calibration::joint_cycle(p, calibration::experiment_current_a(&p.wire))?;
     w(&mut md, format!(
-        "- Thermal time constant m c_p/(h A_c) = {tau_th:.2} s; cooling from A_f to the 26 °C interlock threshold takes {cool:.1} s, \
+        "- Thermal time constant m c_p/(h A_c) = {tau_th:.2} s; cooling from A_f to the {interlock_c:.0} °C interlock threshold takes {cool:.1} s, \
 so with the interlock the joint cannot reverse faster than that.\n\
 - Encoder quantization floor: resolution {q:.4} rad, RMS of a uniform quantization error {:.4} rad.\n\
 - Reset: SMA_R heated for 5 s against a cold SMA_B (open loop) brings the joint to {:.4} rad ({:.2}°); the cold \

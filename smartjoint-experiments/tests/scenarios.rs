@@ -540,7 +540,7 @@ fn the_controller_tracks_a_fan_switched_on_mid_run() {
 /// A wire held by an obstacle looks like a fan to the tracker once the
 /// EMT's noise has recorded an angle just above the stop: each step it
 /// takes must move the wire, so it is taken back and the wire stays below
-/// T_max (a tracker that raised h on that evidence alone heated it to 126 °C).
+/// T_max (with `confirm_rad = 0`, h raised on that evidence alone, it reaches 126 °C).
 #[test]
 fn an_obstacle_under_a_noisy_sensor_is_not_read_as_a_fan() {
     let mut sc = scenario::by_name("obstacle")

@@ -4,7 +4,7 @@
 
 use super::JointState;
 use crate::arbiter::{Decision, Selection, Wire};
-use crate::cooling::Observation;
+use crate::cooling::{CoolingConfig, Observation};
 use crate::joint_config::JointConfig;
 use crate::thermal::{ThermalBound, ThermalModel};
 use nalgebra::RealField;
@@ -235,13 +235,18 @@ impl<T: RealField + Copy> JointState<T> {
     /// factor on h moves both wires' models (at their measured resistance)
     /// once this sample's estimates have advanced on the models its cap used.
     pub(super) fn track_cooling(&mut self, cfg: &JointConfig<T>, theta: T, decision: &Decision<T>) {
-        let Some(p) = &cfg.params.cooling_tracking else {
+        let Some(params) = &cfg.params.cooling_tracking else {
             return;
         };
+        let c = &CoolingConfig {
+            params,
+            period_s: cfg.params.sample_period_s,
+            relax_per_sample: cfg.cooling_relax_per_sample,
+        };
         self.cooling_changed = if self.last_current_b_a > T::zero() {
-            self.cooling_sample(cfg, p, theta, decision)
+            self.cooling_sample(cfg, c, theta, decision)
         } else {
-            self.cooling.off(p, cfg.params.sample_period_s)
+            self.cooling.off(c)
         };
     }
 
@@ -249,7 +254,7 @@ impl<T: RealField + Copy> JointState<T> {
     fn cooling_sample(
         &mut self,
         cfg: &JointConfig<T>,
-        p: &crate::cooling::CoolingTracking<T>,
+        c: &CoolingConfig<'_, T>,
         theta: T,
         decision: &Decision<T>,
     ) -> bool {
@@ -263,13 +268,12 @@ impl<T: RealField + Copy> JointState<T> {
                 .is_some_and(|t_max| estimate_c >= t_max - T::one());
         let seen = Observation {
             theta_rad: theta,
-            heated_b: true,
             estimate_c,
             at_cap,
             cold_below_c: cfg.wire.austenite_start_c,
             antagonist_c: self.temp_r_c,
         };
-        self.cooling.observe(p, seen, cfg.params.sample_period_s)
+        self.cooling.observe(c, seen)
     }
 
     /// The temperature the T_max cap acts on for `wire`, °C: the upper bound
